@@ -1,0 +1,8 @@
+# Benchmarks (never tests): run with scripts/bench.sh, figures go into closing notes.
+file(GLOB DMOE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${DMOE_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE dmoe_dataset dmoe_core benchmark::benchmark PkgConfig::LIBDEFLATE ZLIB::ZLIB)
+  target_compile_definitions(${name} PRIVATE DMOE_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+endforeach()

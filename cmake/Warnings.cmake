@@ -1,0 +1,12 @@
+# Project-wide compile flags. Every Debian include directory arrives as -isystem,
+# so -Wall -Wextra only reports on our own code.
+add_library(dmoe_flags INTERFACE)
+target_compile_options(dmoe_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local)
+if(DMOE_WERROR)
+  target_compile_options(dmoe_flags INTERFACE -Werror)
+endif()
+if(DMOE_SANITIZE)
+  target_compile_options(dmoe_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                              -fno-sanitize-recover=undefined)
+  target_link_options(dmoe_flags INTERFACE -fsanitize=address,undefined)
+endif()

@@ -1,0 +1,11 @@
+# dmoe_core: errors with sysexits codes, file I/O (atomic writes), the lenient
+# JSON reader, gzip inflate, CLI plumbing shared by every subcommand.
+configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+file(GLOB DMOE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(dmoe_core STATIC ${DMOE_CORE_SOURCES}
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+)
+target_include_directories(dmoe_core PUBLIC include PRIVATE src)
+target_link_libraries(dmoe_core
+  PUBLIC dmoe_flags CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt
+  PRIVATE PkgConfig::LIBDEFLATE ZLIB::ZLIB)

@@ -1,0 +1,21 @@
+// Whole-file reads and crash-safe writes.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace dmoe {
+
+// Reads a whole file. Throws Error(kNoInput) when it is missing or unreadable.
+// max_bytes bounds the size (Error(kDataErr) above it).
+std::string read_file(const std::filesystem::path& path,
+                      std::uint64_t max_bytes = std::uint64_t{1} << 34);
+
+// Writes `data` to `path` atomically: a temp file beside it, fsync, rename, fsync
+// of the directory. Nothing is ever half-written under the final name.
+// Throws Error(kCantCreate / kIoErr).
+void write_file_atomic(const std::filesystem::path& path, std::string_view data);
+
+}  // namespace dmoe

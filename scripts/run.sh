@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Installs, builds and runs the main job: inspects the real Bench2Drive fixtures
+# (a frame, the route file, the split) with `dmoe inspect`.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+BUILD_DIR=$(bash scripts/build.sh | tail -n 1)
+DMOE="$BUILD_DIR/app/dmoe"
+FIX=../shared/fixtures/bench2drive
+OUT=${OUT:-out/run}
+mkdir -p "$OUT"
+"$DMOE" --version
+"$DMOE" inspect "$FIX/KimMinwoo1214_Bench2Drive_dataset_manage/Scenario/Accident_Town03_Route24816_Weather25/00093.json" >"$OUT/frame.json"
+"$DMOE" inspect "$FIX/Thinklab-SJTU_Bench2Drive/leaderboard/data/bench2drive220.xml" >"$OUT/routes.json"
+"$DMOE" inspect "$FIX/Thinklab-SJTU_Bench2DriveZoo/data/splits/bench2drive_base_train_val_split.json" >"$OUT/split.json"
+echo "run: summaries written to $OUT/ (frame.json, routes.json, split.json)" >&2

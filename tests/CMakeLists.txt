@@ -1,0 +1,23 @@
+# Tests mirror the source folders: tests/<module>/*_test.cpp -> one gtest binary per module.
+set(DMOE_TEST_DEFS
+  DMOE_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+  DMOE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  DMOE_PYTHON="/usr/bin/python3"
+  DMOE_BINARY="$<TARGET_FILE:dmoe>")
+
+function(dmoe_add_test_dir name)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*_test.cpp)
+  if(NOT srcs)
+    return()
+  endif()
+  add_executable(dmoe_${name}_tests ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+  target_include_directories(dmoe_${name}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_link_libraries(dmoe_${name}_tests PRIVATE ${ARGN} GTest::gtest_main GTest::gmock)
+  target_compile_definitions(dmoe_${name}_tests PRIVATE ${DMOE_TEST_DEFS})
+  add_dependencies(dmoe_${name}_tests dmoe)
+  gtest_discover_tests(dmoe_${name}_tests DISCOVERY_TIMEOUT 60
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endfunction()
+
+dmoe_add_test_dir(core dmoe_core)
+dmoe_add_test_dir(dataset dmoe_dataset dmoe_core)
