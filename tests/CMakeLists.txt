@@ -21,3 +21,4 @@ endfunction()
 
 dmoe_add_test_dir(core dmoe_core)
 dmoe_add_test_dir(dataset dmoe_dataset dmoe_core)
+dmoe_add_test_dir(synth dmoe_synth dmoe_dataset dmoe_core)
