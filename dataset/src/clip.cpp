@@ -55,7 +55,8 @@ std::vector<long long> list_frames(const fs::path& dir, std::string_view ext, bo
   std::vector<long long> out;
   for (const std::string& name : list_files(dir)) {
     std::optional<long long> k;
-    if (ends_with(name, ext)) k = parse_stem(std::string_view(name).substr(0, name.size() - ext.size()), allow_negative);
+    if (ends_with(name, ext))
+      k = parse_stem(std::string_view(name).substr(0, name.size() - ext.size()), allow_negative);
     if (k) {
       out.push_back(*k);
     } else if (stray != nullptr) {
@@ -104,24 +105,36 @@ std::string join_stems(const std::vector<long long>& v, std::size_t max) {
 
 const char* camera_folder(Camera c) {
   switch (c) {
-    case Camera::kFront: return "rgb_front";
-    case Camera::kFrontLeft: return "rgb_front_left";
-    case Camera::kFrontRight: return "rgb_front_right";
-    case Camera::kBack: return "rgb_back";
-    case Camera::kBackLeft: return "rgb_back_left";
-    case Camera::kBackRight: return "rgb_back_right";
+    case Camera::kFront:
+      return "rgb_front";
+    case Camera::kFrontLeft:
+      return "rgb_front_left";
+    case Camera::kFrontRight:
+      return "rgb_front_right";
+    case Camera::kBack:
+      return "rgb_back";
+    case Camera::kBackLeft:
+      return "rgb_back_left";
+    case Camera::kBackRight:
+      return "rgb_back_right";
   }
   return "?";
 }
 
 const char* camera_sensor(Camera c) {
   switch (c) {
-    case Camera::kFront: return "CAM_FRONT";
-    case Camera::kFrontLeft: return "CAM_FRONT_LEFT";
-    case Camera::kFrontRight: return "CAM_FRONT_RIGHT";
-    case Camera::kBack: return "CAM_BACK";
-    case Camera::kBackLeft: return "CAM_BACK_LEFT";
-    case Camera::kBackRight: return "CAM_BACK_RIGHT";
+    case Camera::kFront:
+      return "CAM_FRONT";
+    case Camera::kFrontLeft:
+      return "CAM_FRONT_LEFT";
+    case Camera::kFrontRight:
+      return "CAM_FRONT_RIGHT";
+    case Camera::kBack:
+      return "CAM_BACK";
+    case Camera::kBackLeft:
+      return "CAM_BACK_LEFT";
+    case Camera::kBackRight:
+      return "CAM_BACK_RIGHT";
   }
   return "?";
 }
@@ -129,7 +142,8 @@ const char* camera_sensor(Camera c) {
 std::string frame_stem(long long frame) {
   // Python's f'{frame:05}': width 5 including the sign, zero padded after it.
   const bool neg = frame < 0;
-  const unsigned long long mag = neg ? 0ULL - static_cast<unsigned long long>(frame) : static_cast<unsigned long long>(frame);
+  const unsigned long long mag =
+      neg ? 0ULL - static_cast<unsigned long long>(frame) : static_cast<unsigned long long>(frame);
   std::string digits = std::to_string(mag);
   const std::size_t width = neg ? 4 : 5;
   if (digits.size() < width) digits.insert(0, width - digits.size(), '0');
@@ -180,7 +194,8 @@ Clip open_clip(const fs::path& path, const ClipOpenOptions& options) {
   if (!is_dir(path)) throw_no_input(path.string(), "clip folder does not exist or is not a directory");
   Clip clip;
   clip.path = path;
-  clip.folder_name = path.filename().empty() ? path.parent_path().filename().string() : path.filename().string();
+  clip.folder_name =
+      path.filename().empty() ? path.parent_path().filename().string() : path.filename().string();
   try {
     clip.name = parse_clip_name(clip.folder_name, ParseMode::kTolerant, path.string());
     for (const std::string& n : clip.name->notes) clip.notes.push_back("name: " + n);
@@ -273,8 +288,8 @@ Clip open_clip(const fs::path& path, const ClipOpenOptions& options) {
     for (std::size_t ci = 0; ci < kCameraCount && listed < kListMax; ++ci)
       for (long long k : clip.missing_images[ci]) {
         if (listed == kListMax) break;
-        list += (listed++ ? ", " : "") + ("camera/" + std::string(camera_folder(kAllCameras[ci])) + "/" +
-                                          frame_stem(k) + ".jpg");
+        list += (listed++ ? ", " : "") +
+                ("camera/" + std::string(camera_folder(kAllCameras[ci])) + "/" + frame_stem(k) + ".jpg");
       }
     throw Error(ExitCode::kNoInput, path.string(), "camera",
                 std::to_string(missing_total) + " rgb image(s) missing: " + list +

@@ -8,9 +8,7 @@ namespace dmoe::dataset {
 namespace {
 
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
-bool is_alnum(char c) {
-  return is_digit(c) || (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z');
-}
+bool is_alnum(char c) { return is_digit(c) || (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }
 
 // Consumes a literal at `pos`; false (pos unchanged) if absent.
 bool eat(std::string_view s, std::size_t& pos, std::string_view lit) {
@@ -89,7 +87,8 @@ ClipName parse_clip_name(std::string_view text, ParseMode mode, std::string_view
     return out;
   }
   // Truncated weather part: a prefix of "_Weather" (possibly empty digits).
-  const bool truncated_form = !rest.empty() && rest.size() <= kWeather.size() && kWeather.substr(0, rest.size()) == rest;
+  const bool truncated_form =
+      !rest.empty() && rest.size() <= kWeather.size() && kWeather.substr(0, rest.size()) == rest;
   if (truncated_form && mode == ParseMode::kTolerant) {
     out.truncated_tail = std::string(rest);
     out.notes.push_back("weather part truncated to '" + std::string(rest) + "': weather id unknown");

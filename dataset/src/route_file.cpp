@@ -83,7 +83,8 @@ Route parse_route(const XmlSource& src, const pugi::xml_node& r, std::size_t ind
     route.has_weathers = true;
     i = 0;
     for (const pugi::xml_node w : ws.children("weather"))
-      route.weathers.push_back(parse_weather(src, w, path + "/weathers/weather[" + std::to_string(i++) + "]"));
+      route.weathers.push_back(
+          parse_weather(src, w, path + "/weathers/weather[" + std::to_string(i++) + "]"));
   }
   return route;
 }
@@ -97,9 +98,7 @@ cli::Json histogram(const Map& m) {
 
 }  // namespace
 
-RouteFile RouteFile::load(const std::filesystem::path& path) {
-  return parse(read_file(path), path.string());
-}
+RouteFile RouteFile::load(const std::filesystem::path& path) { return parse(read_file(path), path.string()); }
 
 RouteFile RouteFile::parse(std::string_view xml, std::string source) {
   pugi::xml_document doc;

@@ -95,11 +95,16 @@ const ScenarioType* lookup(std::string_view name) {
 
 const char* ability_name(Ability a) {
   switch (a) {
-    case Ability::kOvertaking: return "Overtaking";
-    case Ability::kMerging: return "Merging";
-    case Ability::kEmergencyBrake: return "Emergency_Brake";
-    case Ability::kGiveWay: return "Give_Way";
-    case Ability::kTrafficSigns: return "Traffic_Signs";
+    case Ability::kOvertaking:
+      return "Overtaking";
+    case Ability::kMerging:
+      return "Merging";
+    case Ability::kEmergencyBrake:
+      return "Emergency_Brake";
+    case Ability::kGiveWay:
+      return "Give_Way";
+    case Ability::kTrafficSigns:
+      return "Traffic_Signs";
   }
   return "?";
 }

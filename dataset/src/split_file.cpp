@@ -22,7 +22,8 @@ OJson parse_json(std::string_view text, const std::string& source) {
 const char* type_of(const OJson& j) { return j.type_name(); }
 
 // parse_clip_name with the error re-labelled to the JSON field it came from.
-ClipName parse_name(std::string_view text, ParseMode mode, const std::string& source, const std::string& field) {
+ClipName parse_name(std::string_view text, ParseMode mode, const std::string& source,
+                    const std::string& field) {
   try {
     return parse_clip_name(text, mode, source);
   } catch (const Error& e) {
@@ -81,17 +82,20 @@ SplitFile SplitFile::load(const std::filesystem::path& path, ParseMode mode) {
 SplitFile SplitFile::parse(std::string_view text, std::string source, ParseMode mode) {
   const OJson root = parse_json(text, source);
   if (!root.is_object())
-    throw_data_error(source, "(root)", std::string("expected an object of split -> clip list, got ") + type_of(root));
+    throw_data_error(source, "(root)",
+                     std::string("expected an object of split -> clip list, got ") + type_of(root));
   SplitFile f;
   for (const auto& [split_name, list] : root.items()) {
     if (!list.is_array())
-      throw_data_error(source, split_name, std::string("expected an array of clip names, got ") + type_of(list));
+      throw_data_error(source, split_name,
+                       std::string("expected an array of clip names, got ") + type_of(list));
     Split split{split_name, {}};
     split.clips.reserve(list.size());
     for (std::size_t i = 0; i < list.size(); ++i) {
       const std::string field = split_name + "[" + std::to_string(i) + "]";
       const OJson& v = list[i];
-      if (!v.is_string()) throw_data_error(source, field, std::string("expected a string, got ") + type_of(v));
+      if (!v.is_string())
+        throw_data_error(source, field, std::string("expected a string, got ") + type_of(v));
       SplitEntry e{v.get<std::string>(), {}};
       e.name = parse_name(e.raw, mode, source, field);
       for (const std::string& n : e.name.notes) f.notes_.push_back(field + ": " + n);
@@ -130,8 +134,9 @@ ClipList ClipList::load(const std::filesystem::path& path, ParseMode mode) {
 ClipList ClipList::parse(std::string_view text, std::string source, ParseMode mode) {
   const OJson root = parse_json(text, source);
   if (!root.is_object())
-    throw_data_error(source, "(root)", std::string("expected an object of clip archive -> {sha256, size}, got ") +
-                                           type_of(root));
+    throw_data_error(
+        source, "(root)",
+        std::string("expected an object of clip archive -> {sha256, size}, got ") + type_of(root));
   ClipList l;
   l.entries_.reserve(root.size());
   for (const auto& [key, v] : root.items()) {
@@ -146,7 +151,8 @@ ClipList ClipList::parse(std::string_view text, std::string source, ParseMode mo
     if (!sha->is_string())
       throw_data_error(source, key + ".sha256", std::string("expected a string, got ") + type_of(*sha));
     e.sha256 = sha->get<std::string>();
-    if (!is_hex64(e.sha256)) throw_data_error(source, key + ".sha256", "'" + e.sha256 + "' is not 64 hex digits");
+    if (!is_hex64(e.sha256))
+      throw_data_error(source, key + ".sha256", "'" + e.sha256 + "' is not 64 hex digits");
 
     const auto size = v.find("size");
     if (size == v.end()) throw_data_error(source, key + ".size", "missing");

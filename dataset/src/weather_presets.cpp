@@ -23,7 +23,9 @@ std::optional<int> parse_int(std::string_view t) {
 
 // What str(getattr(carla.WeatherParameters, key)) would print for a value
 // set from `v` (WeatherParameters fields are float32).
-std::string as_carla_float_str(double v) { return python_float_str(static_cast<double>(static_cast<float>(v))); }
+std::string as_carla_float_str(double v) {
+  return python_float_str(static_cast<double>(static_cast<float>(v)));
+}
 
 template <class Lookup>
 std::optional<int> match_impl(const std::vector<WeatherPreset>& presets, Lookup&& given_str) {

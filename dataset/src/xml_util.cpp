@@ -34,8 +34,8 @@ pugi::xml_node load_xml(pugi::xml_document& doc, std::string_view text, const st
   pugi::xml_node root = doc.document_element();
   if (!root) throw_data_error(source, "xml", "no document element");
   if (std::strcmp(root.name(), root_name) != 0)
-    throw_data_error(source, "xml", "document element is <" + std::string(root.name()) + ">, expected <" +
-                                        root_name + ">");
+    throw_data_error(source, "xml",
+                     "document element is <" + std::string(root.name()) + ">, expected <" + root_name + ">");
   return root;
 }
 
@@ -58,13 +58,15 @@ void XmlSource::fail(const pugi::xml_node& node, const std::string& field, const
   throw_data_error(name, field, message + " (" + where(node) + ")");
 }
 
-std::string XmlSource::require_attr(const pugi::xml_node& node, const char* attr, const std::string& path) const {
+std::string XmlSource::require_attr(const pugi::xml_node& node, const char* attr,
+                                    const std::string& path) const {
   const pugi::xml_attribute a = node.attribute(attr);
   if (!a) fail(node, path + "@" + attr, "missing attribute");
   return a.value();
 }
 
-double XmlSource::require_number(const pugi::xml_node& node, const char* attr, const std::string& path) const {
+double XmlSource::require_number(const pugi::xml_node& node, const char* attr,
+                                 const std::string& path) const {
   const std::string v = require_attr(node, attr, path);
   const std::optional<double> d = parse_number(v);
   if (!d) fail(node, path + "@" + attr, "'" + v + "' is not a finite number");

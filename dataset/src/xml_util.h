@@ -3,8 +3,8 @@
 // "file: field: message" errors.
 #pragma once
 
-#include <pugixml.hpp>
 #include <optional>
+#include <pugixml.hpp>
 #include <string>
 #include <string_view>
 
@@ -27,7 +27,8 @@ struct XmlSource {
   // "line L column C" of a node.
   std::string where(const pugi::xml_node& node) const;
   // Error(kDataErr, name, field, message + " (line L column C)").
-  [[noreturn]] void fail(const pugi::xml_node& node, const std::string& field, const std::string& message) const;
+  [[noreturn]] void fail(const pugi::xml_node& node, const std::string& field,
+                         const std::string& message) const;
   // Attribute access: a missing attribute or a non-number is Error(kDataErr,
   // name, "<path>@<attr>", ...).
   std::string require_attr(const pugi::xml_node& node, const char* attr, const std::string& path) const;

@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include <nlohmann/json.hpp>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
@@ -31,9 +31,10 @@ TEST(ClipName, HdTownsAndZeroWeather) {
 }
 
 TEST(ClipName, ToleratesArchiveSuffixAndFolderPrefix) {
-  for (const char* text : {"Accident_Town03_Route24816_Weather25.tar.gz", "v1/Accident_Town03_Route24816_Weather25",
-                           "/data/bench2drive/v1/Accident_Town03_Route24816_Weather25/",
-                           "v1/Accident_Town03_Route24816_Weather25.tar.gz"}) {
+  for (const char* text :
+       {"Accident_Town03_Route24816_Weather25.tar.gz", "v1/Accident_Town03_Route24816_Weather25",
+        "/data/bench2drive/v1/Accident_Town03_Route24816_Weather25/",
+        "v1/Accident_Town03_Route24816_Weather25.tar.gz"}) {
     const ClipName n = parse_clip_name(text);
     EXPECT_EQ(n.to_string(), "Accident_Town03_Route24816_Weather25") << text;
     EXPECT_EQ(n.route_id, "24816");

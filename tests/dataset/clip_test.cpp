@@ -210,8 +210,8 @@ TEST(Clip, ExpertAssessmentUsesTheMinusOneOffset) {
   test::TempDir tmp;
   // npz files named like anno frames (no offset): -0001 absent, so frame 0 lacks its file,
   // and 00003.npz pairs with no frame of a 3-frame clip.
-  const fs::path dir = make_clip(tmp / "A_Town01_Route1_Weather1", {.frames = 3, .expert = false,
-                                                                    .lidar = false, .radar = false});
+  const fs::path dir = make_clip(tmp / "A_Town01_Route1_Weather1",
+                                 {.frames = 3, .expert = false, .lidar = false, .radar = false});
   for (int k = 0; k <= 3; ++k) touch(dir / "expert_assessment" / (frame_stem(k) + ".npz"));
   const Clip c = open_clip(dir);
   EXPECT_EQ(c.expert_assessment.present, 2u);  // frames 1, 2 -> 00000, 00001

@@ -37,7 +37,8 @@ void expect_error(Fn&& fn, ExitCode code, const std::string& file, const std::st
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), code) << e.what();
     EXPECT_EQ(e.file(), file) << e.what();
-    EXPECT_NE(e.field().find(field), std::string::npos) << "field '" << e.field() << "' lacks '" << field << "'";
+    EXPECT_NE(e.field().find(field), std::string::npos)
+        << "field '" << e.field() << "' lacks '" << field << "'";
     EXPECT_NE(std::string(e.what()).find(file), std::string::npos);
   }
 }
@@ -56,12 +57,12 @@ TEST(RouteFile, Bench2Drive220Counts) {
   EXPECT_EQ(s["routes_with_road_id"], 185);
   EXPECT_EQ(s["types"].size(), 44u);
   for (const auto& [type, n] : s["types"].items()) EXPECT_EQ(n, 5) << type;
-  const cli::Json towns = {{"Town01", 4}, {"Town02", 4},  {"Town03", 11}, {"Town04", 12},
-                           {"Town05", 9}, {"Town06", 6},  {"Town07", 5},  {"Town10HD", 4},
+  const cli::Json towns = {{"Town01", 4}, {"Town02", 4},   {"Town03", 11}, {"Town04", 12},
+                           {"Town05", 9}, {"Town06", 6},   {"Town07", 5},  {"Town10HD", 4},
                            {"Town11", 7}, {"Town12", 104}, {"Town13", 47}, {"Town15", 7}};
   EXPECT_EQ(s["towns"], towns);
-  const cli::Json abilities = {{"Overtaking", 45}, {"Merging", 80}, {"Emergency_Brake", 60},
-                               {"Give_Way", 10},   {"Traffic_Signs", 95}};
+  const cli::Json abilities = {
+      {"Overtaking", 45}, {"Merging", 80}, {"Emergency_Brake", 60}, {"Give_Way", 10}, {"Traffic_Signs", 95}};
   EXPECT_EQ(s["abilities"], abilities);
   EXPECT_TRUE(s["unknown_types"].empty());
   for (const Route& r : f.routes()) {
@@ -128,8 +129,8 @@ TEST(RouteFile, Dev10) {
     EXPECT_EQ(in220->town, r.town);
     EXPECT_EQ(b2d220().scenario_type(r.id), f.scenario_type(r.id));
   }
-  EXPECT_EQ(ids, (std::vector<std::string>{"3514", "3255", "26405", "25381", "25378", "25424", "2091", "27494",
-                                           "17569", "28198"}));
+  EXPECT_EQ(ids, (std::vector<std::string>{"3514", "3255", "26405", "25381", "25378", "25424", "2091",
+                                           "27494", "17569", "28198"}));
   EXPECT_EQ(road, 8u);
   EXPECT_EQ(f.find("3514")->road_id, "892");
 }
@@ -203,8 +204,9 @@ TEST(RouteFileBadInput, MissingAndInvalidAttributes) {
   expect_error(parse(with(g, " town=\"Town01\"", "")), ExitCode::kDataErr, "r.xml", "route[id=1]@town");
   expect_error(parse(with(g, "x=\"1\" y=\"2\" z=\"3\"/></waypoints>", "x=\"1\" y=\"2\"/></waypoints>")),
                ExitCode::kDataErr, "r.xml", "route[id=1]/waypoints/position[0]@z");
-  expect_error(parse(with(g, "x=\"1\" y=\"2\" z=\"3\"/></waypoints>", "x=\"one\" y=\"2\" z=\"3\"/></waypoints>")),
-               ExitCode::kDataErr, "r.xml", "position[0]@x");
+  expect_error(
+      parse(with(g, "x=\"1\" y=\"2\" z=\"3\"/></waypoints>", "x=\"one\" y=\"2\" z=\"3\"/></waypoints>")),
+      ExitCode::kDataErr, "r.xml", "position[0]@x");
   expect_error(parse(with(g, "<position x=\"1\" y=\"2\" z=\"3\"/>", "")), ExitCode::kDataErr, "r.xml",
                "route[id=1]/waypoints");
   expect_error(parse(with(g, "<waypoints><position x=\"1\" y=\"2\" z=\"3\"/></waypoints>", "")),
@@ -246,11 +248,12 @@ TEST(WeatherPresets, TwentyThreePresetsWithTheOfficialIds) {
   const WeatherPresets& p = presets();
   std::vector<int> ids;
   for (const WeatherPreset& w : p.presets()) ids.push_back(w.id);
-  EXPECT_EQ(ids, (std::vector<int>{0, 1, 2, 3, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 18, 19, 20, 21, 22, 23, 25, 26}));
+  EXPECT_EQ(ids, (std::vector<int>{0,  1,  2,  3,  5,  6,  7,  8,  9,  10, 11, 12,
+                                   13, 14, 15, 18, 19, 20, 21, 22, 23, 25, 26}));
   const WeatherPreset* w25 = p.find(25);
   ASSERT_NE(w25, nullptr);
   EXPECT_EQ(w25->weathers.size(), 2u);
-  EXPECT_EQ(w25->attributes.size(), 8u);  // route_percentage excluded
+  EXPECT_EQ(w25->attributes.size(), 8u);                   // route_percentage excluded
   EXPECT_EQ(w25->attributes.front().first, "cloudiness");  // document order
   EXPECT_EQ(w25->value("precipitation_deposits"), 90.0);
   EXPECT_EQ(w25->value("sun_altitude_angle"), -90.0);
@@ -335,9 +338,25 @@ for path in sys.argv[2:]:
 }
 
 TEST(WeatherPresets, PythonFloatStr) {
-  const std::vector<double> values = {5.0,    -1.0,  0.0,   -0.0,    0.1,    1e-5,      1.5e-5,     0.0001,
-                                      1e16,   1e15,  123.456, 1e22,  2.5e-300, 1234567.125, 100.0,  -90.0,
-                                      static_cast<double>(0.1f), 9999999999999998.0, 0.000123};
+  const std::vector<double> values = {5.0,
+                                      -1.0,
+                                      0.0,
+                                      -0.0,
+                                      0.1,
+                                      1e-5,
+                                      1.5e-5,
+                                      0.0001,
+                                      1e16,
+                                      1e15,
+                                      123.456,
+                                      1e22,
+                                      2.5e-300,
+                                      1234567.125,
+                                      100.0,
+                                      -90.0,
+                                      static_cast<double>(0.1f),
+                                      9999999999999998.0,
+                                      0.000123};
   std::string args, ours;
   for (double v : values) {
     char buf[40];
@@ -355,14 +374,16 @@ TEST(WeatherPresets, PythonFloatStr) {
 TEST(WeatherPresetsBadInput, Errors) {
   const auto parse = [](const std::string& xml) { return [xml] { WeatherPresets::parse(xml, "w.xml"); }; };
   const std::string ok =
-      "<weathers><case weather_id=\"1\"><weather route_percentage=\"0\" cloudiness=\"5.0\"/></case></weathers>";
+      "<weathers><case weather_id=\"1\"><weather route_percentage=\"0\" "
+      "cloudiness=\"5.0\"/></case></weathers>";
   EXPECT_EQ(WeatherPresets::parse(ok, "w.xml").presets().size(), 1u);
   expect_error(parse("<weathers><case"), ExitCode::kDataErr, "w.xml", "xml");
   expect_error(parse("<routes/>"), ExitCode::kDataErr, "w.xml", "xml");
   expect_error(parse(with(ok, " weather_id=\"1\"", "")), ExitCode::kDataErr, "w.xml", "case[0]@weather_id");
   expect_error(parse(with(ok, "weather_id=\"1\"", "weather_id=\"one\"")), ExitCode::kDataErr, "w.xml",
                "case[0]@weather_id");
-  expect_error(parse(with(ok, "</weathers>", "<case weather_id=\"1\"><weather route_percentage=\"0\"/></case></weathers>")),
+  expect_error(parse(with(ok, "</weathers>",
+                          "<case weather_id=\"1\"><weather route_percentage=\"0\"/></case></weathers>")),
                ExitCode::kDataErr, "w.xml", "case[1]@weather_id");
   expect_error(parse("<weathers><case weather_id=\"3\"/></weathers>"), ExitCode::kDataErr, "w.xml",
                "case[weather_id=3]/weather");
@@ -370,7 +391,8 @@ TEST(WeatherPresetsBadInput, Errors) {
                "case[weather_id=1]/weather[0]@cloudiness");
   expect_error(parse(with(ok, "route_percentage=\"0\" ", "")), ExitCode::kDataErr, "w.xml",
                "weather[0]@route_percentage");
-  expect_error(parse("<weathers><kase weather_id=\"1\"/></weathers>"), ExitCode::kDataErr, "w.xml", "weathers/kase");
+  expect_error(parse("<weathers><kase weather_id=\"1\"/></weathers>"), ExitCode::kDataErr, "w.xml",
+               "weathers/kase");
 }
 
 }  // namespace

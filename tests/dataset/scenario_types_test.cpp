@@ -43,8 +43,10 @@ std::vector<RefRow> reference_table() {
   std::string line;
   bool in_section = false;
   while (std::getline(in, line)) {
-    if (line.rfind("### 5.2", 0) == 0) in_section = true;
-    else if (line.rfind("### ", 0) == 0 || line.rfind("Ability sizes", 0) == 0) in_section = false;
+    if (line.rfind("### 5.2", 0) == 0)
+      in_section = true;
+    else if (line.rfind("### ", 0) == 0 || line.rfind("Ability sizes", 0) == 0)
+      in_section = false;
     if (!in_section || line.rfind("| ", 0) != 0) continue;
     const auto cells = split(line, '|');  // "", type, abilities, routes
     if (cells.size() < 4) continue;
@@ -112,10 +114,16 @@ TEST(ScenarioTypes, AbilitySizesOverThe220Routes) {
     for (Ability a : t.ability_list()) ++types[ability_name(a)];
     in_two += t.ability_list().size() == 2 ? 1 : 0;
   }
-  EXPECT_EQ(routes, (std::map<std::string, int>{{"Overtaking", 45}, {"Merging", 80}, {"Emergency_Brake", 60},
-                                                 {"Give_Way", 10}, {"Traffic_Signs", 95}}));
-  EXPECT_EQ(types, (std::map<std::string, int>{{"Overtaking", 9}, {"Merging", 16}, {"Emergency_Brake", 12},
-                                                {"Give_Way", 2}, {"Traffic_Signs", 19}}));
+  EXPECT_EQ(routes, (std::map<std::string, int>{{"Overtaking", 45},
+                                                {"Merging", 80},
+                                                {"Emergency_Brake", 60},
+                                                {"Give_Way", 10},
+                                                {"Traffic_Signs", 95}}));
+  EXPECT_EQ(types, (std::map<std::string, int>{{"Overtaking", 9},
+                                               {"Merging", 16},
+                                               {"Emergency_Brake", 12},
+                                               {"Give_Way", 2},
+                                               {"Traffic_Signs", 19}}));
   EXPECT_EQ(in_two, 14);
 }
 
@@ -140,11 +148,13 @@ TEST(ScenarioTypes, CanonicalizesClipNamesAliasesAndOldTypos) {
   EXPECT_EQ(find_scenario_type("TJunction")->clip_name, "TJunction");
   EXPECT_EQ(find_scenario_type("SequentialLaneChange")->clip_name, "LaneChange");
   EXPECT_EQ(find_scenario_type("MergeIntoSlowTraffic")->abilities, ability_bit(Ability::kMerging));
-  EXPECT_EQ(find_scenario_type("ParkingCrossingPedestrain")->abilities, ability_bit(Ability::kEmergencyBrake));
+  EXPECT_EQ(find_scenario_type("ParkingCrossingPedestrain")->abilities,
+            ability_bit(Ability::kEmergencyBrake));
 }
 
 TEST(ScenarioTypes, UnknownNamesAreNullopt) {
-  for (const char* bad : {"", "accident", "Accident_1", "Junction", "NoScenarios", "T-Junction", "TJunction "}) {
+  for (const char* bad :
+       {"", "accident", "Accident_1", "Junction", "NoScenarios", "T-Junction", "TJunction "}) {
     EXPECT_FALSE(canonical_scenario_type(bad).has_value()) << bad;
     EXPECT_FALSE(find_scenario_type(bad).has_value()) << bad;
     EXPECT_FALSE(scenario_abilities(bad).has_value()) << bad;
@@ -159,7 +169,8 @@ TEST(ScenarioTypes, NoScenarioHasNoAbility) {
 }
 
 TEST(ScenarioTypes, AbilityNamesRoundTrip) {
-  const std::vector<std::string> want = {"Overtaking", "Merging", "Emergency_Brake", "Give_Way", "Traffic_Signs"};
+  const std::vector<std::string> want = {"Overtaking", "Merging", "Emergency_Brake", "Give_Way",
+                                         "Traffic_Signs"};
   for (std::size_t i = 0; i < kAllAbilities.size(); ++i) {
     EXPECT_EQ(ability_name(kAllAbilities[i]), want[i]);
     EXPECT_EQ(ability_from_name(want[i]), kAllAbilities[i]);

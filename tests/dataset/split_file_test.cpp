@@ -13,7 +13,8 @@ namespace dmoe::dataset {
 namespace {
 
 std::filesystem::path split_path() {
-  return test::fixture("bench2drive/Thinklab-SJTU_Bench2DriveZoo/data/splits/bench2drive_base_train_val_split.json");
+  return test::fixture(
+      "bench2drive/Thinklab-SJTU_Bench2DriveZoo/data/splits/bench2drive_base_train_val_split.json");
 }
 std::filesystem::path docs(const std::string& name) {
   return test::fixture("bench2drive/Thinklab-SJTU_Bench2Drive/docs/" + name);
@@ -129,14 +130,17 @@ TEST(SplitFileBadInput, Errors) {
   expect_error(parse("{\"val\": [\"v1/A_Town01_Route1_Weather1\""), ExitCode::kDataErr, "s.json", "json");
   expect_error(parse("[]"), ExitCode::kDataErr, "s.json", "(root)");
   expect_error(parse("{\"val\": \"v1/A_Town01_Route1_Weather1\"}"), ExitCode::kDataErr, "s.json", "val");
-  expect_error(parse("{\"val\": [\"v1/A_Town01_Route1_Weather1\", 7]}"), ExitCode::kDataErr, "s.json", "val[1]");
+  expect_error(parse("{\"val\": [\"v1/A_Town01_Route1_Weather1\", 7]}"), ExitCode::kDataErr, "s.json",
+               "val[1]");
   expect_error(parse("{\"val\": [\"v1/nonsense\"]}"), ExitCode::kDataErr, "s.json", "val[0]");
   expect_error(parse("{\"val\": [\"v1/A_Town01_Route1_Weathe\"]}"), ExitCode::kDataErr, "s.json", "val[0]");
-  expect_error(parse("{\"val\": [\"A_Town01_Route1_Weather1\"], \"train\": [\"v1/A_Town01_Route1_Weather1\"]}"),
-               ExitCode::kDataErr, "s.json", "train[0]");
+  expect_error(
+      parse("{\"val\": [\"A_Town01_Route1_Weather1\"], \"train\": [\"v1/A_Town01_Route1_Weather1\"]}"),
+      ExitCode::kDataErr, "s.json", "train[0]");
   // Tolerant mode: the same defects become notes.
   const SplitFile t = SplitFile::parse(
-      "{\"val\": [\"v1/A_Town01_Route1_Weathe\", \"A_Town01_Route2_Weather1\", \"A_Town01_Route2_Weather1\"]}",
+      "{\"val\": [\"v1/A_Town01_Route1_Weathe\", \"A_Town01_Route2_Weather1\", "
+      "\"A_Town01_Route2_Weather1\"]}",
       "s.json", ParseMode::kTolerant);
   EXPECT_EQ(t.find("val")->clips.size(), 3u);
   EXPECT_EQ(t.notes().size(), 2u);
@@ -152,7 +156,9 @@ TEST(SplitFileBadInput, Errors) {
 
 TEST(ClipListBadInput, Errors) {
   const std::string sha = "\"" + std::string(64, 'a') + "\"";
-  const auto entry = [&](const std::string& body) { return "{\"A_Town01_Route1_Weather1.tar.gz\": " + body + "}"; };
+  const auto entry = [&](const std::string& body) {
+    return "{\"A_Town01_Route1_Weather1.tar.gz\": " + body + "}";
+  };
   const auto parse = [](std::string text) { return [text] { ClipList::parse(text, "l.json"); }; };
   const std::string key = "A_Town01_Route1_Weather1.tar.gz";
   EXPECT_EQ(ClipList::parse(entry("{\"sha256\": " + sha + ", \"size\": 5}"), "l.json").size(), 1u);
@@ -161,17 +167,19 @@ TEST(ClipListBadInput, Errors) {
   expect_error(parse(entry("[1, 2]")), ExitCode::kDataErr, "l.json", key);
   expect_error(parse(entry("{\"size\": 5}")), ExitCode::kDataErr, "l.json", key + ".sha256");
   expect_error(parse(entry("{\"sha256\": 5, \"size\": 5}")), ExitCode::kDataErr, "l.json", key + ".sha256");
-  expect_error(parse(entry("{\"sha256\": \"abc\", \"size\": 5}")), ExitCode::kDataErr, "l.json", key + ".sha256");
-  expect_error(parse(entry("{\"sha256\": \"" + std::string(64, 'g') + "\", \"size\": 5}")), ExitCode::kDataErr,
-               "l.json", key + ".sha256");
+  expect_error(parse(entry("{\"sha256\": \"abc\", \"size\": 5}")), ExitCode::kDataErr, "l.json",
+               key + ".sha256");
+  expect_error(parse(entry("{\"sha256\": \"" + std::string(64, 'g') + "\", \"size\": 5}")),
+               ExitCode::kDataErr, "l.json", key + ".sha256");
   expect_error(parse(entry("{\"sha256\": " + sha + "}")), ExitCode::kDataErr, "l.json", key + ".size");
-  expect_error(parse(entry("{\"sha256\": " + sha + ", \"size\": -5}")), ExitCode::kDataErr, "l.json", key + ".size");
+  expect_error(parse(entry("{\"sha256\": " + sha + ", \"size\": -5}")), ExitCode::kDataErr, "l.json",
+               key + ".size");
   expect_error(parse(entry("{\"sha256\": " + sha + ", \"size\": 5.5}")), ExitCode::kDataErr, "l.json",
                key + ".size");
   expect_error(parse(entry("{\"sha256\": " + sha + ", \"size\": \"5\"}")), ExitCode::kDataErr, "l.json",
                key + ".size");
-  expect_error(parse("{\"bad_name.tar.gz\": {\"sha256\": " + sha + ", \"size\": 1}}"), ExitCode::kDataErr, "l.json",
-               "bad_name.tar.gz");
+  expect_error(parse("{\"bad_name.tar.gz\": {\"sha256\": " + sha + ", \"size\": 1}}"), ExitCode::kDataErr,
+               "l.json", "bad_name.tar.gz");
   // The same clip under two keys (with and without .tar.gz).
   expect_error(parse("{\"A_Town01_Route1_Weather1\": {\"sha256\": " + sha + ", \"size\": 1}, " +
                      "\"A_Town01_Route1_Weather1.tar.gz\": {\"sha256\": " + sha + ", \"size\": 1}}"),

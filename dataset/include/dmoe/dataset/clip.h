@@ -29,8 +29,9 @@ namespace dmoe::dataset {
 // The six RGB cameras, in the sensor order of §3 (CAM_FRONT … CAM_BACK_RIGHT).
 enum class Camera : std::uint8_t { kFront, kFrontLeft, kFrontRight, kBack, kBackLeft, kBackRight };
 inline constexpr std::size_t kCameraCount = 6;
-inline constexpr std::array<Camera, kCameraCount> kAllCameras = {
-    Camera::kFront, Camera::kFrontLeft, Camera::kFrontRight, Camera::kBack, Camera::kBackLeft, Camera::kBackRight};
+inline constexpr std::array<Camera, kCameraCount> kAllCameras = {Camera::kFront,      Camera::kFrontLeft,
+                                                                 Camera::kFrontRight, Camera::kBack,
+                                                                 Camera::kBackLeft,   Camera::kBackRight};
 const char* camera_folder(Camera c);  // "rgb_front", …
 const char* camera_sensor(Camera c);  // "CAM_FRONT", … (anno `sensors` keys)
 
@@ -49,19 +50,19 @@ struct FileCoverage {
 };
 
 struct Clip {
-  std::filesystem::path path;  // the clip folder
-  std::string folder_name;     // last path component
+  std::filesystem::path path;    // the clip folder
+  std::string folder_name;       // last path component
   std::optional<ClipName> name;  // parsed tolerantly from folder_name; nullopt if it is no clip name
   std::string name_error;        // why it did not parse
 
-  std::vector<long long> frames;  // anno frame indices, ascending
+  std::vector<long long> frames;                  // anno frame indices, ascending
   std::vector<std::filesystem::path> anno_files;  // parallel to frames
   // Indices in [0, last] with no anno file: the count, and the first
   // kMaxRecordedGaps of them (a stray huge frame number cannot blow memory).
   std::size_t missing_frame_count = 0;
   std::vector<long long> missing_frames;
   static constexpr std::size_t kMaxRecordedGaps = 10000;
-  std::size_t gz_frames = 0;     // how many anno files are .json.gz (the rest .json)
+  std::size_t gz_frames = 0;  // how many anno files are .json.gz (the rest .json)
 
   // Per camera (kAllCameras order): frames whose NNNNN.jpg is absent.
   std::array<std::vector<long long>, kCameraCount> missing_images;

@@ -19,9 +19,9 @@ enum class ParseMode {
 };
 
 struct ClipName {
-  std::string scenario;  // as written, e.g. "TJunction" (canonicalize with scenario_types.h)
-  std::string town;      // "Town03", "Town10HD"
-  std::string route_id;  // digits as written ("24816"); same namespace as route XML ids
+  std::string scenario;           // as written, e.g. "TJunction" (canonicalize with scenario_types.h)
+  std::string town;               // "Town03", "Town10HD"
+  std::string route_id;           // digits as written ("24816"); same namespace as route XML ids
   std::optional<int> weather_id;  // nullopt only for a truncated name (tolerant mode)
   // Tolerant mode only: the text after Route<id> when the weather part is cut
   // off (e.g. "_Weathe" in bench2drive_base_1000.json), kept for to_string().
@@ -47,12 +47,11 @@ ClipName parse_clip_name(std::string_view text, ParseMode mode = ParseMode::kStr
                          std::string_view source = {});
 
 // Non-throwing form: nullopt when parse_clip_name would throw.
-std::optional<ClipName> try_parse_clip_name(std::string_view text,
-                                            ParseMode mode = ParseMode::kStrict);
+std::optional<ClipName> try_parse_clip_name(std::string_view text, ParseMode mode = ParseMode::kStrict);
 
 // Builds "<scenario>_<town>_Route<route_id>_Weather<weather_id>".
-std::string format_clip_name(std::string_view scenario, std::string_view town,
-                             std::string_view route_id, int weather_id);
+std::string format_clip_name(std::string_view scenario, std::string_view town, std::string_view route_id,
+                             int weather_id);
 
 // Strips leading folders, a trailing '/', and ".tar.gz" — the bare name part.
 std::string_view clip_name_stem(std::string_view text);

@@ -47,13 +47,13 @@ struct RouteWeather {
 };
 
 struct Route {
-  std::string id;    // kept as a string (records use "RouteScenario_<id>")
-  std::string town;  // "Town12", "Town10HD"
-  std::optional<std::string> road_id;          // present on some routes (§5.3)
+  std::string id;                                // kept as a string (records use "RouteScenario_<id>")
+  std::string town;                              // "Town12", "Town10HD"
+  std::optional<std::string> road_id;            // present on some routes (§5.3)
   std::vector<std::array<double, 3>> waypoints;  // sparse keypoints, world m
-  std::vector<RouteScenario> scenarios;        // exactly one in the official files
-  std::vector<RouteWeather> weathers;          // empty when <weathers> is absent
-  bool has_weathers = false;                   // whether <weathers> was present
+  std::vector<RouteScenario> scenarios;          // exactly one in the official files
+  std::vector<RouteWeather> weathers;            // empty when <weathers> is absent
+  bool has_weathers = false;                     // whether <weathers> was present
 };
 
 class RouteFile {

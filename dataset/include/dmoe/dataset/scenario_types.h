@@ -22,9 +22,9 @@ enum class Ability : std::uint8_t {
   kGiveWay = 3,
   kTrafficSigns = 4,
 };
-inline constexpr std::array<Ability, 5> kAllAbilities = {
-    Ability::kOvertaking, Ability::kMerging, Ability::kEmergencyBrake, Ability::kGiveWay,
-    Ability::kTrafficSigns};
+inline constexpr std::array<Ability, 5> kAllAbilities = {Ability::kOvertaking, Ability::kMerging,
+                                                         Ability::kEmergencyBrake, Ability::kGiveWay,
+                                                         Ability::kTrafficSigns};
 
 // The names as spelled by the official Python: "Overtaking", "Merging",
 // "Emergency_Brake", "Give_Way", "Traffic_Signs".
@@ -33,7 +33,9 @@ std::optional<Ability> ability_from_name(std::string_view name);
 
 // A set of abilities as a bit mask (bit i = Ability i).
 using AbilityMask = std::uint8_t;
-constexpr AbilityMask ability_bit(Ability a) { return static_cast<AbilityMask>(1u << static_cast<unsigned>(a)); }
+constexpr AbilityMask ability_bit(Ability a) {
+  return static_cast<AbilityMask>(1u << static_cast<unsigned>(a));
+}
 
 struct ScenarioType {
   std::string_view name;       // XML type, e.g. "T_Junction"

@@ -25,7 +25,7 @@ struct SplitEntry {
 };
 
 struct Split {
-  std::string name;  // "val", "train", …
+  std::string name;               // "val", "train", …
   std::vector<SplitEntry> clips;  // document order
 };
 
@@ -56,7 +56,7 @@ class SplitFile {
 struct ClipListEntry {
   std::string key;  // as written, e.g. "Accident_Town03_Route156_Weather0.tar.gz"
   ClipName name;
-  std::string sha256;  // 64 lowercase hex digits
+  std::string sha256;      // 64 lowercase hex digits
   std::uint64_t size = 0;  // bytes of the archive
 };
 
