@@ -30,6 +30,8 @@ struct ClipName {
 
   // The bare name. For a truncated name: "<S>_<T>_Route<id>" + truncated_tail,
   // i.e. the name exactly as it was written (round trip).
+  // (A weather id written with leading zeros comes back without them; no
+  // official name has any.)
   std::string to_string() const;
   bool truncated() const { return !weather_id.has_value(); }
 };
