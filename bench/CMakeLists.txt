@@ -6,3 +6,7 @@ foreach(src ${DMOE_BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE dmoe_dataset dmoe_core benchmark::benchmark PkgConfig::LIBDEFLATE ZLIB::ZLIB)
   target_compile_definitions(${name} PRIVATE DMOE_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
 endforeach()
+# The camera renderer benchmark needs the synth library.
+if(TARGET render_bench)
+  target_link_libraries(render_bench PRIVATE dmoe_synth)
+endif()
