@@ -1,6 +1,7 @@
 #include "render_style.h"
 
 #include <cmath>
+#include <initializer_list>
 #include <numbers>
 
 namespace dmoe::synth::render_detail {
@@ -16,6 +17,7 @@ double smoothstep(double e0, double e1, double x) {
 // --- palette (BGR, 0..255 before lighting) ---
 constexpr Bgr kGlass{72, 58, 48};
 constexpr Bgr kDark{32, 32, 34};
+constexpr Bgr kTyre{22, 22, 24};
 constexpr Bgr kHeadlight{205, 238, 250};
 constexpr Bgr kTaillight{45, 45, 150};
 constexpr Bgr kBrakeLight{50, 50, 255};
@@ -132,23 +134,36 @@ struct Builder {
   // Roof light bar split in two halves across y; the lit half alternates when the siren is on.
   void light_bar(const ActorBox& a, double time_s, double x0, double x1, double z0, double z1, Bgr left,
                  Bgr right) {
-    const int phase = static_cast<int>(std::floor(time_s * 4.0)) & 1;  // 2 Hz flashing
-    const bool left_lit = a.siren_on && phase == 0, right_lit = a.siren_on && phase == 1;
+    const bool phase = std::fmod(std::floor(std::abs(time_s) * 4.0), 2.0) >= 1.0;  // 2 Hz flashing
+    const bool left_lit = a.siren_on && !phase, right_lit = a.siren_on && phase;
     const Bgr lc = left_lit ? left : left * 0.45f, rc = right_lit ? right : right * 0.45f;
     tapered(x0, x1, -0.7, 0.0, z0, x0, x1, -0.7, 0.0, z1, lc, lc, lc, lc, kNoBottom, left_lit);
     tapered(x0, x1, 0.0, 0.7, z0, x0, x1, 0.0, 0.7, z1, rc, rc, rc, rc, kNoBottom, right_lit);
   }
 
+  // Wheels at normalised x positions (radius in metres, clamped to the box)
+  // sticking 3 cm out of a body of half width 0.97, and a dark underbody.
+  void wheels(std::initializer_list<double> xs, double radius) {
+    const double r = std::min(radius, 0.45 * ez);
+    const double zt = r / ez;  // 2r over the height 2ez
+    const double hx = r / ex;
+    for (double x : xs) {
+      box(x - hx, x + hx, -1, -0.74, 0.0, zt, kTyre);
+      box(x - hx, x + hx, 0.74, 1, 0.0, zt, kTyre);
+    }
+    box(-0.92, 0.92, -0.74, 0.74, 0.04, zt, kDark);
+  }
+
   // Shapes shared by classes.
   void car_shape(const ActorBox& a, Bgr body, Bgr roof, double roof_z = 1.0) {
-    box(-0.9, 0.9, -0.96, 0.96, 0.0, 0.16, kDark);  // wheels / skirt
-    box(-1, 1, -1, 1, 0.14, 0.6, body);
+    wheels({-0.64, 0.66}, 0.33);
+    box(-1, 1, -0.97, 0.97, 0.14, 0.6, body);
     tapered(-0.62, 0.34, -0.94, 0.94, 0.6, -0.45, 0.06, -0.8, 0.8, roof_z, roof, kGlass, kGlass, kGlass);
     head_and_tail_lights(a, 0.36, 0.48);
   }
   void van_shape(const ActorBox& a, Bgr body, double roof_z = 1.0) {
-    box(-0.9, 0.9, -0.96, 0.96, 0.0, 0.14, kDark);
-    box(-1, 1, -1, 1, 0.12, 0.46, body);
+    wheels({-0.66, 0.68}, 0.36);
+    box(-1, 1, -0.97, 0.97, 0.12, 0.46, body);
     tapered(-1, 0.62, -0.98, 0.98, 0.46, -1, 0.36, -0.94, 0.94, roof_z, body, kGlass, body, body);
     head_and_tail_lights(a, 0.3, 0.4);
   }
@@ -251,15 +266,15 @@ void build_actor_model(const ActorBox& a, double time_s, std::vector<LocalFace>&
     case ActorKind::kParkedCar: b.car_shape(a, body, body); break;
     case ActorKind::kVan: b.van_shape(a, body); break;
     case ActorKind::kTruck:
-      b.box(-1, 1, -0.96, 0.96, 0.0, 0.14, kDark);
-      b.box(0.6, 1, -1, 1, 0.1, 0.5, body);  // cab
-      b.tapered(0.6, 1, -1, 1, 0.5, 0.6, 0.92, -0.97, 0.97, 0.78, body, kGlass, body, body);
-      b.box(-1, 0.56, -1, 1, 0.14, 1.0, kCargo);
+      b.wheels({-0.78, -0.52, 0.78}, 0.5);
+      b.box(0.6, 1, -0.97, 0.97, 0.1, 0.5, body);  // cab
+      b.tapered(0.6, 1, -0.97, 0.97, 0.5, 0.6, 0.92, -0.95, 0.95, 0.78, body, kGlass, body, body);
+      b.box(-1, 0.56, -0.97, 0.97, 0.2, 1.0, kCargo);
       b.head_and_tail_lights(a, 0.18, 0.28);
       break;
     case ActorKind::kBus:
-      b.box(-0.95, 0.95, -0.97, 0.97, 0.0, 0.1, kDark);
-      b.box(-1, 1, -1, 1, 0.08, 1.0, body);
+      b.wheels({-0.66, 0.7}, 0.5);
+      b.box(-1, 1, -0.97, 0.97, 0.1, 1.0, body);
       b.band(-1, 1, 0.5, 0.86, kGlass);
       b.head_and_tail_lights(a, 0.16, 0.24);
       break;
@@ -283,18 +298,18 @@ void build_actor_model(const ActorBox& a, double time_s, std::vector<LocalFace>&
       b.light_bar(a, time_s, 0.05, 0.33, 0.9, 1.0, kSirenRed, kSirenWhite);
       break;
     case ActorKind::kPolice:
-      b.box(-0.9, 0.9, -0.96, 0.96, 0.0, 0.16, kDark);
-      b.box(-1, 1, -1, 1, 0.14, 0.6, kPoliceBlue);
+      b.wheels({-0.64, 0.66}, 0.33);
+      b.box(-1, 1, -0.97, 0.97, 0.14, 0.6, kPoliceBlue);
       b.band(-0.5, 0.42, 0.22, 0.56, kWhite, 0.02, kLeft | kRight);  // white doors
       b.tapered(-0.62, 0.34, -0.94, 0.94, 0.6, -0.45, 0.06, -0.8, 0.8, 0.86, kWhite, kGlass, kGlass, kGlass);
       b.head_and_tail_lights(a, 0.36, 0.48);
       b.light_bar(a, time_s, -0.3, -0.02, 0.86, 1.0, kSirenRed, kSirenBlue);
       break;
     case ActorKind::kFiretruck:
-      b.box(-1, 1, -0.96, 0.96, 0.0, 0.12, kDark);
-      b.box(0.6, 1, -1, 1, 0.1, 0.5, kFireRed);
-      b.tapered(0.6, 1, -1, 1, 0.5, 0.6, 0.93, -0.97, 0.97, 0.76, kFireRed, kGlass, kFireRed, kFireRed);
-      b.box(-1, 0.58, -1, 1, 0.1, 0.8, kFireRed);
+      b.wheels({-0.72, -0.48, 0.76}, 0.5);
+      b.box(0.6, 1, -0.97, 0.97, 0.12, 0.5, kFireRed);
+      b.tapered(0.6, 1, -0.97, 0.97, 0.5, 0.6, 0.93, -0.95, 0.95, 0.76, kFireRed, kGlass, kFireRed, kFireRed);
+      b.box(-1, 0.58, -0.97, 0.97, 0.12, 0.8, kFireRed);
       b.band(-1, 0.58, 0.28, 0.35, kWhite, 0.02, kLeft | kRight | kBack);
       b.box(-0.95, 0.45, -0.4, 0.4, 0.8, 0.9, kCargo);  // ladder
       b.light_bar(a, time_s, 0.68, 0.9, 0.76, 0.86, kSirenRed, kSirenWhite);

@@ -52,6 +52,72 @@ struct PreparedMarking {
   double radius = 0;
 };
 
+// A uniform 2D grid over item centres (compressed rows) for distance queries.
+class CentreGrid {
+ public:
+  static constexpr double kCell = 25.0;  // metres
+
+  template <class Item>
+  void build(const std::vector<Item>& items) {
+    if (items.empty()) return;
+    x0_ = y0_ = 1e300;
+    double x1 = -1e300, y1 = -1e300;
+    for (const auto& it : items) {
+      x0_ = std::min(x0_, it.centre.x());
+      y0_ = std::min(y0_, it.centre.y());
+      x1 = std::max(x1, it.centre.x());
+      y1 = std::max(y1, it.centre.y());
+      max_radius_ = std::max(max_radius_, it.radius);
+    }
+    // A very large extent falls back to coarser cells (at most 2048 x 2048).
+    cell_ = std::max(kCell, std::max(x1 - x0_, y1 - y0_) / 2047.0);
+    nx_ = static_cast<int>((x1 - x0_) / cell_) + 1;
+    ny_ = static_cast<int>((y1 - y0_) / cell_) + 1;
+    start_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
+    std::vector<int> cell_of(items.size());
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      cell_of[i] = cell_index(items[i].centre.x(), items[i].centre.y());
+      ++start_[static_cast<std::size_t>(cell_of[i]) + 1];
+    }
+    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    items_.resize(items.size());
+    std::vector<int> cursor(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < items.size(); ++i)
+      items_[static_cast<std::size_t>(cursor[static_cast<std::size_t>(cell_of[i])]++)] = static_cast<int>(i);
+  }
+
+  // Indices (ascending, i.e. in the original order) of the items whose centre
+  // may lie within `range` + their radius of (x, y).
+  void query(double x, double y, double range, std::vector<int>& out) const {
+    out.clear();
+    if (items_.empty()) return;
+    const double r = range + max_radius_;
+    // Cell coordinates clamped in floating point before the conversion to int.
+    auto cell = [&](double v, int n) { return static_cast<int>(std::clamp(std::floor(v / cell_), -1.0, double(n))); };
+    const int cx0 = std::max(0, cell(x - r - x0_, nx_));
+    const int cy0 = std::max(0, cell(y - r - y0_, ny_));
+    const int cx1 = std::min(nx_ - 1, cell(x + r - x0_, nx_));
+    const int cy1 = std::min(ny_ - 1, cell(y + r - y0_, ny_));
+    for (int cy = cy0; cy <= cy1; ++cy)
+      for (int cx = cx0; cx <= cx1; ++cx) {
+        const std::size_t c = static_cast<std::size_t>(cy) * nx_ + cx;
+        out.insert(out.end(), items_.begin() + start_[c], items_.begin() + start_[c + 1]);
+      }
+    std::sort(out.begin(), out.end());
+  }
+
+ private:
+  int cell_index(double x, double y) const {
+    const int cx = std::clamp(static_cast<int>((x - x0_) / cell_), 0, nx_ - 1);
+    const int cy = std::clamp(static_cast<int>((y - y0_) / cell_), 0, ny_ - 1);
+    return cy * nx_ + cx;
+  }
+  double x0_ = 0, y0_ = 0, cell_ = kCell, max_radius_ = 0;
+  int nx_ = 0, ny_ = 0;
+  std::vector<int> start_;
+  std::vector<int> items_;
+};
+
 struct WorldFace {
   std::array<V3, 8> p;
   int n = 0;
@@ -77,7 +143,11 @@ int surface_priority(SurfaceKind k) {
   return 2;
 }
 
-bool finite(const V3& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
+// Finite and within +-10,000 km: anything else is not a place in a town (and
+// would overflow the grid and pixel arithmetic), so it is not drawn.
+constexpr double kFar = 1e7;
+bool finite(double v) { return std::abs(v) < kFar; }  // false for NaN too
+bool finite(const V3& p) { return finite(p.x()) && finite(p.y()) && finite(p.z()); }
 
 Eigen::Matrix3d yaw_matrix(double yaw_deg) {
   // carla_rotation(0, 0, yaw) (bench2drive-format.md §2.1).
@@ -115,7 +185,7 @@ bool point_in_polygon(const std::vector<Vec2>& poly, double x, double y) {
 // Adds the quads of one marking line (possibly offset sideways and dashed).
 void add_marking_line(const LaneMarking& m, double offset, bool dashed, Bgr colour,
                       std::vector<PreparedMarking>& out) {
-  const double hw = std::max(0.02, std::isfinite(m.width) ? m.width : 0.15) / 2.0;
+  const double hw = std::clamp(std::isfinite(m.width) ? m.width : 0.15, 0.02, 5.0) / 2.0;
   double along = 0.0;  // arc length at the start of the current segment
   for (std::size_t i = 0; i + 1 < m.polyline.size(); ++i) {
     const V3& p0 = m.polyline[i];
@@ -231,6 +301,7 @@ void draw_face(Target& t, const View& view, Scratch& s, const render_detail::Lig
 struct SceneRenderer::Impl {
   std::vector<PreparedGround> ground;  // in draw order
   std::vector<PreparedMarking> markings;
+  CentreGrid marking_grid;
   std::vector<PreparedSign> signs;
   double min_ground_height = 0.0;
 
@@ -263,9 +334,9 @@ SceneRenderer::SceneRenderer(const StaticScene& world, RenderOptions opt) : opt_
   std::vector<std::size_t> order;
   for (std::size_t i = 0; i < world.ground.size(); ++i) {
     const auto& g = world.ground[i];
-    if (g.outline.size() < 3 || !std::isfinite(g.height)) continue;
+    if (g.outline.size() < 3 || !finite(g.height)) continue;
     bool ok = true;
-    for (const auto& p : g.outline) ok = ok && std::isfinite(p.x()) && std::isfinite(p.y());
+    for (const auto& p : g.outline) ok = ok && finite(p.x()) && finite(p.y());
     if (ok) order.push_back(i);
   }
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -299,7 +370,7 @@ SceneRenderer::SceneRenderer(const StaticScene& world, RenderOptions opt) : opt_
 
   for (const auto& m : world.markings) {
     const Bgr c = render_detail::marking_colour(m.style);
-    const double w = std::max(0.02, std::isfinite(m.width) ? m.width : 0.15);
+    const double w = std::clamp(std::isfinite(m.width) ? m.width : 0.15, 0.02, 5.0);
     switch (m.style) {
       case MarkingStyle::kBrokenWhite: add_marking_line(m, 0.0, true, c, impl->markings); break;
       case MarkingStyle::kDoubleYellow:
@@ -309,6 +380,8 @@ SceneRenderer::SceneRenderer(const StaticScene& world, RenderOptions opt) : opt_
       default: add_marking_line(m, 0.0, false, c, impl->markings); break;
     }
   }
+
+  impl->marking_grid.build(impl->markings);
 
   std::vector<LocalFace> local;
   render_detail::build_stop_sign_model(local);
@@ -348,6 +421,8 @@ void SceneRenderer::render(const DynamicScene& frame, const dataset::Sensor& cam
 
   const Impl& im = *impl_;
   const View view = View::from_sensor(camera, opt_.near_plane);
+  if (!finite(view.eye) || !view.K_inv.allFinite())
+    throw Error(ExitCode::kDataErr, camera.name, "world2cam/intrinsic", "camera position or intrinsic out of range");
   const render_detail::Lighting light = render_detail::lighting_from_sky(frame.sky);
   const int W = view.W, H = view.H;
   img.create(H, W, CV_8UC3);  // reuses img's buffer when it already has this size and type
@@ -409,7 +484,10 @@ void SceneRenderer::render(const DynamicScene& frame, const dataset::Sensor& cam
   }
   const double maxd = opt_.max_distance;
   const double fx = view.K(0, 0), fy = view.K(1, 1);
-  for (const auto& m : im.markings) {
+  thread_local std::vector<int> nearby;
+  im.marking_grid.query(view.eye.x(), view.eye.y(), maxd, nearby);
+  for (int mi : nearby) {
+    const PreparedMarking& m = im.markings[static_cast<std::size_t>(mi)];
     const double dist = (m.centre - view.eye).norm();
     if (dist - m.radius > maxd || !view.sphere_visible(m.centre, m.radius)) continue;
     const V3 ca = view.to_cam(m.a), cb = view.to_cam(m.b);

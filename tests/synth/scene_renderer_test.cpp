@@ -188,6 +188,37 @@ TEST(SceneRenderer, CameraInsideABoxAndPointsBehindAreSafe) {
   }
 }
 
+TEST(SceneRenderer, GroundAndMarkingsAreDrawnWhereTheyProject) {
+  const SceneRenderer r(test_world(), RenderOptions{});
+  const auto cams = rig();
+  const auto& front = cam(cams, CameraId::kFront);
+  const cv::Mat img = r.render(DynamicScene{}, front);
+  auto near = [&](const dataset::Vec3& p, auto pred) {
+    const auto ip = dataset::project_world_point(front, p);
+    if (!ip || !ip->inside) return false;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int x = std::clamp(static_cast<int>(ip->uv.x()) + dx, 0, img.cols - 1);
+        const int y = std::clamp(static_cast<int>(ip->uv.y()) + dy, 0, img.rows - 1);
+        if (pred(img.at<cv::Vec3b>(y, x))) return true;
+      }
+    return false;
+  };
+  auto white = [](cv::Vec3b c) { return c[0] > 170 && c[1] > 170 && c[2] > 170; };
+  auto yellow = [](cv::Vec3b c) { return c[2] > 150 && c[1] > 120 && c[0] < 100; };
+  auto road = [](cv::Vec3b c) { return c[0] < 110 && c[1] < 110 && c[2] < 110 && std::abs(c[0] - c[2]) < 12; };
+  auto grass = [](cv::Vec3b c) { return c[1] > c[0] + 20 && c[1] > c[2] + 20; };
+  EXPECT_TRUE(near({20, 6.85, 0}, white));    // solid edge line
+  EXPECT_TRUE(near({20, 0.135, 0}, yellow));  // one of the double yellow lines
+  EXPECT_TRUE(near({20, -0.135, 0}, yellow));
+  EXPECT_TRUE(near({12, 2.0, 0}, road));
+  EXPECT_TRUE(near({30, 14.0, 0}, grass));
+  EXPECT_FALSE(near({12, 2.0, 0}, white));
+  // Broken line: a dash (arc length 162..165 from x = -150) and a gap (166..171).
+  EXPECT_TRUE(near({13.5, 3.5, 0}, white));
+  EXPECT_FALSE(near({18.5, 3.5, 0}, white));
+}
+
 DynamicScene busy_frame() {
   DynamicScene f;
   f.time_s = 1.3;
@@ -385,6 +416,23 @@ TEST(SceneRenderer, WeatherChangesTheSkyAndNonFiniteInputIsIgnored) {
   DynamicScene without = day;
   without.actors.erase(without.actors.begin(), without.actors.begin() + 2);
   EXPECT_TRUE(identical(r.render(bad, front), r.render(without, front)));
+}
+
+TEST(SceneRenderer, OutOfRangeInputsAreSafe) {
+  StaticScene w = test_world();
+  w.markings[0].width = 1e300;
+  w.markings[1].polyline.emplace_back(1e200, 0.0, 0.0);
+  w.ground.push_back(rect(SurfaceKind::kRoad, -1e9, 1e9, -1e9, 1e9));  // ignored: beyond 10,000 km
+  const SceneRenderer r(w, RenderOptions{});
+  const auto cams = rig();
+  DynamicScene f = busy_frame();
+  f.time_s = 1e15;
+  f.actors[0].center.x() = 1e8;
+  f.actors[1].extent = {1e6, 1e6, 1e6};  // an absurd box around everything: drawn, not a crash
+  for (const auto& c : cams) EXPECT_EQ(r.render(f, c).size(), cv::Size(400, 225));
+  Sensor far = cam(cams, CameraId::kFront);
+  far.world2sensor(0, 3) = 1e200;
+  EXPECT_THROW((void)r.render(f, far), Error);
 }
 
 // Not asserted beyond the size: a contact sheet to look at (build/tests/).

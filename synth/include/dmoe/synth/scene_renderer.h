@@ -8,7 +8,7 @@
 //
 // Pipeline per view (all in the camera's standard frame x right, y down, z fwd):
 //   1. background: sky gradient above the horizon, a far ground plane below;
-//   2. ground polygons (in SurfaceKind order), lane markings, contact shadows
+//   2. ground polygons (lowest first, see below), lane markings, contact shadows
 //      (painter's order: all lie on the ground);
 //   3. distance fog / haze over every ground pixel (exact per-pixel ground depth);
 //   4. actors, traffic lights and stop signs as shaded planar faces with a
@@ -17,8 +17,25 @@
 // side planes of the frustum BEFORE projection, so nothing behind the camera
 // can wrap around.
 //
+// Conventions for the scene description (scene.h):
+//   - ground patches are drawn lowest `height` first, then grass < sidewalk <
+//     road < parking < junction, then in vector order (later on top);
+//   - LaneMarking.width is the width of one line; kDoubleYellow draws two such
+//     lines 0.12 m apart, kBrokenWhite 3 m dashes with 6 m gaps;
+//   - TrafficLightHead.position is the head centre; its lamps (red top, yellow,
+//     green bottom) are on the face pointing along yaw_deg (towards the traffic
+//     it controls); a pole runs down to the ground patch under it;
+//   - StopSignPost.position is the foot of the post; the red octagon (centre
+//     2.2 m up) faces along yaw_deg;
+//   - ActorBox models (wheels, cabins, light bars) stay inside the box, except
+//     2 cm lamp plates and bands; every actor casts a contact shadow;
+//   - the ground plane used for the horizon and the fog is at the camera height
+//     minus its mount height (sensor2ego z, 1.6 m in the rig; the ego origin is
+//     at ground level, bench2drive-format.md §2.1).
+//
 // Thread-safety: render() and encode_jpeg() are const and keep no shared
-// mutable state; one renderer may draw the six cameras of a frame in parallel.
+// mutable state (per-thread scratch buffers only); one renderer may draw the
+// six cameras of a frame in parallel.
 // Determinism: the same inputs give byte-identical images (no randomness, no
 // time, fixed iteration order).
 #pragma once
