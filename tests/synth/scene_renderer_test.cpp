@@ -462,6 +462,23 @@ TEST(SceneRenderer, WritesContactSheet) {
   cv::vconcat(sheets, all);
   EXPECT_TRUE(cv::imwrite("render_contact_sheet.jpg", all, {cv::IMWRITE_JPEG_QUALITY, 92}));
   EXPECT_TRUE(cv::imwrite("render_contact_sheet.png", all));
+  // Emergency vehicles (sirens on) next to a plain car, seen from the front and the back.
+  DynamicScene em;
+  const ActorKind kinds[] = {ActorKind::kAmbulance, ActorKind::kPolice, ActorKind::kFiretruck, ActorKind::kCar};
+  for (int i = 0; i < 4; ++i) {
+    ActorBox a = car(14, -5.25 + 3.5 * i, kinds[i], 180.0);
+    if (kinds[i] == ActorKind::kFiretruck) a.extent = {4.5, 1.3, 1.7};
+    if (kinds[i] == ActorKind::kAmbulance) a.extent = {2.9, 1.2, 1.3};
+    a.center.z() = a.extent.z();
+    a.siren_on = true;
+    em.actors.push_back(a);
+    a.center.x() = -16;
+    a.yaw_deg = 0.0;
+    em.actors.push_back(a);
+  }
+  cv::Mat em_sheet;
+  cv::vconcat(r.render(em, cam(cams, CameraId::kFront)), r.render(em, cam(cams, CameraId::kBack)), em_sheet);
+  EXPECT_TRUE(cv::imwrite("render_emergency.png", em_sheet));
   const SceneRenderer big(test_world(), RenderOptions{1600, 900});
   EXPECT_TRUE(cv::imwrite("render_front_1600x900.png", big.render(busy_frame(), cam(rig(1600, 900), CameraId::kFront))));
 }
