@@ -13,7 +13,14 @@
 namespace dmoe {
 
 std::string read_file(const std::filesystem::path& path, std::uint64_t max_bytes) {
-  const std::string name = path.string();
+  std::string out;
+  read_file_into(path, out, max_bytes);
+  return out;
+}
+
+void read_file_into(const std::filesystem::path& path, std::string& out, std::uint64_t max_bytes) {
+  out.clear();
+  const std::string& name = path.native();
   int fd = ::open(name.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw_no_input(name, std::string("cannot open: ") + std::strerror(errno));
   struct stat st {};
@@ -26,7 +33,6 @@ std::string read_file(const std::filesystem::path& path, std::uint64_t max_bytes
     throw_data_error(name, "", "file is " + std::to_string(st.st_size) + " bytes, above the limit of " +
                                    std::to_string(max_bytes));
   }
-  std::string out;
   out.resize(static_cast<std::size_t>(st.st_size));
   std::size_t got = 0;
   while (got < out.size()) {
@@ -42,7 +48,6 @@ std::string read_file(const std::filesystem::path& path, std::uint64_t max_bytes
   }
   out.resize(got);
   ::close(fd);
-  return out;
 }
 
 void write_file_atomic(const std::filesystem::path& path, std::string_view data) {

@@ -12,6 +12,9 @@ namespace dmoe {
 // max_bytes bounds the size (Error(kDataErr) above it).
 std::string read_file(const std::filesystem::path& path,
                       std::uint64_t max_bytes = std::uint64_t{1} << 34);
+// Same, into `out` (its capacity is reused: hot path for per-frame reads).
+void read_file_into(const std::filesystem::path& path, std::string& out,
+                    std::uint64_t max_bytes = std::uint64_t{1} << 34);
 
 // Writes `data` to `path` atomically: a temp file beside it, fsync, rename, fsync
 // of the directory. Nothing is ever half-written under the final name.
