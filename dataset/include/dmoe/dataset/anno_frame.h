@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace dmoe::dataset {
@@ -35,6 +36,7 @@ const char* box_class_name(BoxClass c);  // the on-disk strings: "ego_vehicle", 
 
 // carla.TrafficLightState (reference §2.3): an integer on disk.
 enum class TrafficLightState : int { kRed = 0, kYellow = 1, kGreen = 2, kOff = 3, kUnknown = 4 };
+const char* traffic_light_state_name(TrafficLightState s);  // "Red", "Yellow", "Green", "Off", "Unknown"
 
 // CARLA VehicleLightState bits (reference §2.3).
 namespace light_bits {
@@ -42,6 +44,10 @@ inline constexpr std::uint32_t kPosition = 1, kLowBeam = 2, kHighBeam = 4, kBrak
                                kRightBlinker = 16, kLeftBlinker = 32, kReverse = 64, kFog = 128,
                                kInterior = 256, kSpecial1 = 512, kSpecial2 = 1024;
 }
+
+// True for the CARLA 0.9.15 blueprints with special_type 'emergency' (reference §2.3):
+// ambulance, firetruck, both police chargers. No flag is stored in the data.
+bool is_emergency_vehicle_type(std::string_view type_id);
 
 struct Weather {
   double cloudiness = 0, precipitation = 0, precipitation_deposits = 0, wind_intensity = 0,
