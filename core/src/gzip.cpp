@@ -52,9 +52,12 @@ bool is_gzip(std::string_view data) {
 }
 
 void gunzip_into(std::string_view gz, std::string_view source, std::string& out, std::uint64_t max_out) {
-  out.clear();
-  if (gz.empty()) gzip_error(source, "empty input, not a gzip stream");
-  if (!is_gzip(gz)) gzip_error(source, "not a gzip stream (bad magic bytes)");
+  // `out` is not cleared first: resizing it to about its previous size (the
+  // next frame of a clip) then costs no zero-fill.
+  if (gz.empty() || !is_gzip(gz)) {
+    out.clear();
+    gzip_error(source, gz.empty() ? "empty input, not a gzip stream" : "not a gzip stream (bad magic bytes)");
+  }
   libdeflate_decompressor* d = thread_decompressor();
   const auto* base = reinterpret_cast<const unsigned char*>(gz.data());
   // ISIZE of the last member: exact for the usual single-member file.
@@ -66,10 +69,12 @@ void gunzip_into(std::string_view gz, std::string_view source, std::string& out,
   while (in_pos < gz.size()) {
     const std::size_t remaining = gz.size() - in_pos;
     if (member > 0 && !is_gzip(gz.substr(in_pos))) {
+      out.clear();
       gzip_error(source, "trailing garbage after gzip member " + std::to_string(member) + " at byte " +
                              std::to_string(in_pos));
     }
     if (remaining < kGzipMinMember) {
+      out.clear();
       gzip_error(source, "truncated gzip stream: " + std::to_string(remaining) + " bytes at byte " +
                              std::to_string(in_pos) + " cannot hold a member");
     }

@@ -13,6 +13,7 @@
 #include "dmoe/core/json.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -160,8 +161,20 @@ class Parser {
   void run();
 
  private:
-  [[noreturn]] void fail(const char* at, const std::string& what) const;
-  [[noreturn]] void fail_unexpected(const char* at, const char* expected) const;
+  [[noreturn]] [[gnu::cold]] [[gnu::noinline]] void fail(const char* at, const std::string& what) const;
+  [[noreturn]] [[gnu::cold]] [[gnu::noinline]] void fail_unexpected(const char* at, const char* expected) const;
+
+  // The scratch stack is used through a raw top pointer: each node is written
+  // in place (no 16-byte temporary to reload, which stalls store forwarding).
+  Node* push() {
+    if (top_ == cap_) [[unlikely]] grow();
+    return base_ + top_++;
+  }
+  [[gnu::noinline]] void grow() {
+    d_.scratch.resize(std::max<std::size_t>(1024, d_.scratch.size() * 2));
+    base_ = d_.scratch.data();
+    cap_ = d_.scratch.size();
+  }
 
   // Skips JSON whitespace (space, tab, LF, CR). Relies on the NUL that
   // std::string keeps after the last character.
@@ -194,10 +207,14 @@ class Parser {
   char* parse_string(char* p, Node& out);  // p: after the opening quote
   char* parse_escaped(char* start, char* p, Node& out);
   char* parse_number(char* p, Node& out);
+  char* scan_digits(char* p, std::uint64_t& w) const;
+  [[gnu::noinline]] char* parse_double_slow(char* start, char* p, char* int_begin, bool neg, Node& out);
   char* parse_literal(char* p, Node& out);
   void close_container();
 
   detail::DocState& d_;
+  Node* base_ = nullptr;
+  std::size_t top_ = 0, cap_ = 0;
   char* begin_;
   char* end_;
   std::size_t max_depth_;
@@ -361,6 +378,131 @@ char* Parser::parse_escaped(char* start, char* p, Node& out) {
   }
 }
 
+namespace {
+
+// Value of eight ASCII digits loaded little endian (the first digit is the
+// low byte). A digit byte is 0x30..0x39: high nibble 3, and still 3 after +6.
+// Pairs, then quads, then the octet, each step one multiply.
+inline std::uint64_t parse_eight_word(std::uint64_t word) {
+  std::uint64_t v = word - 0x3030303030303030ull;
+  v = (v * 10 + (v >> 8)) & 0x00FF00FF00FF00FFull;       // 16-bit lanes: 2 digits
+  v = (v * 100 + (v >> 16)) & 0x0000FFFF0000FFFFull;     // 32-bit lanes: 4 digits
+  return (v * 10000 + (v >> 32)) & 0xFFFFFFFFull;          // 8 digits
+}
+
+// Exact powers of ten as doubles (10^22 is the largest exact one).
+constexpr double kPow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                               1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+// Correctly rounded w / 10^k for 1 <= k <= 54 and any w < 2^64, in integer
+// arithmetic: w / 10^k = (w / 5^k) * 2^-k, and 1 / 5^k is held as the
+// truncated 128-bit M_k = floor(2^(127 + L_k) / 5^k), L_k = bit length of 5^k
+// (so 2^127 < M_k < 2^128). The normalized product T = (w << lz) * M_k is at
+// most 2^64 below the exact one; its top 64 bits give the 53-bit mantissa,
+// the 11 bits below decide the rounding. Only when those bits sit within the
+// error of the halfway point does the caller fall back to std::from_chars.
+__extension__ typedef unsigned __int128 u128;
+
+struct Reciprocal {
+  std::uint64_t hi = 0, lo = 0;
+  int bits = 0;  // L_k
+};
+
+constexpr int kMaxDivideExp = 54;  // 5^54 < 2^126 keeps the long division below in u128
+
+constexpr std::array<Reciprocal, kMaxDivideExp + 1> make_reciprocals() {
+  std::array<Reciprocal, kMaxDivideExp + 1> t{};
+  u128 p5 = 1;
+  for (int k = 1; k <= kMaxDivideExp; ++k) {
+    p5 *= 5;
+    int len = 0;
+    for (u128 x = p5; x != 0; x >>= 1) ++len;
+    // Long division of 2^(127 + len) (a one, then 127 + len zeros) by 5^k.
+    u128 q = 0;
+    u128 r = 0;
+    for (int i = 0; i <= 127 + len; ++i) {
+      r = r * 2 + (i == 0 ? 1 : 0);  // r < 2 * 5^k < 2^127
+      q <<= 1;
+      if (r >= p5) {
+        r -= p5;
+        q |= 1;
+      }
+    }
+    t[static_cast<std::size_t>(k)] = Reciprocal{static_cast<std::uint64_t>(q >> 64), static_cast<std::uint64_t>(q), len};
+  }
+  return t;
+}
+constexpr std::array<Reciprocal, kMaxDivideExp + 1> kReciprocals = make_reciprocals();
+
+inline bool divide_pow10(std::uint64_t w, long k, double& out) {
+  const Reciprocal& m = kReciprocals[static_cast<std::size_t>(k)];
+  const int lz = std::countl_zero(w);
+  const std::uint64_t wn = w << lz;
+  const u128 lo = static_cast<u128>(wn) * m.lo;
+  const u128 u = static_cast<u128>(wn) * m.hi + (lo >> 64);  // floor(T / 2^64); exact value is in [u, u + 2)
+  int s;
+  std::uint64_t h, rest;
+  if (static_cast<std::uint64_t>(u >> 127) != 0) {
+    s = 0;
+    h = static_cast<std::uint64_t>(u >> 64);
+    rest = static_cast<std::uint64_t>(u);
+  } else {
+    s = 1;
+    h = static_cast<std::uint64_t>(u >> 63);
+    rest = static_cast<std::uint64_t>(u) << 1;
+  }
+  const std::uint64_t dropped = h & 0x7FF;
+  // The error (< 4 units of `rest`) could straddle the midpoint 0x400:0.
+  if ((dropped == 0x400 && rest < 4) || (dropped == 0x3FF && rest > ~std::uint64_t{0} - 4)) return false;
+  std::uint64_t mant = (h >> 11) + (dropped >= 0x400 ? 1 : 0);
+  int e = 12 - s - static_cast<int>(k) - lz - m.bits;  // value = mant * 2^e
+  if ((mant >> 53) != 0) {
+    mant >>= 1;
+    ++e;
+  }
+  const std::uint64_t bits = (static_cast<std::uint64_t>(e + 52 + 1023) << 52) | (mant & ((std::uint64_t{1} << 52) - 1));
+  std::memcpy(&out, &bits, 8);
+  return true;
+}
+
+}  // namespace
+
+// 10^n as integers, n = 0..8.
+constexpr std::uint64_t kPow10Int[9] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000};
+
+// Accumulates a run of digits into w (wrapping past 19 digits: the caller
+// checks the digit count before trusting w). Eight bytes at a time; the last
+// partial group is parsed without a per-digit loop: its non-digit tail is
+// shifted out and replaced by leading '0's, which do not change the value.
+inline char* Parser::scan_digits(char* p, std::uint64_t& w) const {
+  if constexpr (kLittle) {
+    while (end_ - p >= 8) {
+      std::uint64_t x = load8(p);
+      // Non-zero bytes mark non-digits; a carry out of a byte >= 0xFA only
+      // pollutes later bytes, so the lowest marked byte is exact.
+      const std::uint64_t t = ((x & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull) |
+                              (((x + 0x0606060606060606ull) & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull);
+      if (t == 0) {
+        w = w * 100000000ull + parse_eight_word(x);
+        p += 8;
+        continue;
+      }
+      const unsigned n = static_cast<unsigned>(std::countr_zero(t)) >> 3;  // leading digits, 0..7
+      if (n != 0) {
+        x = (x << (64 - 8 * n)) | (0x3030303030303030ull >> (8 * n));
+        w = w * kPow10Int[n] + parse_eight_word(x);
+        p += n;
+      }
+      return p;
+    }
+  }
+  while (is_digit(*p)) {
+    w = w * 10 + static_cast<unsigned>(*p - '0');
+    ++p;
+  }
+  return p;
+}
+
 char* Parser::parse_number(char* p, Node& out) {
   char* const start = p;
   const bool neg = (*p == '-');
@@ -376,42 +518,40 @@ char* Parser::parse_number(char* p, Node& out) {
       fail(start, "invalid literal (expected -Infinity)");
     }
   }
-  std::uint64_t mant = 0;
+  std::uint64_t w = 0;
   char* const int_begin = p;
   if (*p == '0') {
     ++p;
     if (is_digit(*p)) fail(start, "leading zeros are not allowed in numbers");
   } else if (is_digit(*p)) {
-    do {
-      mant = mant * 10 + static_cast<unsigned>(*p - '0');
-      ++p;
-    } while (is_digit(*p) && p - int_begin < 19);
-    while (is_digit(*p)) ++p;
+    p = scan_digits(p, w);
   } else {
     fail(start, "invalid number: expected a digit");
   }
   const std::ptrdiff_t int_digits = p - int_begin;
-  bool integer = true;
+  out.type = Type::kNumber;
+  std::ptrdiff_t frac_digits = 0;
+  long exp10 = 0;
+  std::ptrdiff_t sig_digits = int_digits;  // digits that went into w (bounds its overflow)
   if (*p == '.') {
     ++p;
-    if (!is_digit(*p)) fail(p, "invalid number: expected a digit after '.'");
-    while (is_digit(*p)) ++p;
-    integer = false;
-  }
-  if (*p == 'e' || *p == 'E') {
-    ++p;
-    if (*p == '+' || *p == '-') ++p;
-    if (!is_digit(*p)) fail(p, "invalid number: expected a digit in the exponent");
-    while (is_digit(*p)) ++p;
-    integer = false;
-  }
-  out.type = Type::kNumber;
-  if (integer && int_digits <= 18) {
-    out.flags = Node::kIntegerFlag;
-    out.u.i = neg ? -static_cast<std::int64_t>(mant) : static_cast<std::int64_t>(mant);
-    return p;
-  }
-  if (integer) {
+    char* const frac_begin = p;
+    if (w == 0) {
+      while (*p == '0') ++p;  // 0.000123: leading zeros carry no significance
+      sig_digits = 0;
+    }
+    char* const sig_begin = p;
+    p = scan_digits(p, w);
+    frac_digits = p - frac_begin;
+    sig_digits += p - sig_begin;
+    if (frac_digits == 0) fail(p, "invalid number: expected a digit after '.'");
+  } else if (*p != 'e' && *p != 'E') {
+    // An integer.
+    if (int_digits <= 18) {
+      out.flags = Node::kIntegerFlag;
+      out.u.i = neg ? -static_cast<std::int64_t>(w) : static_cast<std::int64_t>(w);
+      return p;
+    }
     std::int64_t v = 0;
     const auto r = std::from_chars(start, p, v);
     if (r.ec == std::errc() && r.ptr == p) {
@@ -420,7 +560,45 @@ char* Parser::parse_number(char* p, Node& out) {
       return p;
     }
     // Beyond int64: a double, as Python's float(int) would give.
+    return parse_double_slow(start, p, int_begin, neg, out);
   }
+  if (*p == 'e' || *p == 'E') {
+    ++p;
+    bool eneg = false;
+    if (*p == '+' || *p == '-') eneg = (*p++ == '-');
+    if (!is_digit(*p)) fail(p, "invalid number: expected a digit in the exponent");
+    do {
+      if (exp10 < 100000) exp10 = exp10 * 10 + (*p - '0');
+      ++p;
+    } while (is_digit(*p));
+    if (eneg) exp10 = -exp10;
+  }
+  out.flags = 0;
+  // Clinger's fast path: mantissa and 10^|q| are exact doubles, so one IEEE
+  // multiply or divide gives the correctly rounded result.
+  if (sig_digits <= 19) {
+    const long q = exp10 - static_cast<long>(frac_digits);
+    if (w == 0) {
+      out.u.d = neg ? -0.0 : 0.0;
+      return p;
+    }
+    if (w <= (std::uint64_t{1} << 53) && q >= -22 && q <= 22) {
+      const double m = static_cast<double>(w);
+      const double d = q < 0 ? m / kPow10[-q] : m * kPow10[q];
+      out.u.d = neg ? -d : d;
+      return p;
+    }
+    // Up to 19 digits (most anno floats: 16-17 digit reprs of float32 values).
+    double d;
+    if (q >= -kMaxDivideExp && q <= -1 && divide_pow10(w, -q, d)) {
+      out.u.d = neg ? -d : d;
+      return p;
+    }
+  }
+  return parse_double_slow(start, p, int_begin, neg, out);
+}
+
+char* Parser::parse_double_slow(char* start, char* p, char* int_begin, bool neg, Node& out) {
   out.flags = 0;
   double d = 0;
   const auto r = std::from_chars(start, p, d);
@@ -516,38 +694,37 @@ char* Parser::parse_literal(char* p, Node& out) {
 void Parser::close_container() {
   const Frame f = d_.frames.back();
   d_.frames.pop_back();
-  std::vector<Node>& s = d_.scratch;
-  const std::size_t n = s.size() - f.begin;
+  const std::size_t n = top_ - f.begin;
   Node node;
   node.type = f.is_object ? Type::kObject : Type::kArray;
   node.size = static_cast<std::uint32_t>(f.is_object ? n / 2 : n);
   if (n != 0) {
     Node* dst = d_.arena.alloc(n);
-    std::memcpy(static_cast<void*>(dst), s.data() + f.begin, n * sizeof(Node));
+    std::memcpy(static_cast<void*>(dst), base_ + f.begin, n * sizeof(Node));
     node.u.kids = dst;
     d_.nodes += n;
   } else {
     node.u.kids = nullptr;
   }
-  s.resize(f.begin);
-  s.push_back(node);
+  top_ = f.begin;
+  *push() = node;
 }
 
 void Parser::run() {
-  std::vector<Node>& scratch = d_.scratch;
   std::vector<Frame>& frames = d_.frames;
-  scratch.clear();
   frames.clear();
+  base_ = d_.scratch.data();
+  cap_ = d_.scratch.size();
+  top_ = 0;
   d_.nodes = 0;
   char* p = skip_ws(begin_);
   if (p >= end_) fail(p, "empty document, expected a value");
 
-value : {
-  Node node;
+value:
   switch (*p) {
     case '{':
       if (frames.size() >= max_depth_) fail(p, "nesting deeper than " + std::to_string(max_depth_) + " levels");
-      frames.push_back(Frame{static_cast<std::uint32_t>(scratch.size()), true});
+      frames.push_back(Frame{static_cast<std::uint32_t>(top_), true});
       p = skip_ws(p + 1);
       if (*p == '}') {
         ++p;
@@ -557,7 +734,7 @@ value : {
       goto key;
     case '[':
       if (frames.size() >= max_depth_) fail(p, "nesting deeper than " + std::to_string(max_depth_) + " levels");
-      frames.push_back(Frame{static_cast<std::uint32_t>(scratch.size()), false});
+      frames.push_back(Frame{static_cast<std::uint32_t>(top_), false});
       p = skip_ws(p + 1);
       if (*p == ']') {
         ++p;
@@ -566,7 +743,7 @@ value : {
       }
       goto value;
     case '"':
-      p = parse_string(p + 1, node);
+      p = parse_string(p + 1, *push());
       break;
     case '-':
     case '0':
@@ -579,14 +756,12 @@ value : {
     case '7':
     case '8':
     case '9':
-      p = parse_number(p, node);
+      p = parse_number(p, *push());
       break;
     default:
-      p = parse_literal(p, node);
+      p = parse_literal(p, *push());
       break;
   }
-  scratch.push_back(node);
-}
 
 after_value:
   if (frames.empty()) goto done;
@@ -610,25 +785,22 @@ after_value:
     fail_unexpected(p, obj ? "',' or '}' after an object member" : "',' or ']' after an array element");
   }
 
-key : {
+key:
   if (*p != '"') fail_unexpected(p, "a string key");
-  Node k;
-  p = parse_string(p + 1, k);
-  scratch.push_back(k);
+  p = parse_string(p + 1, *push());
   p = skip_ws(p);
   if (*p != ':') fail_unexpected(p, "':' after an object key");
   p = skip_ws(p + 1);
   goto value;
-}
 
 done:
   p = skip_ws(p);
   if (p < end_) fail_unexpected(p, "the end of input after the JSON value");
   Node* r = d_.arena.alloc(1);
-  *r = scratch.back();
+  *r = base_[top_ - 1];
   d_.root = r;
   d_.nodes += 1;
-  scratch.clear();
+  top_ = 0;
 }
 
 }  // namespace

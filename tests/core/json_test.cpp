@@ -2,9 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <charconv>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <random>
 #include <string>
+#include <vector>
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
@@ -125,6 +129,87 @@ TEST(JsonTest, NumbersAreExact) {
   EXPECT_EQ(a.at(18).as_double(), 0.0);
   EXPECT_EQ(a.at(19).as_int64(), 123456789012345678);
   EXPECT_EQ(a.at(12).as_int64(), 94);  // truncation of a non-integer
+}
+
+// Every fast path (Clinger, x87 extended, SWAR digit scanning) must agree
+// bit for bit with std::from_chars, the correctly rounded reference.
+TEST(JsonTest, NumbersMatchFromCharsBitForBit) {
+  std::mt19937_64 rng(12345);
+  std::vector<std::string> numbers;
+  char buf[64];
+  // Shortest round-trip reprs of random doubles and of float32 values (the
+  // bulk of anno files), plus fixed notation like Python's repr for small exponents.
+  for (int i = 0; i < 20000; ++i) {
+    const double mag = std::pow(10.0, std::uniform_real_distribution<double>(-25, 25)(rng));
+    const double d = (rng() & 1 ? -mag : mag) * std::uniform_real_distribution<double>(1, 10)(rng);
+    auto r = std::to_chars(buf, buf + sizeof buf, d);
+    numbers.emplace_back(buf, r.ptr);
+    const float f = static_cast<float>(d);
+    r = std::to_chars(buf, buf + sizeof buf, static_cast<double>(f), std::chars_format::fixed);
+    if (r.ec == std::errc() && r.ptr - buf < 40) numbers.emplace_back(buf, r.ptr);
+    r = std::to_chars(buf, buf + sizeof buf, static_cast<double>(f));
+    numbers.emplace_back(buf, r.ptr);
+  }
+  // Random digit strings of 1..20 digits with a point and an exponent, and
+  // near-halfway cases: 17 significant digits ending in 5 or 49999/50001.
+  for (int i = 0; i < 20000; ++i) {
+    std::string digits;
+    const int nd = 1 + static_cast<int>(rng() % 20);
+    for (int k = 0; k < nd; ++k) digits += static_cast<char>('0' + rng() % 10);
+    if (digits[0] == '0') digits[0] = '1';
+    const int point = static_cast<int>(rng() % (nd + 1));
+    std::string s = digits.substr(0, point == 0 ? 1 : point);
+    if (point < nd) {
+      s += '.';
+      s += digits.substr(point == 0 ? 1 : point);
+    }
+    if (s.back() == '.') s += '0';
+    if (rng() % 3 == 0) {
+      s += 'e';
+      s += std::to_string(static_cast<int>(rng() % 90) - 60);
+    }
+    numbers.push_back(s);
+  }
+  for (int i = 0; i < 20000; ++i) {
+    const double d = std::pow(10.0, std::uniform_real_distribution<double>(-36, 18)(rng));
+    const double next = std::nextafter(d, 1e300);
+    // Decimals of 17..19 digits at (or within an ulp of) the midpoint of two
+    // doubles: the hard cases for the extended-precision path.
+    const long double mid = (static_cast<long double>(d) + static_cast<long double>(next)) / 2;
+    for (const char* fmt : {"%.19Lg", "%.18Lg", "%.17Lg", "%.25Lg"}) {
+      std::snprintf(buf, sizeof buf, fmt, mid);
+      numbers.emplace_back(buf);
+    }
+    std::snprintf(buf, sizeof buf, "%.17g", d);
+    numbers.emplace_back(buf);
+  }
+  // Leading zeros do not count against the 19-digit fast paths.
+  for (const char* n : {"0.0006307855364866555", "-0.00000000000000000001234567890123456789", "0.1234567890123456789",
+                        "0.01234567890123456789", "9999999999999999999.0", "0.9999999999999999999e-40",
+                        "18446744073709551615.5", "1.8446744073709551615", "6.123233995736766e-17"}) {
+    numbers.emplace_back(n);
+  }
+  std::string text = "[";
+  for (std::size_t i = 0; i < numbers.size(); ++i) {
+    if (i) text += ",\n  ";
+    text += numbers[i];
+  }
+  text += "]";
+  Document doc = parse(text);
+  ASSERT_EQ(doc.root().size(), numbers.size());
+  std::size_t mismatches = 0;
+  for (std::size_t i = 0; i < numbers.size(); ++i) {
+    double want = 0;
+    const std::string& s = numbers[i];
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), want);
+    ASSERT_EQ(r.ec, std::errc()) << s;
+    const double got = doc.root().at(i).as_double();
+    std::uint64_t a, b;
+    std::memcpy(&a, &got, 8);
+    std::memcpy(&b, &want, 8);
+    if (a != b && ++mismatches < 10) ADD_FAILURE() << s << ": got " << got << " want " << want;
+  }
+  EXPECT_EQ(mismatches, 0u);
 }
 
 TEST(JsonTest, StringEscapesAndUtf8) {
