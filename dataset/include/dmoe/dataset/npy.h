@@ -1,0 +1,62 @@
+// numpy .npy files (format versions 1.0, 2.0, 3.0): magic "\x93NUMPY", version,
+// little-endian header length (2 bytes in v1, 4 in v2/v3), then a Python dict
+// literal {'descr': ..., 'fortran_order': ..., 'shape': (...), } padded with
+// spaces and a newline. Object arrays (descr "|O") carry a pickle as payload
+// (decoded with the safe PickleDecoder, never executed); numeric arrays a raw
+// buffer.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dmoe/dataset/byte_source.h"
+#include "dmoe/dataset/pickle.h"
+
+namespace dmoe::dataset {
+
+class ZipArchive;
+
+struct NpyHeader {
+  int major = 1, minor = 0;
+  std::string descr;  // e.g. "|O", "<f8", "<i4", "|b1"
+  bool fortran_order = false;
+  std::vector<std::uint64_t> shape;
+  std::size_t header_bytes = 0;  // magic + version + length + dict text: offset of the payload
+
+  bool is_object() const { return descr == "|O" || descr == "O" || descr == "<O" || descr == ">O"; }
+  // Product of the shape (1 for a scalar); Error when it overflows.
+  std::uint64_t element_count(std::string_view source) const;
+};
+
+// Parses the header at the start of `data` (the payload may follow).
+NpyHeader parse_npy_header(std::string_view data, std::string_view source);
+// Reads exactly the header bytes from a stream.
+NpyHeader read_npy_header(ByteSource& in, std::string_view source);
+
+// A numeric array: the raw payload plus its element type.
+struct NpyArray {
+  NpyHeader header;
+  char kind = 'f';          // 'f' float, 'i' signed, 'u' unsigned, 'b' bool
+  std::size_t itemsize = 8;  // bytes per element
+  bool big_endian = false;
+  std::string data;          // element_count * itemsize bytes
+
+  std::size_t size() const { return itemsize ? data.size() / itemsize : 0; }
+  double as_double(std::size_t i) const;        // any kind, converted
+  std::int64_t as_int(std::size_t i) const;      // integer/bool kinds (floats truncated)
+  std::vector<double> to_doubles() const;
+};
+
+// A numeric .npy (Error(kDataErr) for object/structured/string dtypes).
+NpyArray read_npy(std::string_view npy_bytes, std::string_view source);
+NpyArray read_npy(ByteSource& in, std::string_view source);
+
+// An object-array member of an .npz: header checked, payload decoded by the
+// safe pickle decoder in two streaming passes (memo pre-scan, then decode), so
+// the member is never held in memory whole. `source` names the file in errors.
+PickleDoc read_npz_object_member(const ZipArchive& zip, std::string_view member,
+                                 const PickleLimits& limits, NpyHeader* header_out = nullptr);
+
+}  // namespace dmoe::dataset
