@@ -4,6 +4,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <unordered_map>
 
 #include "dmoe/core/error.h"
 #include "dmoe/dataset/npy.h"
@@ -52,10 +53,11 @@ class Converter {
       for (auto d : a.shape) s += (s.empty() ? "" : ", ") + std::to_string(d);
       fail("arr", "expected shape (N, 2) of (road_id, road_dict) rows, got (" + s + ")");
     }
+    count_point_list_uses(a.data, rows);
     std::map<std::int32_t, std::size_t> seen;  // road id -> index in map.roads
     for (std::size_t r = 0; r < rows; ++r) {
-      const std::size_t i0 = a.fortran_order ? r : 2 * r;
-      const std::size_t i1 = a.fortran_order ? r + rows : 2 * r + 1;
+      // numpy pickles object elements in logical (C) order even for Fortran arrays.
+      const std::size_t i0 = 2 * r, i1 = 2 * r + 1;
       const PyValue id = doc_.at(a.data, i0), dict = doc_.at(a.data, i1);
       const std::string row = "arr[" + std::to_string(r) + "]";
       const std::int32_t road_id = to_i32(id, row + "[0]", "road id");
@@ -74,6 +76,32 @@ class Converter {
   }
 
  private:
+  // A Points list may be reachable from several segments (v0.0.3 maps repeat
+  // the same segment dicts, which pickle shares through the memo). Count the
+  // uses first, so each list is freed only after its last conversion. Lenient:
+  // the conversion itself reports malformed structure.
+  void count_point_list_uses(PyValue rows_list, std::size_t rows) {
+    if (!rows_list.is(PyType::kList) || doc_.size(rows_list) < 2 * rows) return;
+    for (std::size_t r = 0; r < rows; ++r) {
+      const PyValue road = doc_.at(rows_list, 2 * r + 1);
+      if (!road.is(PyType::kDict)) continue;
+      for (std::size_t i = 0; i < doc_.size(road); ++i) {
+        const PyValue lane = doc_.value_at(road, i);
+        if (!doc_.key_at(road, i).is(PyType::kInt) || !lane.is(PyType::kList)) continue;
+        for (std::size_t k = 0; k < doc_.size(lane); ++k) {
+          const PyValue seg = doc_.at(lane, k);
+          if (!seg.is(PyType::kDict)) continue;
+          if (const auto pts = doc_.get(seg, std::string_view("Points")); pts && pts->is(PyType::kList))
+            ++uses_[doc_.identity(*pts)];
+        }
+      }
+    }
+  }
+  void release_after_use(PyValue pts) {
+    auto it = uses_.find(doc_.identity(pts));
+    if (it == uses_.end() || --it->second == 0) doc_.release(pts);
+  }
+
   [[noreturn]] void fail(const std::string& field, const std::string& msg) const {
     throw Error(ExitCode::kDataErr, source_, field, msg);
   }
@@ -207,7 +235,7 @@ class Converter {
           for (std::size_t i = 0; i < view.size; ++i) seg.is_junction[i] = view.flag(i) ? 1 : 0;
         }
       }
-      doc_.release(pts);  // the map owns the points now
+      release_after_use(pts);  // the map owns the points now
       return;
     }
     const std::size_t n = doc_.size(pts);
@@ -235,7 +263,7 @@ class Converter {
         if (k == 3) seg.is_junction.push_back(junction ? 1 : 0);
       }
     }
-    doc_.release(pts);
+    release_after_use(pts);
   }
 
   LaneSegment convert_segment(PyValue d, const std::string& path) {
@@ -298,6 +326,7 @@ class Converter {
   const std::string& source_;
   const MapLoadOptions& opt_;
   std::size_t duplicates_ = 0;
+  std::unordered_map<std::uint64_t, std::size_t> uses_;  // Points list identity -> remaining uses
 };
 
 }  // namespace

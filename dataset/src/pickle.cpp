@@ -498,6 +498,15 @@ void PickleDoc::release(PyValue list) {
   l.demoted = true;
 }
 
+std::uint64_t PickleDoc::identity(PyValue v) const {
+  switch (v.tag_) {
+    case PyValue::Tag::kList: return (std::uint64_t{1} << 62) | (v.u_ + 1);
+    case PyValue::Tag::kDict: return (std::uint64_t{2} << 62) | (v.u_ + 1);
+    case PyValue::Tag::kNdArray: return (std::uint64_t{3} << 62) | (v.u_ + 1);
+    default: return 0;
+  }
+}
+
 bool PickleDoc::equal(PyValue a, PyValue b) const { return equal_rec(a, b, 0); }
 
 bool PickleDoc::equal_rec(PyValue a, PyValue b, std::size_t depth) const {

@@ -106,7 +106,10 @@ struct NdArrayView {
   std::vector<std::int64_t> shape;
   std::string dtype;        // byte order + type code, e.g. "|O8", "<f8"
   bool fortran_order = false;
-  PyValue data;             // object dtype: a list of elements; numeric: bytes
+  // Object dtype: a list of the elements in C (row-major) order — numpy
+  // pickles the logical order even for Fortran arrays. Numeric: raw bytes in
+  // memory order (Fortran when fortran_order).
+  PyValue data;
   bool is_object() const { return dtype.size() >= 2 && dtype[1] == 'O'; }
 };
 
@@ -158,8 +161,12 @@ class PickleDoc {
   PointListView point_list(PyValue list) const;
   bool is_point_list(PyValue list) const;
   // Frees a list's storage once a consumer has copied what it needs; values
-  // previously obtained from it become invalid and the list reads as empty.
+  // previously obtained from it become invalid and the list (which may be
+  // reachable from several places through the memo) reads as empty.
   void release(PyValue list);
+  // Identity of a list/dict/ndarray object (Python's id()), 0 for other values:
+  // lets consumers notice objects reachable along several paths.
+  std::uint64_t identity(PyValue v) const;
 
   // Python-like repr (cycles print as [...] / {...}; nesting beyond max_depth as ...).
   std::string repr(PyValue v) const;
