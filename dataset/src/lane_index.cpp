@@ -47,9 +47,15 @@ bool better(const Cand& a, const Cand& b) {
   return a.edge < b.edge;
 }
 
+// sqrt(dx² + dy²): map coordinates are far from overflow, and std::hypot's
+// extra care costs several times more on this hot path.
+inline double dist2d(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }
+
 struct Filter {
+  bool any() const { return heading || z; }
   bool heading = false;
   double heading_deg = 0, tolerance = 180;
+  double hx = 1, hy = 0, cos_tol = -1;  // unit query heading, cos(tolerance)
   bool z = false;
   double z_value = 0, max_dz = 0;
 };
@@ -89,8 +95,9 @@ struct LaneIndex::Impl {
   std::vector<CenterSeg> segs;
   std::vector<Chunk> chunks;
   std::vector<double> rep;  // x, y per chunk
+  std::vector<float> crad;  // per chunk: max distance from rep to its geometry
   double radius = 0;        // R
-  std::size_t vertices = 0, skipped = 0;
+  std::size_t vertices = 0, skipped = 0, invalid = 0;
   Adaptor adaptor{this};
   std::unique_ptr<Tree> tree;
 
@@ -102,7 +109,7 @@ struct LaneIndex::Impl {
     const auto& P = segs[s].seg->points;
     if (i + 1 < P.size()) {
       const double dx = P[i + 1].x - P[i].x, dy = P[i + 1].y - P[i].y;
-      const double len = std::hypot(dx, dy);
+      const double len = dist2d(dx, dy);
       if (len > 1e-12) {
         hx = dx / len;
         hy = dy / len;
@@ -116,10 +123,20 @@ struct LaneIndex::Impl {
   }
 
   bool passes(const Filter& f, std::uint32_t s, std::uint32_t i, double t) const {
-    if (f.heading) {
-      double hx, hy, h;
-      edge_dir(s, i, hx, hy, h);
-      if (LaneIndex::heading_difference_deg(h, f.heading_deg) > f.tolerance) return false;
+    if (f.heading && f.tolerance < 180.0) {
+      // |heading difference| <= tolerance  <=>  cos(difference) >= cos(tolerance)
+      const auto& P = segs[s].seg->points;
+      double dx = 0, dy = 0, len = 0;
+      if (i + 1 < P.size()) {
+        dx = P[i + 1].x - P[i].x;
+        dy = P[i + 1].y - P[i].y;
+        len = dist2d(dx, dy);
+      }
+      if (len > 1e-12) {
+        if (dx * f.hx + dy * f.hy < f.cos_tol * len) return false;
+      } else if (LaneIndex::heading_difference_deg(P[i].yaw, f.heading_deg) > f.tolerance) {
+        return false;
+      }
     }
     if (f.z) {
       const auto& P = segs[s].seg->points;
@@ -134,12 +151,12 @@ struct LaneIndex::Impl {
     const auto& P = segs[c.seg].seg->points;
     if (c.nedges == 0) {
       Cand k;
-      k.dist = std::hypot(qx - P[c.edge].x, qy - P[c.edge].y);
+      k.dist = dist2d(qx - P[c.edge].x, qy - P[c.edge].y);
       k.seg = c.seg;
       k.edge = c.edge;
       k.px = P[c.edge].x;
       k.py = P[c.edge].y;
-      if (better(k, best) && passes(f, c.seg, c.edge, 0)) best = k;
+      if (better(k, best) && (!f.any() || passes(f, c.seg, c.edge, 0))) best = k;
       return;
     }
     const double t0 = c.nsub > 1 ? static_cast<double>(c.sub) / c.nsub : 0.0;
@@ -154,11 +171,11 @@ struct LaneIndex::Impl {
       Cand k;
       k.px = a.x + t * dx;
       k.py = a.y + t * dy;
-      k.dist = std::hypot(qx - k.px, qy - k.py);
+      k.dist = dist2d(qx - k.px, qy - k.py);
       k.seg = c.seg;
       k.edge = e;
       k.t = t;
-      if (better(k, best) && passes(f, c.seg, e, t)) best = k;
+      if (better(k, best) && (!f.any() || passes(f, c.seg, e, t))) best = k;
     }
   }
 
@@ -196,9 +213,11 @@ struct LaneIndex::Impl {
     });
     const double cx = 0.5 * (lo_x + hi_x), cy = 0.5 * (lo_y + hi_y);
     double r = 0;
-    for_geometry([&](double x, double y) { r = std::max(r, std::hypot(x - cx, y - cy)); });
+    for_geometry([&](double x, double y) { r = std::max(r, dist2d(x - cx, y - cy)); });
     // Edges lie inside the convex hull of their ends, so r bounds every point of the chunk.
     radius = std::max(radius, r);
+    // Rounded up so the float never understates the true radius.
+    crad.push_back(std::nextafter(static_cast<float>(r), std::numeric_limits<float>::infinity()));
     chunks.push_back({s, edge, nedges, sub, nsub});
     rep.push_back(cx);
     rep.push_back(cy);
@@ -275,7 +294,9 @@ struct LaneIndex::Impl {
     Cand best;
     double bound() const { return std::min(best.dist, max_d) + im->radius + kBoundEps; }
     double worstDist() const { return bound() * bound(); }
-    bool addPoint(double, std::uint32_t i) {
+    bool addPoint(double d2, std::uint32_t i) {
+      // Cheap per-chunk lower bound before the exact evaluation.
+      if (std::sqrt(d2) - im->crad[i] > std::min(best.dist, max_d) + kBoundEps) return true;
       Cand k = best;
       im->eval_chunk(im->chunks[i], qx, qy, *f, k);
       if (k.valid() && k.dist <= max_d) best = k;
@@ -327,6 +348,12 @@ LaneIndex::LaneIndex(const HdMap& map, const LaneIndexOptions& options)
       for (std::size_t si = 0; si < lane.segments.size(); ++si) {
         const LaneSegment& s = lane.segments[si];
         if (!s.is_center() || s.points.empty()) continue;
+        // Non-finite coordinates cannot be indexed (and never occur in real maps).
+        if (!std::all_of(s.points.begin(), s.points.end(),
+                         [](const MapPoint& p) { return std::isfinite(p.x) && std::isfinite(p.y); })) {
+          ++im.invalid;
+          continue;
+        }
         if (options.dedupe) {
           bool dup = false;
           for (std::size_t j = lane_first; j < im.segs.size() && !dup; ++j) dup = segments_identical(*im.segs[j].seg, s);
@@ -358,6 +385,7 @@ std::size_t LaneIndex::segment_count() const { return impl_->segs.size(); }
 std::size_t LaneIndex::vertex_count() const { return impl_->vertices; }
 std::size_t LaneIndex::chunk_count() const { return impl_->chunks.size(); }
 std::size_t LaneIndex::skipped_duplicates() const { return impl_->skipped; }
+std::size_t LaneIndex::skipped_invalid() const { return impl_->invalid; }
 double LaneIndex::chunk_radius() const { return impl_->radius; }
 
 namespace {
@@ -367,6 +395,9 @@ Filter make_filter(const LaneQuery& q, bool with_heading) {
     f.heading = true;
     f.heading_deg = *q.heading_deg;
     f.tolerance = q.heading_tolerance_deg;
+    f.hx = std::cos(f.heading_deg / kRadToDeg);
+    f.hy = std::sin(f.heading_deg / kRadToDeg);
+    f.cos_tol = std::cos(std::min(180.0, std::max(0.0, f.tolerance)) / kRadToDeg);
   }
   if (q.z) {
     f.z = true;
@@ -421,7 +452,7 @@ std::vector<LanePointHit> LaneIndex::points_within(double x, double y, double r)
     const CenterSeg& cs = impl_->segs[c.seg];
     impl_->owned_vertices(c, [&](std::uint32_t v) {
       const MapPoint& p = cs.seg->points[v];
-      const double d = std::hypot(x - p.x, y - p.y);
+      const double d = dist2d(x - p.x, y - p.y);
       if (d <= r) {
         out.push_back({cs.key, cs.seg_index, c.seg, v, d,
                        v < cs.seg->is_junction.size() && cs.seg->is_junction[v] != 0});

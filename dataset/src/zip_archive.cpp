@@ -288,16 +288,20 @@ std::unique_ptr<ZipMemberReader> ZipArchive::open(std::string_view name) const {
 
 std::string ZipArchive::read(std::string_view name) const {
   auto r = open(name);
+  const std::uint64_t declared = r->entry().uncompressed_size;
+  // Grow as data actually arrives: a lying size never allocates up front.
   std::string out;
-  out.resize(static_cast<std::size_t>(r->entry().uncompressed_size));
   std::size_t got = 0;
-  while (got < out.size()) {
+  for (;;) {
+    if (got == out.size()) {
+      const std::uint64_t want =
+          std::min<std::uint64_t>(declared + 1, std::max<std::uint64_t>(2 * out.size(), std::uint64_t{1} << 20));
+      out.resize(static_cast<std::size_t>(std::max<std::uint64_t>(want, got + 1)));
+    }
     const std::size_t k = r->read(out.data() + got, out.size() - got);
     if (k == 0) break;
     got += k;
   }
-  char extra;
-  if (r->read(&extra, 1) != 0) r->fail("inflates beyond its declared size");
   out.resize(got);
   return out;
 }

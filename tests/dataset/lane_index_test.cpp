@@ -386,6 +386,24 @@ TEST(LaneIndexRandom, EmptyMapAndBadOptions) {
   LaneIndexOptions bad;
   bad.chunk_length = 0;
   EXPECT_THROW(LaneIndex(empty, bad), Error);
+  // A centre segment with NaN coordinates is left out, the others still work.
+  HdMap m;
+  Road road;
+  road.id = 1;
+  Lane lane;
+  lane.id = -1;
+  LaneSegment good, nan_seg;
+  good.type = nan_seg.type = LaneMarkingType::kCenter;
+  good.points = {{0, 0, 0, 0, 0, 0}, {1, 0, 0, 0, 0, 0}};
+  nan_seg.points = {{NAN, 0, 0, 0, 0, 0}, {2, 2, 0, 0, 0, 0}};
+  lane.segments = {nan_seg, good};
+  road.lanes.push_back(lane);
+  m.roads.push_back(road);
+  const LaneIndex with_nan(m);
+  EXPECT_EQ(with_nan.skipped_invalid(), 1u);
+  ASSERT_TRUE(with_nan.nearest(0.5, 0.5).has_value());
+  EXPECT_EQ(with_nan.nearest(0.5, 0.5)->segment, 1u);
+  EXPECT_NEAR(with_nan.nearest(0.5, 0.5)->distance, 0.5, 1e-12);
 }
 
 }  // namespace

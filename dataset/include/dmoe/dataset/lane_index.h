@@ -120,6 +120,7 @@ class LaneIndex {
   std::size_t vertex_count() const;    // centre-line points indexed
   std::size_t chunk_count() const;     // kd-tree entries
   std::size_t skipped_duplicates() const;
+  std::size_t skipped_invalid() const;  // centre segments with non-finite x/y, not indexed
   double chunk_radius() const;         // R above, metres
   const HdMap& map() const { return *map_; }
 
