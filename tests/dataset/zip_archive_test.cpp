@@ -87,6 +87,9 @@ np.savez_compressed(os.path.join(out, 'arrays.npz'), x=np.arange(10, dtype='<f8'
                     y=np.array([[1, -2], [3, 4]], dtype='<i4'), h=np.array([1.5, -2.0], dtype='>f4'),
                     arr=np.array([[1, {'a': 2}]], dtype=object))
 np.savez(os.path.join(out, 'stored.npz'), x=np.arange(5, dtype='<i8'))
+for v in (1, 2, 3):
+    with open(os.path.join(out, 'v%d.npy' % v), 'wb') as f:
+        np.lib.format.write_array(f, np.arange(3.0).reshape(3, 1), version=(v, 0))
 with zipfile.ZipFile(os.path.join(out, 'bomb.zip'), 'w', zipfile.ZIP_DEFLATED) as z:
     z.writestr('bomb.bin', b'\0' * 200000000)
 with zipfile.ZipFile(os.path.join(out, 'two.zip'), 'w', zipfile.ZIP_STORED) as z:
@@ -156,6 +159,52 @@ TEST_F(ZipArchiveTest, ReadsNumpyNpzMembers) {
   ZipArchive stored(path("stored.npz"));
   EXPECT_EQ(stored.find("x.npy")->method, 0);
   EXPECT_EQ(read_npy(stored.read("x.npy"), "x").as_int(4), 4);
+}
+
+TEST_F(ZipArchiveTest, NpyHeaderVersionsAndMalformedHeaders) {
+  for (int v = 1; v <= 3; ++v) {
+    std::string name = std::to_string(v);  // (GCC 12 -Wrestrict false positive on "v" + to_string)
+    name.insert(0, 1, 'v');
+    name += ".npy";
+    const std::string bytes = slurp(path(name));
+    const NpyHeader h = parse_npy_header(bytes, "v.npy");
+    EXPECT_EQ(h.major, v);
+    EXPECT_EQ(h.descr, "<f8");
+    EXPECT_EQ(h.shape, (std::vector<std::uint64_t>{3, 1}));
+    EXPECT_EQ(h.header_bytes % 64, 0u);  // numpy aligns the payload
+    EXPECT_EQ(read_npy(bytes, "v.npy").as_double(2), 2.0);
+  }
+  auto header = [](const std::string& dict, char major = 1) {
+    std::string s = "\x93NUMPY";
+    const std::size_t n = dict.size();
+    for (char c : {major, '\0', static_cast<char>(n & 0xff), static_cast<char>((n >> 8) & 0xff)}) s.push_back(c);
+    if (major != 1) s.append(2, '\0');
+    s.append(dict);
+    return s;
+  };
+  const NpyHeader ok = parse_npy_header(header("{'descr': '|O', 'fortran_order': True, 'shape': (7,), }\n"), "x");
+  EXPECT_TRUE(ok.is_object());
+  EXPECT_TRUE(ok.fortran_order);
+  EXPECT_EQ(ok.element_count("x"), 7u);
+  EXPECT_EQ(parse_npy_header(header("{'descr':'<i8','fortran_order':False,'shape':()}"), "x").element_count("x"), 1u);
+  EXPECT_EQ(parse_npy_header(header("{'descr': '<i8', 'fortran_order': False, 'shape': (2L, 3L)}", 2), "x").shape,
+            (std::vector<std::uint64_t>{2, 3}));
+  const std::pair<std::string, const char*> bad[] = {
+      {"\x93NUMPZ\x01\x00\x02\x00{}", "bad magic"},
+      {header("{}", 4), "unsupported .npy format version 4.0"},
+      {header("{'descr': [('a', '<f8')], 'fortran_order': False, 'shape': (1,)}"), "structured dtypes"},
+      {header("{'descr': '<f8', 'fortran_order': False}"), "lacks"},
+      {header("{'descr': '<f8', 'fortran_order': False, 'shape': (1,), 'extra': 1}"), "unexpected key"},
+      {header("{'descr': '<f8', 'fortran_order': maybe, 'shape': (1,)}"), "True or False"},
+      {header("{'descr': '<f8', 'fortran_order': False, 'shape': (-1,)}"), "bad shape"},
+      {header("{'descr': '<f8', 'fortran_order': False, 'shape': (1,)").substr(0, 20), "truncated"},
+  };
+  for (const auto& [bytes, needle] : bad)
+    expect_error([&] { parse_npy_header(bytes, "x.npy"); }, ExitCode::kDataErr, "npy header", needle);
+  expect_error([&] { read_npy(header("{'descr': '<c16', 'fortran_order': False, 'shape': (1,)}"), "x"); },
+               ExitCode::kDataErr, "npy header", "unsupported dtype");
+  expect_error([&] { read_npy(header("{'descr': '<f8', 'fortran_order': False, 'shape': (4,)}") + "short", "x"); },
+               ExitCode::kDataErr, "npy data", "");
 }
 
 TEST_F(ZipArchiveTest, Zip64EndOfCentralDirectory) {

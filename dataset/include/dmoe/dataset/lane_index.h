@@ -7,9 +7,14 @@
 // R = the largest distance from a representative to its chunk's geometry.
 // A query walks the tree with a custom result set whose search radius shrinks
 // to (best exact distance so far + R), evaluating each candidate chunk exactly
-// by projection onto its edges. Results are therefore identical to a
-// brute-force projection onto every edge (same distance, same tie-break:
-// smallest distance, then lowest segment ordinal, then lowest edge index).
+// by projection onto its edges (a per-chunk radius skips hopeless chunks).
+// Results are therefore those of a brute-force projection onto every edge:
+// bit-identical to nearest_brute_force() (same arithmetic, same tie-break:
+// smallest distance, then lowest segment ordinal, then lowest edge index), and
+// equal to any independent scan up to floating rounding.
+//
+// Measured (bench/lane_index_bench.cpp, 8.4 M centre points, shared 2-core
+// box): ~250 k nearest queries/s vs ~22/s for the linear scan; build 0.3 s.
 //
 // Conventions (CARLA world frame, left-handed, z up, §2.1): headings are yaw
 // in degrees, atan2(dy, dx) of the polyline edge in the centre line's point
