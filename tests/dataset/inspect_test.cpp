@@ -6,6 +6,7 @@
 
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/gzip.h"
+#include "hd_map_support.h"
 #include "test_support.h"
 
 namespace dmoe::test {
@@ -63,6 +64,26 @@ TEST(Inspect, ClipFolder) {
   json root = inspect_ok(tmp.path().string());
   EXPECT_EQ(root.at("kind"), "data_root");
   EXPECT_EQ(root.at("clips"), 1);
+}
+
+TEST(Inspect, HdMapWrittenByNumpy) {
+  TempDir tmp;
+  const auto npz = tmp / "Town01_HD_map.npz";
+  std::string script = dataset::testmaps::kMapLib;
+  script.append("\nsave(sys.argv[1], town())\n");
+  std::string args = "'";
+  args.append(npz.string()).append("'");
+  auto py = run_python(script, args);
+  ASSERT_EQ(py.exit_code, 0) << py.err;
+  json j = inspect_ok(npz.string());
+  EXPECT_NE(j.dump().find("road"), std::string::npos);
+  EXPECT_NE(j.dump().find("StopSign"), std::string::npos);
+  // A zip that is not a map: refused with 65 and the file named.
+  const auto bad = tmp / "Town02_HD_map.npz";
+  write_file_atomic(bad, "PK\x03\x04 this is not a zip");
+  auto r = run_dmoe("inspect '" + bad.string() + "'");
+  EXPECT_EQ(r.exit_code, 65);
+  EXPECT_NE(r.err.find("Town02_HD_map.npz"), std::string::npos);
 }
 
 TEST(Inspect, MissingPathIsExit66AndBadDataIs65) {
