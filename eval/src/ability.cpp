@@ -1,7 +1,7 @@
 #include "dmoe/eval/ability.h"
 
-#include <algorithm>
 #include <fmt/format.h>
+#include <algorithm>
 #include <map>
 
 #include "dmoe/eval/driving_score.h"
@@ -30,8 +30,9 @@ const dataset::ScenarioType* ability_dict_type(std::string_view xml_type) {
 
 }  // namespace
 
-AbilityResult compute_abilities(const std::vector<const RouteRecord*>& records, const dataset::RouteFile& routes,
-                                AbilityVersion version, const JunctionTable* junctions) {
+AbilityResult compute_abilities(const std::vector<const RouteRecord*>& records,
+                                const dataset::RouteFile& routes, AbilityVersion version,
+                                const JunctionTable* junctions) {
   AbilityResult res;
   res.version = version;
   // get_route_result(): the first record (merged order) whose id matches.
@@ -39,9 +40,10 @@ AbilityResult compute_abilities(const std::vector<const RouteRecord*>& records, 
   for (const RouteRecord* r : records) first.emplace(r->route_number, r);
   for (const auto& [number, r] : first)
     if (!routes.find(number))
-      res.warnings.push_back(fmt::format("{}: {}: route id {} is not in {}: it counts in DS/SR (over 220) but in "
-                                         "no ability",
-                                         r->source, r->route_id, number, routes.source()));
+      res.warnings.push_back(
+          fmt::format("{}: {}: route id {} is not in {}: it counts in DS/SR (over 220) but in "
+                      "no ability",
+                      r->source, r->route_id, number, routes.source()));
 
   std::vector<const dataset::Route*> sorted;
   sorted.reserve(routes.size());
@@ -56,15 +58,17 @@ AbilityResult compute_abilities(const std::vector<const RouteRecord*>& records, 
   res.routes = static_cast<int>(sorted.size());
   for (const dataset::Route* route : sorted) {
     if (route->scenarios.empty()) {
-      res.warnings.push_back(fmt::format("{}: route {} has no <scenario>: skipped (ability_benchmark.py would fail)",
-                                         routes.source(), route->id));
+      res.warnings.push_back(
+          fmt::format("{}: route {} has no <scenario>: skipped (ability_benchmark.py would fail)",
+                      routes.source(), route->id));
       continue;
     }
     const std::string& type = route->scenarios.front().type;
     const dataset::ScenarioType* st = ability_dict_type(type);
     if (!st)
-      res.warnings.push_back(fmt::format("{}: route {}: scenario type '{}' is in no ability of the Ability dict",
-                                         routes.source(), route->id, type));
+      res.warnings.push_back(
+          fmt::format("{}: route {}: scenario type '{}' is in no ability of the Ability dict",
+                      routes.source(), route->id, type));
     const auto it = first.find(route->id);
     if (it == first.end()) {
       res.crashed.emplace_back(type, route->id);
@@ -90,7 +94,8 @@ AbilityResult compute_abilities(const std::vector<const RouteRecord*>& records, 
       tsd.missing_junction_routes.push_back(route->id);
       continue;
     }
-    const bool pass = rec.score_route / 100.0 > e->junction_completion && rec.list(Infraction::kStopInfraction).empty() &&
+    const bool pass = rec.score_route / 100.0 > e->junction_completion &&
+                      rec.list(Infraction::kStopInfraction).empty() &&
                       rec.list(Infraction::kRedLight).empty();
     tsd.junction_pass += pass ? 1 : 0;
     if (version == AbilityVersion::kV003) {
@@ -104,10 +109,11 @@ AbilityResult compute_abilities(const std::vector<const RouteRecord*>& records, 
   if (junctions)
     for (const JunctionEntry& e : junctions->entries()) {
       const dataset::Route* r = routes.find(e.route_id);
-      const dataset::ScenarioType* st = r && !r->scenarios.empty() ? ability_dict_type(r->scenarios.front().type) : nullptr;
+      const dataset::ScenarioType* st =
+          r && !r->scenarios.empty() ? ability_dict_type(r->scenarios.front().type) : nullptr;
       if (!r)
-        res.warnings.push_back(fmt::format("{}: line {}: route {} is not in {} (ignored)", junctions->source(), e.line,
-                                           e.route_id, routes.source()));
+        res.warnings.push_back(fmt::format("{}: line {}: route {} is not in {} (ignored)",
+                                           junctions->source(), e.line, e.route_id, routes.source()));
       else if (!st || !st->has(Ability::kTrafficSigns))
         res.warnings.push_back(fmt::format("{}: line {}: route {} is not a Traffic_Signs route (ignored)",
                                            junctions->source(), e.line, e.route_id));
@@ -132,11 +138,12 @@ AbilityResult compute_abilities(const std::vector<const RouteRecord*>& records, 
   if (all)
     res.mean = sum / 5;
   else
-    res.mean_reason =
-        res.abilities[ts].reason == kNeedsJunctionTable ? kNeedsJunctionTable : "an ability has no route present";
+    res.mean_reason = res.abilities[ts].reason == kNeedsJunctionTable ? kNeedsJunctionTable
+                                                                      : "an ability has no route present";
   if (!tsd.missing_junction_routes.empty() && junctions)
-    res.warnings.push_back(fmt::format("{}: no entry for Traffic_Signs route(s) {}: Traffic_Signs not computed",
-                                       junctions->source(), fmt::join(tsd.missing_junction_routes, ", ")));
+    res.warnings.push_back(
+        fmt::format("{}: no entry for Traffic_Signs route(s) {}: Traffic_Signs not computed",
+                    junctions->source(), fmt::join(tsd.missing_junction_routes, ", ")));
   return res;
 }
 

@@ -49,9 +49,10 @@ void run_bench2drive(const Bench2DriveArgs& a, const CLI::App& cmd) {
     if (ec) throw Error(ExitCode::kCantCreate, a.out, "--out", "cannot create folder: " + ec.message());
     write_file_atomic(dir / "merged.json", merged_json(r.results, r.driving));
     if (r.abilities) write_file_atomic(dir / "merged_ability.json", ability_json(r));
-    write_file_atomic(dir / "dmoe_eval_report.json", report_json(r).dump(2, ' ', false,
-                                                                          cli::Json::error_handler_t::replace) + "\n");
-    spdlog::info("wrote {}/merged.json{}, dmoe_eval_report.json", a.out, r.abilities ? ", merged_ability.json" : "");
+    write_file_atomic(dir / "dmoe_eval_report.json",
+                      report_json(r).dump(2, ' ', false, cli::Json::error_handler_t::replace) + "\n");
+    spdlog::info("wrote {}/merged.json{}, dmoe_eval_report.json", a.out,
+                 r.abilities ? ", merged_ability.json" : "");
   }
   if (!a.chart.empty()) {
     write_file_atomic(a.chart, ability_chart_svg(r));
@@ -73,7 +74,8 @@ void register_cli(CLI::App& root) {
   eval->require_subcommand(1);
   auto* b2d = eval->add_subcommand(
       "bench2drive",
-      "Driving Score, Success Rate, Efficiency, Comfortness and the five ability success rates from Bench2Drive "
+      "Driving Score, Success Rate, Efficiency, Comfortness and the five ability success rates from "
+      "Bench2Drive "
       "leaderboard result files, exactly as the official tools compute them (merge_route_json.py, "
       "ability_benchmark.py, efficiency_smoothness_benchmark.py), quirks included");
   auto a = std::make_shared<Bench2DriveArgs>();
@@ -81,11 +83,13 @@ void register_cli(CLI::App& root) {
                   "a merged.json, one leaderboard checkpoint file, or a folder of per-split checkpoint files "
                   "(eval_*.json), merged as merge_route_json.py does")
       ->required();
-  b2d->add_option("--routes", a->routes,
-                  "route XML (bench2drive220.xml): needed for the abilities; DS, SR and efficiency do not need it");
-  b2d->add_option("--ability-version", a->ability_version,
-                  "ability_benchmark.py version: 0.0.3 (the published tables; Traffic_Signs routes counted twice) "
-                  "or 0.0.4")
+  b2d->add_option(
+      "--routes", a->routes,
+      "route XML (bench2drive220.xml): needed for the abilities; DS, SR and efficiency do not need it");
+  b2d->add_option(
+         "--ability-version", a->ability_version,
+         "ability_benchmark.py version: 0.0.3 (the published tables; Traffic_Signs routes counted twice) "
+         "or 0.0.4")
       ->check(CLI::IsMember({"0.0.3", "0.0.4"}));
   b2d->add_option("--junctions", a->junctions,
                   "junction table (CSV: route_id,first_junction_index,dense_route_length or "
@@ -105,16 +109,15 @@ void register_cli(CLI::App& root) {
        "dmoe eval bench2drive results/ --routes bench2drive220.xml --out results/ --chart abilities.svg",
        "dmoe eval bench2drive merged.json --routes bench2drive220.xml --junctions junctions.csv "
        "--ability-version 0.0.4",
-       "dmoe eval bench2drive merged.json --metric-info SAVE_PATH",
-       "",
+       "dmoe eval bench2drive merged.json --metric-info SAVE_PATH", "",
        "Traffic_Signs \"needs junction table\": the official script finds, for each Traffic_Signs route,",
        "the first junction waypoint of the route densified by CARLA's GlobalRoutePlanner (1.0 m) and",
        "passes the route iff score_route/100 > (index + 8) / len(dense route) with no red-light or",
        "stop-sign infraction. That needs CARLA's map, so without --junctions FILE Traffic_Signs (and the",
        "mean) are reported as \"needs junction table\" -- never a made-up number. v0.0.3 checks every",
-       "present TS route and counts it twice; v0.0.4 checks only the failed ones. Table format:",
-       "eval/README.md (\"Junction table\").",
-       "",
+       "present TS route and counts it twice; v0.0.4 checks only the failed ones. The table is a CSV",
+       "with the header route_id,first_junction_index,dense_route_length (or route_id,junction_completion)",
+       "and one row per Traffic_Signs route, computed once with CARLA; format: eval/README.md.", "",
        "Exit codes: 0 ok (warnings on stderr and in --json \"warnings\"), 64 usage, 65 bad data",
        "(truncated JSON, NaN score, duplicated route), 66 missing input, 73/74 output errors."});
   b2d->callback([a, b2d] { run_bench2drive(*a, *b2d); });

@@ -1,8 +1,8 @@
 #include "dmoe/eval/driving_score.h"
 
+#include <fmt/format.h>
 #include <charconv>
 #include <cmath>
-#include <fmt/format.h>
 
 namespace dmoe::eval {
 
@@ -56,9 +56,12 @@ PenaltyCheck check_penalty(const RouteRecord& r) {
   };
   // §6.1 (statistics_manager.py PENALTY_* values of the B2D leaderboard).
   static constexpr Factor kFactors[] = {
-      {Infraction::kCollisionsPedestrian, 0.5}, {Infraction::kCollisionsVehicle, 0.6},
-      {Infraction::kCollisionsLayout, 0.65},    {Infraction::kRedLight, 0.7},
-      {Infraction::kStopInfraction, 0.8},       {Infraction::kScenarioTimeouts, 0.7},
+      {Infraction::kCollisionsPedestrian, 0.5},
+      {Infraction::kCollisionsVehicle, 0.6},
+      {Infraction::kCollisionsLayout, 0.65},
+      {Infraction::kRedLight, 0.7},
+      {Infraction::kStopInfraction, 0.8},
+      {Infraction::kScenarioTimeouts, 0.7},
       {Infraction::kYieldEmergencyVehicleInfractions, 0.7},
   };
   double p = 1;
@@ -92,8 +95,8 @@ PenaltyCheck check_penalty(const RouteRecord& r) {
 
 bool check_record(const RouteRecord& r, Warnings& warnings) {
   bool ok = true;
-  const std::string where = fmt::format("{}: {} ({})", r.source, r.route_id,
-                                        fmt::format("_checkpoint.records[{}]", r.position));
+  const std::string where =
+      fmt::format("{}: {} ({})", r.source, r.route_id, fmt::format("_checkpoint.records[{}]", r.position));
   const PenaltyCheck c = check_penalty(r);
   if (!c.problem.empty()) {
     warnings.push_back(where + ": " + c.problem);
@@ -101,8 +104,8 @@ bool check_record(const RouteRecord& r, Warnings& warnings) {
   }
   const std::size_t total = r.infraction_total();
   if (r.has_num_infractions && r.num_infractions != static_cast<std::int64_t>(total)) {
-    warnings.push_back(
-        fmt::format("{}: num_infractions {} but the lists hold {} messages", where, r.num_infractions, total));
+    warnings.push_back(fmt::format("{}: num_infractions {} but the lists hold {} messages", where,
+                                   r.num_infractions, total));
     ok = false;
   }
   if (r.status == "Perfect" && total != 0) {

@@ -1,7 +1,7 @@
 #include "dmoe/eval/efficiency.h"
 
-#include <charconv>
 #include <fmt/format.h>
+#include <charconv>
 
 namespace dmoe::eval {
 namespace {

@@ -1,8 +1,8 @@
 #include "dmoe/eval/junction_table.h"
 
+#include <fmt/format.h>
 #include <charconv>
 #include <cmath>
-#include <fmt/format.h>
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
@@ -52,14 +52,19 @@ JunctionTable JunctionTable::parse(std::string_view text, std::string source) {
     if (!have_header) {
       for (std::size_t i = 0; i < cells.size(); ++i) {
         const int ci = static_cast<int>(i);
-        if (cells[i] == "route_id") col_id = ci;
-        else if (cells[i] == "first_junction_index") col_count = ci;
-        else if (cells[i] == "dense_route_length") col_len = ci;
-        else if (cells[i] == "junction_completion") col_jc = ci;
+        if (cells[i] == "route_id")
+          col_id = ci;
+        else if (cells[i] == "first_junction_index")
+          col_count = ci;
+        else if (cells[i] == "dense_route_length")
+          col_len = ci;
+        else if (cells[i] == "junction_completion")
+          col_jc = ci;
         else
           throw_data_error(t.source_, field + " column " + std::to_string(i + 1),
                            fmt::format("unknown column '{}' (expected route_id, first_junction_index, "
-                                       "dense_route_length, junction_completion)", cells[i]));
+                                       "dense_route_length, junction_completion)",
+                                       cells[i]));
       }
       if (col_id < 0) throw_data_error(t.source_, field, "header has no route_id column");
       if ((col_count < 0) != (col_len < 0))
@@ -89,8 +94,9 @@ JunctionTable JunctionTable::parse(std::string_view text, std::string source) {
       const long long count = integer(col_count, "first_junction_index");
       const long long len = integer(col_len, "dense_route_length");
       if (len < 1 || count < 1 || count > len)
-        throw_data_error(t.source_, field,
-                         fmt::format("first_junction_index {} must be in 1..dense_route_length ({})", count, len));
+        throw_data_error(
+            t.source_, field,
+            fmt::format("first_junction_index {} must be in 1..dense_route_length ({})", count, len));
       e.first_junction_index = count;
       e.dense_route_length = len;
       // float(count + 8) / float(len(waypoint_route))  (§6.3)
@@ -110,8 +116,9 @@ JunctionTable JunctionTable::parse(std::string_view text, std::string source) {
       if (!e.first_junction_index) e.junction_completion = v;
     }
     if (t.by_id_.count(e.route_id))
-      throw_data_error(t.source_, field,
-                       fmt::format("route {} already on line {}", e.route_id, t.entries_[t.by_id_[e.route_id]].line));
+      throw_data_error(
+          t.source_, field,
+          fmt::format("route {} already on line {}", e.route_id, t.entries_[t.by_id_[e.route_id]].line));
     t.by_id_.emplace(e.route_id, t.entries_.size());
     t.entries_.push_back(std::move(e));
   }

@@ -1,7 +1,7 @@
 #include "dmoe/eval/merge.h"
 
-#include <algorithm>
 #include <fmt/format.h>
+#include <algorithm>
 #include <map>
 #include <system_error>
 
@@ -14,9 +14,12 @@ namespace fs = std::filesystem;
 
 const char* input_kind_name(InputKind k) {
   switch (k) {
-    case InputKind::kFolder: return "folder";
-    case InputKind::kCheckpointFile: return "checkpoint";
-    case InputKind::kMergedFile: return "merged";
+    case InputKind::kFolder:
+      return "folder";
+    case InputKind::kCheckpointFile:
+      return "checkpoint";
+    case InputKind::kMergedFile:
+      return "merged";
   }
   return "?";
 }
@@ -47,9 +50,10 @@ void note_checkpoint_state(const ResultFile& f, Warnings& w) {
     w.push_back(fmt::format("{}: entry_status is '{}' (not Finished){}", f.source(), *es,
                             *es == "Crashed" ? ": the leaderboard run crashed" : ""));
   if (pr && (*pr)[0] < (*pr)[1])
-    w.push_back(fmt::format("{}: _checkpoint.progress {}/{}: the run did not finish every route of its split; "
-                            "unfinished routes have no record and count as 0",
-                            f.source(), (*pr)[0], (*pr)[1]));
+    w.push_back(
+        fmt::format("{}: _checkpoint.progress {}/{}: the run did not finish every route of its split; "
+                    "unfinished routes have no record and count as 0",
+                    f.source(), (*pr)[0], (*pr)[1]));
   if (f.records().empty())
     w.push_back(fmt::format("{}: _checkpoint.records is empty (no finished route)", f.source()));
 }
@@ -61,19 +65,22 @@ void index_records(ResultSet& set) {
     for (const RouteRecord& r : f.records()) {
       const auto [it, fresh] = by_id.emplace(r.route_id, &r);
       if (!fresh)
-        throw Error(ExitCode::kDataErr, std::string(r.source), fmt::format("_checkpoint.records[{}].route_id", r.position),
-                    fmt::format("{} is also in {} (_checkpoint.records[{}]): a duplicated route would be counted "
-                                "twice in DS and SR; remove the stale run",
-                                r.route_id, it->second->source, it->second->position));
+        throw Error(
+            ExitCode::kDataErr, std::string(r.source),
+            fmt::format("_checkpoint.records[{}].route_id", r.position),
+            fmt::format("{} is also in {} (_checkpoint.records[{}]): a duplicated route would be counted "
+                        "twice in DS and SR; remove the stale run",
+                        r.route_id, it->second->source, it->second->position));
       by_number[r.route_number].push_back(r.route_id);
       set.records.push_back(&r);
     }
   for (const auto& [number, ids] : by_number)
     if (ids.size() > 1)
-      set.warnings.push_back(fmt::format(
-          "route {} has {} records ({}): DS and SR count every one over 220, abilities use the first in merged "
-          "order (ability_benchmark.py)",
-          number, ids.size(), fmt::join(ids, ", ")));
+      set.warnings.push_back(
+          fmt::format("route {} has {} records ({}): DS and SR count every one over 220, abilities use the "
+                      "first in merged "
+                      "order (ability_benchmark.py)",
+                      number, ids.size(), fmt::join(ids, ", ")));
 }
 
 }  // namespace
@@ -90,15 +97,16 @@ ResultSet load_results(const fs::path& path) {
       std::optional<ResultFile> f = ResultFile::parse_if_result(read_file(p), p.string());
       if (!f) {
         set.skipped_files.push_back(p.string());
-        set.warnings.push_back(fmt::format("{}: skipped: not a leaderboard checkpoint (no _checkpoint object; "
-                                           "merge_route_json.py would crash on it)",
-                                           p.string()));
+        set.warnings.push_back(
+            fmt::format("{}: skipped: not a leaderboard checkpoint (no _checkpoint object; "
+                        "merge_route_json.py would crash on it)",
+                        p.string()));
         continue;
       }
       if (f->kind() == ResultKind::kMerged)
-        set.warnings.push_back(
-            fmt::format("{}: is a merged result, merged again like a checkpoint (as merge_route_json.py does)",
-                        p.string()));
+        set.warnings.push_back(fmt::format(
+            "{}: is a merged result, merged again like a checkpoint (as merge_route_json.py does)",
+            p.string()));
       note_checkpoint_state(*f, set.warnings);
       set.files.push_back(std::move(*f));
     }
@@ -112,14 +120,17 @@ ResultSet load_results(const fs::path& path) {
     if (set.kind == InputKind::kCheckpointFile) note_checkpoint_state(f, set.warnings);
     set.files.push_back(std::move(f));
   }
-  for (const ResultFile& f : set.files) set.warnings.insert(set.warnings.end(), f.warnings().begin(), f.warnings().end());
+  for (const ResultFile& f : set.files)
+    set.warnings.insert(set.warnings.end(), f.warnings().begin(), f.warnings().end());
   index_records(set);
   if (set.kind == InputKind::kMergedFile) {
     // Already merged: keep the file's order (the ability and efficiency scripts read it as is).
-    const bool sorted = std::is_sorted(set.records.begin(), set.records.end(),
-                                       [](const RouteRecord* a, const RouteRecord* b) { return a->route_id > b->route_id; });
+    const bool sorted =
+        std::is_sorted(set.records.begin(), set.records.end(),
+                       [](const RouteRecord* a, const RouteRecord* b) { return a->route_id > b->route_id; });
     if (!sorted)
-      set.warnings.push_back(set.path + ": records are not in merge order (route_id descending); used in file order");
+      set.warnings.push_back(set.path +
+                             ": records are not in merge order (route_id descending); used in file order");
   } else {
     // §6.2: sorted(records, key=route_id, reverse=True) -- string comparison,
     // so "RouteScenario_4937..." comes before "RouteScenario_11715...".

@@ -108,13 +108,27 @@ void append_py_string(std::string& out, std::string_view s) {
     }
     ++i;
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\b':
+        out += "\\b";
+        break;
+      case '\f':
+        out += "\\f";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (u < 0x20 || u == 0x7F)
           append_u(out, u);
@@ -132,15 +146,21 @@ void append_py_newline(std::string& out, int level) {
 
 void append_py_value(std::string& out, json::Value v, int level, std::string_view skip_key) {
   switch (v.type()) {
-    case json::Type::kNull: out += "null"; return;
-    case json::Type::kBool: out += v.as_bool() ? "true" : "false"; return;
+    case json::Type::kNull:
+      out += "null";
+      return;
+    case json::Type::kBool:
+      out += v.as_bool() ? "true" : "false";
+      return;
     case json::Type::kNumber:
       if (v.is_integer())
         out += std::to_string(v.as_int64());
       else
         append_py_float(out, v.as_double());
       return;
-    case json::Type::kString: append_py_string(out, v.as_string()); return;
+    case json::Type::kString:
+      append_py_string(out, v.as_string());
+      return;
     case json::Type::kArray: {
       if (v.size() == 0) {
         out += "[]";

@@ -1,7 +1,7 @@
 #include "dmoe/eval/report.h"
 
-#include <cmath>
 #include <fmt/format.h>
+#include <cmath>
 
 #include "dmoe/core/error.h"
 #include "dmoe/eval/py_json.h"
@@ -17,8 +17,9 @@ void append(Warnings& to, const Warnings& from) { to.insert(to.end(), from.begin
 bool differs(double a, double b) { return std::fabs(a - b) > 1e-9 * std::max(1.0, std::fabs(b)); }
 
 // The order of the published tables (bench2drive-format.md §6.6).
-constexpr std::array<Ability, 5> kTableOrder = {Ability::kMerging, Ability::kOvertaking, Ability::kEmergencyBrake,
-                                                Ability::kGiveWay, Ability::kTrafficSigns};
+constexpr std::array<Ability, 5> kTableOrder = {Ability::kMerging, Ability::kOvertaking,
+                                                Ability::kEmergencyBrake, Ability::kGiveWay,
+                                                Ability::kTrafficSigns};
 
 std::string rounded2(double v) { return fmt::format("{:.2f}", v); }
 
@@ -43,8 +44,8 @@ EvalReport evaluate(const EvalOptions& o) {
       r.warnings.push_back(fmt::format("{}: states success rate {} but its records give {}", f.source(),
                                        *f.stated_success_rate(), r.driving.success_rate));
     if (f.stated_eval_num() && *f.stated_eval_num() != static_cast<std::int64_t>(r.driving.eval_num))
-      r.warnings.push_back(fmt::format("{}: states eval num {} but holds {} records", f.source(), *f.stated_eval_num(),
-                                       r.driving.eval_num));
+      r.warnings.push_back(fmt::format("{}: states eval num {} but holds {} records", f.source(),
+                                       *f.stated_eval_num(), r.driving.eval_num));
   }
   if (r.driving.eval_num != static_cast<std::size_t>(kBenchmarkRoutes))
     r.warnings.push_back(fmt::format(
@@ -83,11 +84,11 @@ std::string report_table(const EvalReport& r) {
   std::string t;
   const ResultSet& rs = r.results;
   t += "Bench2Drive closed-loop metrics (bench2drive-format.md §6)\n";
-  t += fmt::format("input       {} ({}, {} file{}, {} records)\n", rs.path, input_kind_name(rs.kind), rs.files.size(),
-                   rs.files.size() == 1 ? "" : "s", r.driving.eval_num);
+  t += fmt::format("input       {} ({}, {} file{}, {} records)\n", rs.path, input_kind_name(rs.kind),
+                   rs.files.size(), rs.files.size() == 1 ? "" : "s", r.driving.eval_num);
   if (r.route_file)
-    t += fmt::format("routes      {} ({} routes), abilities v{}\n", r.route_file->source(), r.route_file->size(),
-                     ability_version_name(r.options.ability_version));
+    t += fmt::format("routes      {} ({} routes), abilities v{}\n", r.route_file->source(),
+                     r.route_file->size(), ability_version_name(r.options.ability_version));
   t += "\n";
   t += fmt::format("{:<22}{:>9}\n", "Driving Score", rounded2(r.driving.driving_score));
   t += fmt::format("{:<22}{:>9}   {}/{}\n", "Success Rate (%)", rounded2(100 * r.driving.success_rate),
@@ -111,16 +112,19 @@ std::string report_table(const EvalReport& r) {
     for (Ability ab : kTableOrder) {
       const AbilityCount& c = a[ab];
       if (c.rate) {
-        t += fmt::format("{:<22}{:>9}   {}/{}", dataset::ability_name(ab), rounded2(100 * *c.rate), c.success, c.total);
+        t += fmt::format("{:<22}{:>9}   {}/{}", dataset::ability_name(ab), rounded2(100 * *c.rate), c.success,
+                         c.total);
         if (ab == Ability::kTrafficSigns)
-          t += fmt::format("   ({} successes + {} junction passes{})", a.traffic_signs.full_success,
-                           a.traffic_signs.junction_pass,
-                           a.version == AbilityVersion::kV003 ? ", each TS route counted twice (v0.0.3)" : "");
+          t +=
+              fmt::format("   ({} successes + {} junction passes{})", a.traffic_signs.full_success,
+                          a.traffic_signs.junction_pass,
+                          a.version == AbilityVersion::kV003 ? ", each TS route counted twice (v0.0.3)" : "");
         t += "\n";
       } else if (c.reason == kNeedsJunctionTable) {
-        t += fmt::format("{:<22}{:>9}   {} junction check(s) needed ({} present TS routes); see --help, --junctions\n",
-                         dataset::ability_name(ab), kNeedsJunctionTable, a.traffic_signs.junction_checks,
-                         a.traffic_signs.present);
+        t += fmt::format(
+            "{:<22}{:>9}   {} junction check(s) needed ({} present TS routes); see --help, --junctions\n",
+            dataset::ability_name(ab), kNeedsJunctionTable, a.traffic_signs.junction_checks,
+            a.traffic_signs.present);
       } else {
         t += fmt::format("{:<22}{:>9}   {}\n", dataset::ability_name(ab), "n/a", c.reason);
       }
@@ -132,12 +136,14 @@ std::string report_table(const EvalReport& r) {
     if (a.crashed.empty()) {
       t += "\nEvery route of the XML has a record.\n";
     } else {
-      t += fmt::format("\n{} route(s) without a record (\"crashed\", out of the ability denominators):", a.crashed.size());
+      t += fmt::format("\n{} route(s) without a record (\"crashed\", out of the ability denominators):",
+                       a.crashed.size());
       for (const auto& [type, id] : a.crashed) t += fmt::format(" {} ({})", id, type);
       t += "\n";
     }
   }
-  if (!r.warnings.empty()) t += fmt::format("\n{} warning(s): see stderr or \"warnings\" in --json\n", r.warnings.size());
+  if (!r.warnings.empty())
+    t += fmt::format("\n{} warning(s): see stderr or \"warnings\" in --json\n", r.warnings.size());
   return t;
 }
 
@@ -163,8 +169,9 @@ cli::Json ability_count_json(const AbilityResult& a, Ability ab) {
     j["junction_checks"] = d.junction_checks;
     if (c.rate) j["junction_pass"] = d.junction_pass;
     j["missing_junction_routes"] = d.missing_junction_routes;
-    j["formula"] = a.version == AbilityVersion::kV003 ? "(full_success + junction_pass) / (2 * present)"
-                                                      : "(full_success + junction_pass among failed) / present";
+    j["formula"] = a.version == AbilityVersion::kV003
+                       ? "(full_success + junction_pass) / (2 * present)"
+                       : "(full_success + junction_pass among failed) / present";
   }
   return j;
 }
@@ -354,11 +361,20 @@ std::string xml_escape(std::string_view s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -368,7 +384,8 @@ std::string xml_escape(std::string_view s) {
 
 std::string ability_chart_svg(const EvalReport& r) {
   constexpr int kWidth = 760, kLeft = 170, kBarMax = 420, kRowH = 44, kTop = 96;
-  constexpr const char* kColors[5] = {"#4e79a7", "#f28e2b", "#e15759", "#59a14f", "#b07aa1"};  // by kTableOrder
+  constexpr const char* kColors[5] = {"#4e79a7", "#f28e2b", "#e15759", "#59a14f",
+                                      "#b07aa1"};  // by kTableOrder
   const int rows = 6;
   const int height = kTop + rows * kRowH + 48;
   std::string s;
@@ -381,14 +398,15 @@ std::string ability_chart_svg(const EvalReport& r) {
        "<line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"8\" stroke=\"#bbbbbb\" stroke-width=\"3\"/></pattern></defs>\n";
   s += fmt::format("<rect width=\"{}\" height=\"{}\" fill=\"white\"/>\n", kWidth, height);
   const std::string stem = fs::path(r.results.path).filename().string();
-  s += fmt::format("<text x=\"20\" y=\"32\" font-size=\"20\" font-weight=\"bold\">Bench2Drive multi-ability success "
-                   "rate (%) — {}</text>\n",
-                   xml_escape(stem.empty() ? r.results.path : stem));
-  std::string sub = fmt::format("DS {} · SR {}% · Efficiency {} · Comfort {}", rounded2(r.driving.driving_score),
-                                rounded2(100 * r.driving.success_rate),
-                                r.efficiency.value ? rounded2(*r.efficiency.value) : std::string("n/a"),
-                                r.smoothness && r.smoothness->value ? rounded2(100 * *r.smoothness->value) + "%"
-                                                                    : std::string("n/a"));
+  s += fmt::format(
+      "<text x=\"20\" y=\"32\" font-size=\"20\" font-weight=\"bold\">Bench2Drive multi-ability success "
+      "rate (%) — {}</text>\n",
+      xml_escape(stem.empty() ? r.results.path : stem));
+  std::string sub = fmt::format(
+      "DS {} · SR {}% · Efficiency {} · Comfort {}", rounded2(r.driving.driving_score),
+      rounded2(100 * r.driving.success_rate),
+      r.efficiency.value ? rounded2(*r.efficiency.value) : std::string("n/a"),
+      r.smoothness && r.smoothness->value ? rounded2(100 * *r.smoothness->value) + "%" : std::string("n/a"));
   if (r.abilities)
     sub += fmt::format(" · ability v{} · {} of {} routes present", ability_version_name(r.abilities->version),
                        r.abilities->routes_present, r.abilities->routes);
@@ -398,8 +416,9 @@ std::string ability_chart_svg(const EvalReport& r) {
     const int x = kLeft + kBarMax * g / 100;
     s += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" stroke=\"#dddddd\"/>\n", x, kTop - 8,
                      kTop + rows * kRowH - 8);
-    s += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#666\" text-anchor=\"middle\">{}</text>\n", x,
-                     kTop + rows * kRowH + 8, g);
+    s += fmt::format(
+        "<text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#666\" text-anchor=\"middle\">{}</text>\n", x,
+        kTop + rows * kRowH + 8, g);
   }
   for (int i = 0; i < rows; ++i) {
     const int y = kTop + i * kRowH;
@@ -433,20 +452,24 @@ std::string ability_chart_svg(const EvalReport& r) {
                      y + 19, i == 5 ? " font-weight=\"bold\"" : "", xml_escape(label));
     if (value) {
       const double w = std::clamp(*value, 0.0, 1.0) * kBarMax;
-      s += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{:.1f}\" height=\"26\" fill=\"{}\"/>\n", kLeft, y, w, color);
+      s += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{:.1f}\" height=\"26\" fill=\"{}\"/>\n", kLeft, y, w,
+                       color);
       s += fmt::format("<text x=\"{:.1f}\" y=\"{}\" font-size=\"13\">{}</text>\n", kLeft + w + 8, y + 18,
                        xml_escape(value_text));
     } else {
-      s += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"26\" fill=\"url(#hatch)\" stroke=\"#999\" "
-                       "stroke-dasharray=\"4 3\"/>\n",
-                       kLeft, y, kBarMax);
-      s += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"13\" fill=\"#555\" font-style=\"italic\">{}</text>\n",
-                       kLeft + 10, y + 18, xml_escape(value_text));
+      s += fmt::format(
+          "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"26\" fill=\"url(#hatch)\" stroke=\"#999\" "
+          "stroke-dasharray=\"4 3\"/>\n",
+          kLeft, y, kBarMax);
+      s += fmt::format(
+          "<text x=\"{}\" y=\"{}\" font-size=\"13\" fill=\"#555\" font-style=\"italic\">{}</text>\n",
+          kLeft + 10, y + 18, xml_escape(value_text));
     }
   }
-  s += fmt::format("<text x=\"20\" y=\"{}\" font-size=\"11\" fill=\"#777\">Success rate per ability over the routes "
-                   "present (bench2drive-format.md §6.3); dmoe eval bench2drive</text>\n",
-                   height - 12);
+  s += fmt::format(
+      "<text x=\"20\" y=\"{}\" font-size=\"11\" fill=\"#777\">Success rate per ability over the routes "
+      "present (bench2drive-format.md §6.3); dmoe eval bench2drive</text>\n",
+      height - 12);
   s += "</svg>\n";
   return s;
 }

@@ -1,7 +1,7 @@
 #include "dmoe/eval/result_file.h"
 
-#include <cmath>
 #include <fmt/format.h>
+#include <cmath>
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
@@ -10,10 +10,12 @@ namespace dmoe::eval {
 namespace {
 
 constexpr std::array<const char*, kInfractionCount> kInfractionKeys = {
-    "collisions_layout",   "collisions_pedestrian", "collisions_vehicle",
-    "red_light",           "stop_infraction",       "outside_route_lanes",
-    "min_speed_infractions", "yield_emergency_vehicle_infractions", "scenario_timeouts",
-    "route_dev",           "vehicle_blocked",       "route_timeout",
+    "collisions_layout",     "collisions_pedestrian",
+    "collisions_vehicle",    "red_light",
+    "stop_infraction",       "outside_route_lanes",
+    "min_speed_infractions", "yield_emergency_vehicle_infractions",
+    "scenario_timeouts",     "route_dev",
+    "vehicle_blocked",       "route_timeout",
 };
 
 bool all_digits(std::string_view s) {
@@ -82,15 +84,17 @@ void ResultFile::read() {
   if (!recs.is_array()) throw_data_error(file, "_checkpoint.records", "missing or not an array");
 
   // Merged files (§6.2) carry the summary keys; checkpoints carry entry_status.
-  const json::Value ds = root.find("driving score"), sr = root.find("success rate"), num = root.find("eval num");
+  const json::Value ds = root.find("driving score"), sr = root.find("success rate"),
+                    num = root.find("eval num");
   kind_ = (ds.valid() || num.valid()) && !root.find("entry_status").valid() ? ResultKind::kMerged
                                                                             : ResultKind::kCheckpoint;
   if (ds.is_number()) stated_ds_ = ds.as_double();
   if (sr.is_number()) stated_sr_ = sr.as_double();
   if (num.is_number()) stated_num_ = num.as_int64();
-  if (const json::Value es = root.find("entry_status"); es.is_string()) entry_status_ = std::string(es.as_string());
-  if (const json::Value pr = cp.find("progress"); pr.is_array() && pr.size() == 2 && pr.at(0).is_number() &&
-                                                  pr.at(1).is_number())
+  if (const json::Value es = root.find("entry_status"); es.is_string())
+    entry_status_ = std::string(es.as_string());
+  if (const json::Value pr = cp.find("progress");
+      pr.is_array() && pr.size() == 2 && pr.at(0).is_number() && pr.at(1).is_number())
     progress_ = std::array<std::int64_t, 2>{pr.at(0).as_int64(), pr.at(1).as_int64()};
 
   records_.reserve(recs.size());
@@ -104,8 +108,7 @@ void ResultFile::read() {
     rec.raw = r;
     auto need_string = [&](const char* key) -> std::string_view {
       const json::Value v = r.find(key);
-      if (!v.is_string())
-        throw_data_error(file, base + "." + key, v.valid() ? "not a string" : "missing");
+      if (!v.is_string()) throw_data_error(file, base + "." + key, v.valid() ? "not a string" : "missing");
       return v.as_string();
     };
     rec.route_id = need_string("route_id");
@@ -119,9 +122,10 @@ void ResultFile::read() {
     if (rec.route_id.substr(0, u1) != "RouteScenario" || !all_digits(rec.route_number) ||
         u2 == std::string_view::npos || rec.route_id.substr(u2 + 1, 3) != "rep" ||
         !all_digits(rec.route_id.substr(u2 + 4)))
-      warnings_.push_back(fmt::format("{}: {}.route_id: '{}' is not of the form RouteScenario_<id>_rep<k>; "
-                                      "route id '{}' used",
-                                      file, base, rec.route_id, rec.route_number));
+      warnings_.push_back(
+          fmt::format("{}: {}.route_id: '{}' is not of the form RouteScenario_<id>_rep<k>; "
+                      "route id '{}' used",
+                      file, base, rec.route_id, rec.route_number));
     rec.status = need_string("status");
     if (const json::Value v = r.find("scenario_name"); v.is_string()) rec.scenario_name = v.as_string();
     if (const json::Value v = r.find("save_name"); v.is_string()) rec.save_name = v.as_string();
@@ -134,14 +138,16 @@ void ResultFile::read() {
     }
 
     const json::Value scores = r.find("scores");
-    if (!scores.is_object()) throw_data_error(file, base + ".scores", scores.valid() ? "not an object" : "missing");
+    if (!scores.is_object())
+      throw_data_error(file, base + ".scores", scores.valid() ? "not an object" : "missing");
     auto score = [&](const char* key) {
       const json::Value v = scores.find(key);
       const std::string field = base + ".scores." + key;
       if (!v.is_number()) throw_data_error(file, field, v.valid() ? "not a number" : "missing");
       const double d = v.as_double();
       if (!std::isfinite(d))
-        throw_data_error(file, field, fmt::format("{} is not a finite number: no metric can be computed from it", d));
+        throw_data_error(file, field,
+                         fmt::format("{} is not a finite number: no metric can be computed from it", d));
       return d;
     };
     rec.score_route = score("score_route");
@@ -149,8 +155,8 @@ void ResultFile::read() {
     rec.score_composed = score("score_composed");
     if (rec.score_composed < 0 || rec.score_composed > 100 || rec.score_route < 0 || rec.score_route > 100 ||
         rec.score_penalty < 0 || rec.score_penalty > 1)
-      warnings_.push_back(fmt::format("{}: {}.scores: out of range (route {}, penalty {}, composed {})", file, base,
-                                      rec.score_route, rec.score_penalty, rec.score_composed));
+      warnings_.push_back(fmt::format("{}: {}.scores: out of range (route {}, penalty {}, composed {})", file,
+                                      base, rec.score_route, rec.score_penalty, rec.score_composed));
 
     rec.known.fill(-1);
     const json::Value inf = r.find("infractions");
@@ -173,8 +179,10 @@ void ResultFile::read() {
         if (rec.known[static_cast<std::size_t>(*known)] < 0)
           rec.known[static_cast<std::size_t>(*known)] = static_cast<int>(rec.infractions.size());
       } else {
-        warnings_.push_back(fmt::format("{}: {}: unknown infraction list (it still counts against success, "
-                                        "as in merge_route_json.py)", file, field));
+        warnings_.push_back(
+            fmt::format("{}: {}: unknown infraction list (it still counts against success, "
+                        "as in merge_route_json.py)",
+                        file, field));
       }
       rec.infractions.push_back(std::move(il));
     }
@@ -182,9 +190,11 @@ void ResultFile::read() {
     for (std::size_t k = 0; k < kInfractionCount; ++k)
       if (rec.known[k] < 0) missing += std::string(missing.empty() ? "" : ", ") + kInfractionKeys[k];
     if (!missing.empty())
-      warnings_.push_back(fmt::format("{}: {}.infractions: missing list(s) {} (read as empty; the official "
-                                      "scripts would fail on a missing min_speed_infractions / red_light / "
-                                      "stop_infraction)", file, base, missing));
+      warnings_.push_back(
+          fmt::format("{}: {}.infractions: missing list(s) {} (read as empty; the official "
+                      "scripts would fail on a missing min_speed_infractions / red_light / "
+                      "stop_infraction)",
+                      file, base, missing));
     records_.push_back(std::move(rec));
   }
 }

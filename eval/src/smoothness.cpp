@@ -1,7 +1,7 @@
 #include "dmoe/eval/smoothness.h"
 
-#include <cmath>
 #include <fmt/format.h>
+#include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <system_error>
@@ -49,7 +49,8 @@ bool w_even_needs_full(int window, std::size_t n) {
 void savgol_interp(std::span<const double> x, int window, int deriv, double delta, std::span<double> out) {
   const std::size_t n = x.size();
   if (window < 3 || static_cast<std::size_t>(window) > n)
-    throw std::invalid_argument(fmt::format("savgol: window {} must be in 3..{} (polyorder 2 < window <= n)", window, n));
+    throw std::invalid_argument(
+        fmt::format("savgol: window {} must be in 3..{} (polyorder 2 < window <= n)", window, n));
   if (w_even_needs_full(window, n))
     throw std::invalid_argument(
         fmt::format("savgol: an even window ({}) is only supported when it spans all {} samples", window, n));
@@ -147,13 +148,14 @@ MetricFrames load_metric_info(const std::filesystem::path& path) {
       const json::Value a = frame.find(key);
       const std::string field = fmt::format("{}.{}", step, key);
       if (!a.is_array() || a.size() < need)
-        throw_data_error(file, field, a.valid() ? fmt::format("not an array of >= {} numbers", need) : "missing");
+        throw_data_error(file, field,
+                         a.valid() ? fmt::format("not an array of >= {} numbers", need) : "missing");
       for (std::size_t k = 0; k < need; ++k)
         if (!a.at(k).is_number()) throw_data_error(file, fmt::format("{}[{}]", field, k), "not a number");
       return a;
     };
-    const json::Value acc = vec("acceleration", 2), ang = vec("angular_velocity", 3), fwd = vec("forward_vector", 2),
-                      right = vec("right_vector", 2);
+    const json::Value acc = vec("acceleration", 2), ang = vec("angular_velocity", 3),
+                      fwd = vec("forward_vector", 2), right = vec("right_vector", 2);
     f.push(acc.at(0).as_double(), acc.at(1).as_double(), fwd.at(0).as_double(), fwd.at(1).as_double(),
            right.at(0).as_double(), right.at(1).as_double(), ang.at(2).as_double());
   }
@@ -162,17 +164,19 @@ MetricFrames load_metric_info(const std::filesystem::path& path) {
 
 bool is_comfortable(const MetricFrames& f, std::size_t begin, std::size_t count) {
   if (count <= 2)
-    throw std::invalid_argument(fmt::format("segment of {} frames: the Savitzky-Golay window would be <= polyorder 2 "
-                                            "(SciPy raises ValueError)", count));
+    throw std::invalid_argument(
+        fmt::format("segment of {} frames: the Savitzky-Golay window would be <= polyorder 2 "
+                    "(SciPy raises ValueError)",
+                    count));
   const int w = static_cast<int>(std::min<std::size_t>(kSmoothWindow, count));
   std::vector<double> lon(count), lat(count), mag(count), yaw(count);
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t i = begin + k;
     const double ax = f.acc_x[i], ay = f.acc_y[i];
-    lon[k] = ax * f.fwd_x[i] + ay * f.fwd_y[i];      // (a_xy * f).sum(axis=1)
+    lon[k] = ax * f.fwd_x[i] + ay * f.fwd_y[i];  // (a_xy * f).sum(axis=1)
     lat[k] = ax * f.right_x[i] + ay * f.right_y[i];
-    mag[k] = std::sqrt(ax * ax + ay * ay);            // np.linalg.norm(axis=1)
-    yaw[k] = f.yaw_rate[i];                           // deg/s, used as rad/s (§6.5)
+    mag[k] = std::sqrt(ax * ax + ay * ay);  // np.linalg.norm(axis=1)
+    yaw[k] = f.yaw_rate[i];                 // deg/s, used as rad/s (§6.5)
   }
   yaw = unwrap_phase(yaw);
   const std::vector<double> yaw_s = savgol_interp(yaw, w, 0, kSmoothDelta);  // both "yaw_acc" and "yaw_rate"

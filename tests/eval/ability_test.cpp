@@ -73,8 +73,8 @@ TEST(Ability, PdmLiteMatchesMergedAbilityJsonExceptTrafficSigns) {
   const auto mine = nlohmann::ordered_json::parse(ability_json(r));
   std::vector<std::string> keys;
   for (const auto& [k, v] : mine.items()) keys.push_back(k);
-  EXPECT_EQ(keys, (std::vector<std::string>{"Overtaking", "Merging", "Emergency_Brake", "Give_Way", "Traffic_Signs",
-                                            "mean", "Driving Efficiency", "crashed"}));
+  EXPECT_EQ(keys, (std::vector<std::string>{"Overtaking", "Merging", "Emergency_Brake", "Give_Way",
+                                            "Traffic_Signs", "mean", "Driving Efficiency", "crashed"}));
   EXPECT_EQ(mine["Traffic_Signs"], "needs junction table");
   EXPECT_EQ(mine["mean"], "needs junction table");
   const std::string text = ability_json(r);
@@ -88,11 +88,14 @@ TEST(Ability, PdmLiteMatchesMergedAbilityJsonExceptTrafficSigns) {
 //   28048 T_Junction (TS)               TickRuntime at 20 %          jc 0.20 -> fail (strict >)
 //    2373 VanillaSignalizedTurnEncounterRedLight (TS)  Completed, red light  jc 0.10 -> fail (red light)
 //    2050 SignalizedJunctionRightTurn (Merging, TS)    Completed, success    jc 0.50 -> pass
-//    2534 Accident (Overtaking)        failed;  1711 ParkingCutIn (EB) success;  2790 InvadingTurn (GW) success
+//    2534 Accident (Overtaking)        failed;  1711 ParkingCutIn (EB) success;  2790 InvadingTurn (GW)
+//    success
 std::string hand_made_results() {
   std::vector<RecordSpec> s(8);
   s[0].route = "26458";
-  s[1] = {"28035", "Failed - Agent got blocked", 50, 1.0, {{"vehicle_blocked", {"Agent got blocked at (x=1)"}}}, ""};
+  s[1] = {
+      "28035", "Failed - Agent got blocked", 50, 1.0, {{"vehicle_blocked", {"Agent got blocked at (x=1)"}}},
+      ""};
   s[2] = {"28048", "Failed - TickRuntime", 20, 1.0, {}, ""};
   s[3] = {"2373", "Completed", 100, 0.7, {{"red_light", {"Agent ran a red light 847 at (x=1)"}}}, ""};
   s[4].route = "2050";
@@ -154,8 +157,8 @@ TEST(Ability, HandMadeJunctionTableV004ChecksOnlyFailedRoutes) {
 
   // v0.0.4 never looks up successful routes: a table without them still works,
   // while v0.0.3 then needs the missing rows.
-  const JunctionTable partial = JunctionTable::parse(
-      "route_id,junction_completion\n28035,0.3\n28048,0.2\n2373,0.1\n", "partial.csv");
+  const JunctionTable partial =
+      JunctionTable::parse("route_id,junction_completion\n28035,0.3\n28048,0.2\n2373,0.1\n", "partial.csv");
   const AbilityResult a4 = compute_abilities(recs, b2d220(), AbilityVersion::kV004, &partial);
   ASSERT_TRUE(a4[Ability::kTrafficSigns].rate);
   EXPECT_DOUBLE_EQ(*a4[Ability::kTrafficSigns].rate, 0.6);
@@ -183,8 +186,8 @@ TEST(Ability, JunctionTableErrorsNameTheLine) {
       EXPECT_NE(e.field().find(field), std::string::npos) << e.what();
     }
   };
-  expect_bad("route,idx\n1,2\n", "line 1");                                          // unknown columns
-  expect_bad("route_id,first_junction_index\n1,2\n", "line 1");                      // needs its length
+  expect_bad("route,idx\n1,2\n", "line 1");                                            // unknown columns
+  expect_bad("route_id,first_junction_index\n1,2\n", "line 1");                        // needs its length
   expect_bad("route_id,first_junction_index,dense_route_length\n1,0,10\n", "line 2");  // 1-based
   expect_bad("route_id,first_junction_index,dense_route_length\n1,11,10\n", "line 2");
   expect_bad("route_id,first_junction_index,dense_route_length\n1,x,10\n", "line 2");
@@ -193,8 +196,8 @@ TEST(Ability, JunctionTableErrorsNameTheLine) {
   expect_bad("route_id,first_junction_index,dense_route_length,junction_completion\n1,2,100,0.5\n", "line 2");
   expect_bad("# only a comment\n", "");
   // Consistent three-column rows are fine.
-  const JunctionTable ok =
-      JunctionTable::parse("route_id,first_junction_index,dense_route_length,junction_completion\n1,2,100,0.1\n", "t");
+  const JunctionTable ok = JunctionTable::parse(
+      "route_id,first_junction_index,dense_route_length,junction_completion\n1,2,100,0.1\n", "t");
   EXPECT_DOUBLE_EQ(ok.find("1")->junction_completion, 0.1);
 }
 

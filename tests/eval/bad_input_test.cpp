@@ -101,7 +101,8 @@ TEST(BadInput, UnknownRouteIdIsRecordedInTheJsonReport) {
   EXPECT_DOUBLE_EQ(r.driving.driving_score, 200.0 / 220);
   const auto j = report_json(r);
   bool found = false;
-  for (const auto& w : j["warnings"]) found |= w.get<std::string>().find("route id 99999 is not in") != std::string::npos;
+  for (const auto& w : j["warnings"])
+    found |= w.get<std::string>().find("route id 99999 is not in") != std::string::npos;
   EXPECT_TRUE(found) << j["warnings"].dump();
 }
 
@@ -114,8 +115,9 @@ TEST(BadInput, MalformedRecordsNameTheField) {
     t.replace(at, from.size(), to);
     return t;
   };
-  Error e = expect_error([&] { ResultFile::parse(with("\"RouteScenario_1711_rep0\"", "\"Route1711\""), "r.json"); },
-                         ExitCode::kDataErr);
+  Error e =
+      expect_error([&] { ResultFile::parse(with("\"RouteScenario_1711_rep0\"", "\"Route1711\""), "r.json"); },
+                   ExitCode::kDataErr);
   EXPECT_EQ(e.field(), "_checkpoint.records[0].route_id");
   e = expect_error([&] { ResultFile::parse(with("\"status\"", "\"state\""), "r.json"); }, ExitCode::kDataErr);
   EXPECT_EQ(e.field(), "_checkpoint.records[0].status");
@@ -132,7 +134,8 @@ TEST(BadInput, MalformedRecordsNameTheField) {
 
 TEST(BadInput, InconsistentPenaltyIsAWarning) {
   RecordSpec s = testing::spec("1711");
-  s.lists["collisions_vehicle"] = {"Agent collided against object with type=vehicle.audi.tt and id=1 at (x=0)"};
+  s.lists["collisions_vehicle"] = {
+      "Agent collided against object with type=vehicle.audi.tt and id=1 at (x=0)"};
   s.score_penalty = 1.0;  // should be 0.6
   test::TempDir dir;
   write_text(dir / "m.json", testing::merged_json_text({s}));

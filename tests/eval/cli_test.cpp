@@ -40,8 +40,9 @@ TEST(EvalCli, JsonReportForUniadBase) {
 
 TEST(EvalCli, TableWithoutRoutesAndOutputFiles) {
   test::TempDir out;
-  const auto r = test::run_dmoe("eval bench2drive " + q(testing::pdm_dir()) + " --routes " + q(testing::b2d220_xml()) +
-                                " --out " + q(out.path()) + " --chart " + q(out / "abilities.svg"));
+  const auto r =
+      test::run_dmoe("eval bench2drive " + q(testing::pdm_dir()) + " --routes " + q(testing::b2d220_xml()) +
+                     " --out " + q(out.path()) + " --chart " + q(out / "abilities.svg"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("Driving Score             97.02"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("needs junction table"), std::string::npos);
@@ -76,14 +77,14 @@ TEST(EvalCli, ExitCodes) {
   r = test::run_dmoe("eval bench2drive " + q(testing::uniad_base()) + " --junctions j.csv");
   EXPECT_EQ(r.exit_code, 64) << r.err;
   EXPECT_NE(r.err.find("--routes"), std::string::npos) << r.err;
-  r = test::run_dmoe("eval bench2drive " + q(testing::uniad_base()) + " --routes " + q(testing::b2d220_xml()) +
-                     " --ability-version 0.0.5");
+  r = test::run_dmoe("eval bench2drive " + q(testing::uniad_base()) + " --routes " +
+                     q(testing::b2d220_xml()) + " --ability-version 0.0.5");
   EXPECT_EQ(r.exit_code, 64) << r.err;
   r = test::run_dmoe("eval bench2drive " + q(testing::uniad_base()) + " --routes " + q(dir / "none.xml"));
   EXPECT_EQ(r.exit_code, 66) << r.err;
   testing::write_text(dir / "j.csv", "route_id,junction_completion\n2204,abc\n");
-  r = test::run_dmoe("eval bench2drive " + q(testing::uniad_base()) + " --routes " + q(testing::b2d220_xml()) +
-                     " --junctions " + q(dir / "j.csv"));
+  r = test::run_dmoe("eval bench2drive " + q(testing::uniad_base()) + " --routes " +
+                     q(testing::b2d220_xml()) + " --junctions " + q(dir / "j.csv"));
   EXPECT_EQ(r.exit_code, 65) << r.err;
   EXPECT_NE(r.err.find("line 2"), std::string::npos) << r.err;
 }

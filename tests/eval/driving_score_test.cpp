@@ -37,7 +37,8 @@ TEST(DrivingScore, UniadBaseMatchesThePublishedRow) {
   for (const auto& w : r.warnings) warned |= w.find("218 records, not 220") != std::string::npos;
   EXPECT_TRUE(warned);
   // Every record's penalty agrees with its infraction lists.
-  for (const auto& ro : r.routes) EXPECT_TRUE(ro.penalty.penalty_ok && ro.penalty.composed_ok) << ro.record->route_id;
+  for (const auto& ro : r.routes)
+    EXPECT_TRUE(ro.penalty.penalty_ok && ro.penalty.composed_ok) << ro.record->route_id;
 }
 
 TEST(DrivingScore, SuccessIgnoresOnlyMinSpeed) {
@@ -55,7 +56,7 @@ struct SingleRoute {
   const char* route_id;
   const char* status;
   bool success;
-  double penalty;  // the recorded score_penalty
+  double penalty;           // the recorded score_penalty
   double expected_penalty;  // from the infraction lists (§6.1 factors)
   double composed;
   const char* reason;  // failure_reason, nullptr for a non-failure
@@ -94,25 +95,27 @@ TEST_P(SingleRouteFixture, StatusAndPenaltyAsTheOfficialCode) {
 
 INSTANTIATE_TEST_SUITE_P(
     Taxonomy, SingleRouteFixture,
-    ::testing::Values(
-        SingleRoute{"expert/per_route/1711/endpoint.json", "RouteScenario_1711_rep0", "Completed", true, 1.0, 1.0,
-                    100.0, nullptr},
-        SingleRoute{"expert/per_route/3457/endpoint.json", "RouteScenario_3457_rep0", "Failed - TickRuntime", false,
-                    1.0, 1.0, 36.39, "TickRuntime"},
-        // collisions_layout x0.65; vehicle_blocked ends the route without penalty
-        SingleRoute{"expert/per_route/23910/endpoint.json", "RouteScenario_23910_rep0", "Failed - Agent got blocked",
-                    false, 0.65, 0.65, 17.68, "Agent got blocked"},
-        // outside_route_lanes: x(1 - 4.1/100) from the rounded message; the leaderboard used the unrounded pct
-        SingleRoute{"expert/per_route/26394/endpoint.json", "RouteScenario_26394_rep0", "Completed", false,
-                    0.958964, 0.959, 95.89636, nullptr},
-        SingleRoute{"per_route/2283/checkpoint_endpoint.json", "RouteScenario_2283_rep0", "Completed", false, 1.0,
-                    1.0, 100.0, nullptr},
-        // collisions_vehicle x0.6; route_dev ends the route without penalty
-        SingleRoute{"per_route/11755/checkpoint_endpoint.json", "RouteScenario_11755_rep0",
-                    "Failed - Agent deviated from the route", false, 0.6, 0.6, 29.628,
-                    "Agent deviated from the route"},
-        SingleRoute{"per_route/24206/checkpoint_endpoint.json", "RouteScenario_24206_rep0",
-                    "Failed - Simulation crashed", false, 1.0, 1.0, 0.0, "Simulation crashed"}));
+    ::testing::Values(SingleRoute{"expert/per_route/1711/endpoint.json", "RouteScenario_1711_rep0",
+                                  "Completed", true, 1.0, 1.0, 100.0, nullptr},
+                      SingleRoute{"expert/per_route/3457/endpoint.json", "RouteScenario_3457_rep0",
+                                  "Failed - TickRuntime", false, 1.0, 1.0, 36.39, "TickRuntime"},
+                      // collisions_layout x0.65; vehicle_blocked ends the route without penalty
+                      SingleRoute{"expert/per_route/23910/endpoint.json", "RouteScenario_23910_rep0",
+                                  "Failed - Agent got blocked", false, 0.65, 0.65, 17.68,
+                                  "Agent got blocked"},
+                      // outside_route_lanes: x(1 - 4.1/100) from the rounded message; the leaderboard used
+                      // the unrounded pct
+                      SingleRoute{"expert/per_route/26394/endpoint.json", "RouteScenario_26394_rep0",
+                                  "Completed", false, 0.958964, 0.959, 95.89636, nullptr},
+                      SingleRoute{"per_route/2283/checkpoint_endpoint.json", "RouteScenario_2283_rep0",
+                                  "Completed", false, 1.0, 1.0, 100.0, nullptr},
+                      // collisions_vehicle x0.6; route_dev ends the route without penalty
+                      SingleRoute{"per_route/11755/checkpoint_endpoint.json", "RouteScenario_11755_rep0",
+                                  "Failed - Agent deviated from the route", false, 0.6, 0.6, 29.628,
+                                  "Agent deviated from the route"},
+                      SingleRoute{"per_route/24206/checkpoint_endpoint.json", "RouteScenario_24206_rep0",
+                                  "Failed - Simulation crashed", false, 1.0, 1.0, 0.0,
+                                  "Simulation crashed"}));
 
 TEST(DrivingScore, CrashedRunIsSkippedByEfficiency) {
   const ResultSet set = load_results(taxonomy("per_route/24206/checkpoint_endpoint.json"));
@@ -150,7 +153,9 @@ TEST(DrivingScore, EfficiencyParsesTheFirstPercentLikeTheRegex) {
   // Python: re.search(r'\b\d+\.?\d*%', 'x12.5%') finds '5%' (no boundary before '1' or '2').
   EXPECT_EQ(first_percent("x12.5%"), 5.0);
   EXPECT_EQ(first_percent("_7%"), std::nullopt);
-  EXPECT_EQ(first_percent("\xc3\xa9" "7%"), std::nullopt);  // 'é7%': a letter is a word character
+  EXPECT_EQ(first_percent("\xc3\xa9"
+                          "7%"),
+            std::nullopt);  // 'é7%': a letter is a word character
   EXPECT_EQ(first_percent("v=3.25 at 40%"), 40.0);
   EXPECT_EQ(first_percent("no number here"), std::nullopt);
 }

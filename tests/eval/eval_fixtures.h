@@ -48,10 +48,12 @@ inline RecordSpec spec(std::string route) {
 }
 
 inline nlohmann::ordered_json record_json(const RecordSpec& s) {
-  static const char* keys[] = {"collisions_layout", "collisions_pedestrian", "collisions_vehicle", "red_light",
-                               "stop_infraction", "outside_route_lanes", "min_speed_infractions",
-                               "yield_emergency_vehicle_infractions", "scenario_timeouts", "route_dev",
-                               "vehicle_blocked", "route_timeout"};
+  static const char* keys[] = {"collisions_layout",     "collisions_pedestrian",
+                               "collisions_vehicle",    "red_light",
+                               "stop_infraction",       "outside_route_lanes",
+                               "min_speed_infractions", "yield_emergency_vehicle_infractions",
+                               "scenario_timeouts",     "route_dev",
+                               "vehicle_blocked",       "route_timeout"};
   nlohmann::ordered_json inf = nlohmann::ordered_json::object();
   std::size_t n = 0;
   for (const char* k : keys) {

@@ -50,7 +50,7 @@ TEST(Merge, PdmLiteShardsReproduceMergedJsonExactly) {
   EXPECT_NEAR(ds.driving_score, *stated.stated_driving_score(), 1e-12);
   EXPECT_NEAR(ds.success_rate, *stated.stated_success_rate(), 1e-12);
   EXPECT_NEAR(ds.driving_score, 97.01579642272726, 1e-12);  // §6.6
-  EXPECT_EQ(ds.success_count, 203u);                       // 0.9227272727272727 * 220
+  EXPECT_EQ(ds.success_count, 203u);                        // 0.9227272727272727 * 220
   EXPECT_EQ(ds.eval_num, 220u);
 
   // The whole file, byte for byte (summing in merged order gives the published bits).
@@ -91,8 +91,18 @@ TEST(Merge, PythonFloatRepr) {
   EXPECT_EQ(repr(-std::numeric_limits<double>::infinity()), "-Infinity");
 
   // Cross-check against Debian's Python on awkward values.
-  const std::vector<double> vals = {5e-324, 2.2250738585072014e-308, 1.7976931348623157e308, 0.3, 2.0 / 3,
-                                    123456.789, 1e15, 9.999999999999999e15, 1e-4, 9.5e-5, 4.35, 1e22};
+  const std::vector<double> vals = {5e-324,
+                                    2.2250738585072014e-308,
+                                    1.7976931348623157e308,
+                                    0.3,
+                                    2.0 / 3,
+                                    123456.789,
+                                    1e15,
+                                    9.999999999999999e15,
+                                    1e-4,
+                                    9.5e-5,
+                                    4.35,
+                                    1e22};
   std::string mine, args;
   for (double v : vals) {
     mine += repr(v) + "\n";
@@ -100,7 +110,8 @@ TEST(Merge, PythonFloatRepr) {
     std::snprintf(buf, sizeof buf, "%a ", v);
     args += buf;
   }
-  const auto py = test::run_python("import sys\nfor a in sys.argv[1:]: print(repr(float.fromhex(a)))\n", args);
+  const auto py =
+      test::run_python("import sys\nfor a in sys.argv[1:]: print(repr(float.fromhex(a)))\n", args);
   ASSERT_EQ(py.exit_code, 0) << py.err;
   EXPECT_EQ(mine, py.out);
 }

@@ -7,8 +7,8 @@
 
 #include <cmath>
 #include <map>
-#include <numbers>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <stdexcept>
 
 #include "dmoe/core/error.h"
@@ -59,7 +59,8 @@ TEST(Smoothness, SavitzkyGolayMatchesNumpyPolyfit) {
   std::uint64_t seed = 42;
   for (int n : {3, 4, 5, 6, 7, 8, 9, 13, 20, 37}) {
     std::vector<double> x(static_cast<std::size_t>(n));
-    for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = 3 * std::sin(0.4 * i) + 0.8 * lcg(seed) + 0.02 * i * i;
+    for (int i = 0; i < n; ++i)
+      x[static_cast<std::size_t>(i)] = 3 * std::sin(0.4 * i) + 0.8 * lcg(seed) + 0.02 * i * i;
     std::vector<int> windows = {std::min(7, n)};
     if (n >= 5 && n != 5) windows.push_back(5);
     if (n > 3) windows.push_back(3);
@@ -83,8 +84,8 @@ TEST(Smoothness, SavitzkyGolayMatchesNumpyPolyfit) {
     ASSERT_EQ(mine.size(), ref[k].size());
     for (std::size_t i = 0; i < mine.size(); ++i) {
       const double r = ref[k][i].get<double>();
-      EXPECT_NEAR(mine[i], r, 1e-9 * (1 + std::fabs(r))) << "n=" << c.x.size() << " w=" << c.w << " d=" << c.deriv
-                                                         << " i=" << i;
+      EXPECT_NEAR(mine[i], r, 1e-9 * (1 + std::fabs(r)))
+          << "n=" << c.x.size() << " w=" << c.w << " d=" << c.deriv << " i=" << i;
     }
   }
 }
@@ -114,17 +115,20 @@ TEST(Smoothness, SavitzkyGolayKnownValuesAndErrors) {
 }
 
 TEST(Smoothness, UnwrapMatchesNumpy) {
-  const std::vector<double> w = {0.0, 0.5, 6.2, 6.0, -1.0, 30.0, 30.5, -40.25, 3.14159, -3.2, 9.42477796076938, 0.0};
+  const std::vector<double> w = {
+      0.0, 0.5, 6.2, 6.0, -1.0, 30.0, 30.5, -40.25, 3.14159, -3.2, 9.42477796076938, 0.0};
   const auto mine = unwrap_phase(w);
   nlohmann::json in = w;
   const auto py = test::run_python(
-      "import json, sys\nimport numpy as np\nprint(json.dumps(list(np.unwrap(np.array(json.loads(sys.argv[1]))))))\n",
+      "import json, sys\nimport numpy as "
+      "np\nprint(json.dumps(list(np.unwrap(np.array(json.loads(sys.argv[1]))))))\n",
       "'" + in.dump() + "'");
   ASSERT_EQ(py.exit_code, 0) << py.err;
   const auto ref = nlohmann::json::parse(py.out);
   ASSERT_EQ(ref.size(), w.size());
   for (std::size_t i = 0; i < w.size(); ++i) EXPECT_NEAR(mine[i], ref[i].get<double>(), 1e-12) << i;
-  EXPECT_NEAR(mine[2], 6.2 - 2 * std::numbers::pi, 1e-12);  // a 5.7 "deg/s" jump is unwrapped as if it were radians
+  EXPECT_NEAR(mine[2], 6.2 - 2 * std::numbers::pi,
+              1e-12);  // a 5.7 "deg/s" jump is unwrapped as if it were radians
 }
 
 // Synthetic metric_info.json routes, designed so that each score is known:
@@ -151,16 +155,18 @@ std::vector<SynthRoute> write_synthetic(const fs::path& dir) {
   for (int k = 0; k < 45; ++k)  // chunk 2 has a 6 m/s² lateral spike; frames 40..44 are dropped
     routes["R2_spike"].push_back(frame(0.5, (k >= 25 && k <= 35) ? 6.0 : (k >= 40 ? 50.0 : 0.2), 0.0));
   for (int k = 0; k < 10; ++k) routes["R3_short"].push_back(frame(0.3, -0.2, 0.05));
-  for (int k = 0; k < 30; ++k) routes["R4_degrees"].push_back(frame(0.3, 0.1, 30.0));  // 30 deg/s "> 0.95 rad/s"
+  for (int k = 0; k < 30; ++k)
+    routes["R4_degrees"].push_back(frame(0.3, 0.1, 30.0));  // 30 deg/s "> 0.95 rad/s"
   for (int k = 0; k < 40; ++k)  // chunk 1: 0 -> 6.2 jump unwrapped to -0.083; chunk 2: 6.2 throughout
     routes["R5_unwrap"].push_back(frame(0.5, 0.2, k < 5 ? 0.0 : 6.2));
-  for (int k = 0; k < 10; ++k)  // |a| rises 0.5 m/s² per frame: "jerk" 5.0 with dt 0.1 (10.0 with the true 0.05)
+  for (int k = 0; k < 10;
+       ++k)  // |a| rises 0.5 m/s² per frame: "jerk" 5.0 with dt 0.1 (10.0 with the true 0.05)
     routes["R6_dt"].push_back(frame(0.0, 0.2 + 0.5 * k, 0.0));
   for (int k = 0; k < 25; ++k)
     routes["R7_nan"].push_back(frame(k == 3 ? std::numeric_limits<double>::quiet_NaN() : 0.4, 0.1, 0.0));
   for (int k = 0; k < 60; ++k)  // rotated heading: forward (0.6, 0.8); braking -3 m/s² along it, then -5
-    routes["R8_heading"].push_back(frame(-0.6 * (k < 40 ? 3.0 : 5.0), -0.8 * (k < 40 ? 3.0 : 5.0), 0.0, 0.6, 0.8,
-                                         -0.8, 0.6));
+    routes["R8_heading"].push_back(
+        frame(-0.6 * (k < 40 ? 3.0 : 5.0), -0.8 * (k < 40 ? 3.0 : 5.0), 0.0, 0.6, 0.8, -0.8, 0.6));
   for (const auto& [name, frames] : routes) {
     nlohmann::ordered_json j = nlohmann::ordered_json::object();
     for (std::size_t i = 0; i < frames.size(); ++i) j[std::to_string(i)] = frames[i];
@@ -169,8 +175,8 @@ std::vector<SynthRoute> write_synthetic(const fs::path& dir) {
     for (std::size_t at; (at = text.find("null")) != std::string::npos;) text.replace(at, 4, "NaN");
     write_text(dir / name / "metric_info.json", text);
   }
-  return {{"R1_smooth", 1.0}, {"R2_spike", 0.5},  {"R3_short", 1.0}, {"R4_degrees", 0.0},
-          {"R5_unwrap", 0.5}, {"R6_dt", 1.0},     {"R7_nan", 0.0},   {"R8_heading", 2.0 / 3}};
+  return {{"R1_smooth", 1.0}, {"R2_spike", 0.5}, {"R3_short", 1.0}, {"R4_degrees", 0.0},
+          {"R5_unwrap", 0.5}, {"R6_dt", 1.0},    {"R7_nan", 0.0},   {"R8_heading", 2.0 / 3}};
 }
 
 constexpr const char* kNumpyComfort = R"PY(

@@ -52,8 +52,8 @@ struct AbilityCount {
 };
 
 struct TrafficSignsDetail {
-  int present = 0;        // TS routes with a record
-  int full_success = 0;   // of those, successes (§6.2)
+  int present = 0;          // TS routes with a record
+  int full_success = 0;     // of those, successes (§6.2)
   int junction_checks = 0;  // checks the formula needs (v0.0.3: all present; v0.0.4: the failed ones)
   int junction_pass = 0;    // passes among the checks done (with a table)
   std::vector<std::string> missing_junction_routes;  // needed routes the table lacks (or all, without one)
@@ -76,7 +76,8 @@ struct AbilityResult {
 // `records` in merged order; `junctions` may be null (Traffic_Signs and mean
 // then read kNeedsJunctionTable unless no check is needed, e.g. v0.0.4 with
 // every TS route a success).
-AbilityResult compute_abilities(const std::vector<const RouteRecord*>& records, const dataset::RouteFile& routes,
-                                AbilityVersion version, const JunctionTable* junctions);
+AbilityResult compute_abilities(const std::vector<const RouteRecord*>& records,
+                                const dataset::RouteFile& routes, AbilityVersion version,
+                                const JunctionTable* junctions);
 
 }  // namespace dmoe::eval

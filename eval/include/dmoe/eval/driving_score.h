@@ -46,8 +46,8 @@ DrivingScore compute_driving_score(std::span<const RouteRecord* const> records);
 // outside_route_lanes message (pct read from "(4.1% of the completed route)");
 // min-speed events do not penalise (since B2D 087f74f).
 struct PenaltyCheck {
-  double expected = 1;   // recomputed penalty
-  double tolerance = 0;  // the messages round pct to 0.1 %, scores are rounded to 6 dp
+  double expected = 1;      // recomputed penalty
+  double tolerance = 0;     // the messages round pct to 0.1 %, scores are rounded to 6 dp
   bool penalty_ok = true;   // |expected − score_penalty| <= tolerance
   bool composed_ok = true;  // score_composed == max(score_route × score_penalty, 0) up to rounding
   std::string problem;      // empty when both are ok

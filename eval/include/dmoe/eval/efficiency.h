@@ -25,12 +25,12 @@ std::optional<double> first_percent(std::string_view message);
 inline constexpr double kEfficiencyMaxPercent = 1000.0;
 
 struct EfficiencyResult {
-  std::optional<double> value;  // nullopt when not computable (see error)
-  std::size_t routes = 0;           // records averaged
-  std::size_t skipped_routes = 0;   // records without min-speed messages
-  std::size_t values = 0;           // percentages averaged
-  std::size_t dropped_values = 0;   // percentages > 1000
-  std::string error;                // why value is missing
+  std::optional<double> value;     // nullopt when not computable (see error)
+  std::size_t routes = 0;          // records averaged
+  std::size_t skipped_routes = 0;  // records without min-speed messages
+  std::size_t values = 0;          // percentages averaged
+  std::size_t dropped_values = 0;  // percentages > 1000
+  std::string error;               // why value is missing
 };
 
 // `records` in merged order (the official script reads merged.json). A message

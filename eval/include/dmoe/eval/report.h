@@ -19,11 +19,11 @@
 namespace dmoe::eval {
 
 struct EvalOptions {
-  std::filesystem::path input;                      // merged file, checkpoint file or folder
-  std::optional<std::filesystem::path> routes;      // route XML (abilities need it)
+  std::filesystem::path input;                  // merged file, checkpoint file or folder
+  std::optional<std::filesystem::path> routes;  // route XML (abilities need it)
   AbilityVersion ability_version = AbilityVersion::kV003;
-  std::optional<std::filesystem::path> junctions;   // junction table (Traffic_Signs)
-  std::optional<std::filesystem::path> metric_info; // folder of <save_name>/metric_info.json
+  std::optional<std::filesystem::path> junctions;    // junction table (Traffic_Signs)
+  std::optional<std::filesystem::path> metric_info;  // folder of <save_name>/metric_info.json
 };
 
 struct RouteOutcome {

@@ -52,12 +52,12 @@ struct InfractionList {
 };
 
 struct RouteRecord {
-  std::string_view route_id;      // "RouteScenario_1711_rep0"
-  std::string_view route_number;  // "1711" = route_id.split('_')[1], the key abilities match on (§6.3)
-  std::string_view scenario_name;                // XML scenario name, e.g. "ParkingCutIn_1"
-  std::optional<std::string_view> weather_id;    // null in some runs
-  std::string_view save_name;                    // folder name of metric_info.json (§6.5); may be empty
-  std::string_view status;                       // "Completed", "Perfect", "Failed", "Failed - <msg>"
+  std::string_view route_id;       // "RouteScenario_1711_rep0"
+  std::string_view route_number;   // "1711" = route_id.split('_')[1], the key abilities match on (§6.3)
+  std::string_view scenario_name;  // XML scenario name, e.g. "ParkingCutIn_1"
+  std::optional<std::string_view> weather_id;  // null in some runs
+  std::string_view save_name;                  // folder name of metric_info.json (§6.5); may be empty
+  std::string_view status;                     // "Completed", "Perfect", "Failed", "Failed - <msg>"
   std::string_view town_name;
   std::int64_t num_infractions = 0;
   bool has_num_infractions = false;
@@ -65,14 +65,14 @@ struct RouteRecord {
   // the official success test looks at all of them, §6.2).
   std::vector<InfractionList> infractions;
   std::array<int, kInfractionCount> known{};  // index into `infractions`, -1 when the key is absent
-  double score_route = 0;     // 0-100
-  double score_penalty = 0;   // 0-1
-  double score_composed = 0;  // 0-100
-  std::optional<std::int64_t> index;  // checkpoint files only (dropped by the merge)
+  double score_route = 0;                     // 0-100
+  double score_penalty = 0;                   // 0-1
+  double score_composed = 0;                  // 0-100
+  std::optional<std::int64_t> index;          // checkpoint files only (dropped by the merge)
 
-  std::string_view source;  // file the record came from
-  std::size_t position = 0; // index in that file's records array
-  json::Value raw;          // the record object (for byte-exact re-serialization)
+  std::string_view source;   // file the record came from
+  std::size_t position = 0;  // index in that file's records array
+  json::Value raw;           // the record object (for byte-exact re-serialization)
 
   // Messages of a known list; empty when absent.
   std::span<const std::string_view> list(Infraction i) const;

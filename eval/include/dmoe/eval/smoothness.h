@@ -57,14 +57,14 @@ MetricFrames load_metric_info(const std::filesystem::path& path);
 // §6.5 bounds (strict inequalities, every frame).
 struct ComfortBounds {
   static constexpr double kLonAccMin = -4.05, kLonAccMax = 2.40;  // m/s²
-  static constexpr double kLatAccMax = 4.89;                        // |lat| m/s²
-  static constexpr double kJerkMax = 8.37;                          // |d|a|/dt|
-  static constexpr double kLonJerkMax = 4.13;                       // |d lon/dt|
-  static constexpr double kYawAccMax = 1.93;                        // |smoothed yaw rate| (sic)
-  static constexpr double kYawRateMax = 0.95;                       // |smoothed yaw rate|
+  static constexpr double kLatAccMax = 4.89;                      // |lat| m/s²
+  static constexpr double kJerkMax = 8.37;                        // |d|a|/dt|
+  static constexpr double kLonJerkMax = 4.13;                     // |d lon/dt|
+  static constexpr double kYawAccMax = 1.93;                      // |smoothed yaw rate| (sic)
+  static constexpr double kYawRateMax = 0.95;                     // |smoothed yaw rate|
 };
-inline constexpr int kSmoothWindow = 7;        // w = min(7, m)
-inline constexpr double kSmoothDelta = 0.1;    // hard-coded dt (frames are 0.05 s apart)
+inline constexpr int kSmoothWindow = 7;      // w = min(7, m)
+inline constexpr double kSmoothDelta = 0.1;  // hard-coded dt (frames are 0.05 s apart)
 inline constexpr std::size_t kChunkFrames = 20;
 
 // comfortable(frames[begin, begin+count)). Throws std::invalid_argument when
@@ -76,7 +76,7 @@ bool is_comfortable(const MetricFrames& f, std::size_t begin, std::size_t count)
 double route_smoothness(const MetricFrames& f);
 
 struct SmoothnessResult {
-  std::optional<double> value;  // mean of the route scores over all records, 0-1
+  std::optional<double> value;       // mean of the route scores over all records, 0-1
   std::vector<double> route_scores;  // per record (merged order), when computed
   std::size_t frames = 0;
   std::string error;                 // why value is missing
