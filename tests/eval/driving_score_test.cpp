@@ -62,6 +62,8 @@ struct SingleRoute {
   const char* reason;  // failure_reason, nullptr for a non-failure
 };
 
+void PrintTo(const SingleRoute& p, std::ostream* os) { *os << p.route_id; }
+
 class SingleRouteFixture : public ::testing::TestWithParam<SingleRoute> {};
 
 TEST_P(SingleRouteFixture, StatusAndPenaltyAsTheOfficialCode) {
@@ -114,8 +116,11 @@ INSTANTIATE_TEST_SUITE_P(
                                   "Failed - Agent deviated from the route", false, 0.6, 0.6, 29.628,
                                   "Agent deviated from the route"},
                       SingleRoute{"per_route/24206/checkpoint_endpoint.json", "RouteScenario_24206_rep0",
-                                  "Failed - Simulation crashed", false, 1.0, 1.0, 0.0,
-                                  "Simulation crashed"}));
+                                  "Failed - Simulation crashed", false, 1.0, 1.0, 0.0, "Simulation crashed"}),
+    [](const ::testing::TestParamInfo<SingleRoute>& param_info) {
+      std::string id = param_info.param.route_id;  // RouteScenario_1711_rep0 -> Route1711
+      return "Route" + id.substr(14, id.find('_', 14) - 14);
+    });
 
 TEST(DrivingScore, CrashedRunIsSkippedByEfficiency) {
   const ResultSet set = load_results(taxonomy("per_route/24206/checkpoint_endpoint.json"));
