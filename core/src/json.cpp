@@ -177,7 +177,8 @@ class Parser {
   }
 
   // Skips JSON whitespace (space, tab, LF, CR). Relies on the NUL that
-  // std::string keeps after the last character.
+  // std::string keeps after the last character. Runs of spaces (indentation:
+  // 57% of an indent=4 anno file) go 8 bytes at a time.
   char* skip_ws(char* p) const {
     for (;;) {
       const char c = *p;
@@ -211,10 +212,14 @@ class Parser {
   [[gnu::noinline]] char* parse_double_slow(char* start, char* p, char* int_begin, bool neg, Node& out);
   char* parse_literal(char* p, Node& out);
   void close_container();
+  void open_container(const char* at, bool is_object);
 
   detail::DocState& d_;
   Node* base_ = nullptr;
   std::size_t top_ = 0, cap_ = 0;
+  Frame* frames_ = nullptr;  // open containers (storage: d_.frames)
+  std::size_t depth_ = 0;
+  bool in_object_ = false;   // innermost open container is an object
   char* begin_;
   char* end_;
   std::size_t max_depth_;
@@ -524,7 +529,10 @@ char* Parser::parse_number(char* p, Node& out) {
     ++p;
     if (is_digit(*p)) fail(start, "leading zeros are not allowed in numbers");
   } else if (is_digit(*p)) {
-    p = scan_digits(p, w);
+    do {  // integer parts are short (1-3 digits in anno files): a plain loop
+      w = w * 10 + static_cast<unsigned>(*p - '0');
+      ++p;
+    } while (is_digit(*p));
   } else {
     fail(start, "invalid number: expected a digit");
   }
@@ -691,28 +699,44 @@ char* Parser::parse_literal(char* p, Node& out) {
   fail_unexpected(p, "a value");
 }
 
-void Parser::close_container() {
-  const Frame f = d_.frames.back();
-  d_.frames.pop_back();
+inline void Parser::close_container() {
+  const Frame f = frames_[--depth_];
+  in_object_ = depth_ != 0 && frames_[depth_ - 1].is_object;
   const std::size_t n = top_ - f.begin;
   Node node;
   node.type = f.is_object ? Type::kObject : Type::kArray;
   node.size = static_cast<std::uint32_t>(f.is_object ? n / 2 : n);
   if (n != 0) {
     Node* dst = d_.arena.alloc(n);
-    std::memcpy(static_cast<void*>(dst), base_ + f.begin, n * sizeof(Node));
+    const Node* src = base_ + f.begin;
+    if (n <= 8) {
+      for (std::size_t i = 0; i < n; ++i) dst[i] = src[i];  // vectors, matrix rows: no libc call
+    } else {
+      std::memcpy(static_cast<void*>(dst), src, n * sizeof(Node));
+    }
     node.u.kids = dst;
     d_.nodes += n;
   } else {
     node.u.kids = nullptr;
   }
   top_ = f.begin;
-  *push() = node;
+  *push() = node;  // (an empty container may sit at the top of a full stack)
+}
+
+inline void Parser::open_container(const char* at, bool is_object) {
+  if (depth_ >= max_depth_) fail(at, "nesting deeper than " + std::to_string(max_depth_) + " levels");
+  if (depth_ == d_.frames.size()) {
+    d_.frames.resize(std::max<std::size_t>(64, d_.frames.size() * 2));
+    frames_ = d_.frames.data();
+  }
+  frames_[depth_++] = Frame{static_cast<std::uint32_t>(top_), is_object};
+  in_object_ = is_object;
 }
 
 void Parser::run() {
-  std::vector<Frame>& frames = d_.frames;
-  frames.clear();
+  frames_ = d_.frames.data();
+  depth_ = 0;
+  in_object_ = false;
   base_ = d_.scratch.data();
   cap_ = d_.scratch.size();
   top_ = 0;
@@ -723,8 +747,7 @@ void Parser::run() {
 value:
   switch (*p) {
     case '{':
-      if (frames.size() >= max_depth_) fail(p, "nesting deeper than " + std::to_string(max_depth_) + " levels");
-      frames.push_back(Frame{static_cast<std::uint32_t>(top_), true});
+      open_container(p, true);
       p = skip_ws(p + 1);
       if (*p == '}') {
         ++p;
@@ -733,13 +756,28 @@ value:
       }
       goto key;
     case '[':
-      if (frames.size() >= max_depth_) fail(p, "nesting deeper than " + std::to_string(max_depth_) + " levels");
-      frames.push_back(Frame{static_cast<std::uint32_t>(top_), false});
+      open_container(p, false);
       p = skip_ws(p + 1);
       if (*p == ']') {
         ++p;
         close_container();
         goto after_value;
+      }
+      // Arrays of numbers (vectors, matrix rows, corners: most of an anno
+      // file) take a tight loop; anything else continues generically.
+      while (is_digit(*p) || *p == '-') {
+        p = skip_ws(parse_number(p, *push()));
+        if (*p == ',') {
+          p = skip_ws(p + 1);
+          if (*p == ']') fail(p, "trailing comma before ']'");
+          continue;
+        }
+        if (*p == ']') {
+          ++p;
+          close_container();
+          goto after_value;
+        }
+        fail_unexpected(p, "',' or ']' after an array element");
       }
       goto value;
     case '"':
@@ -764,26 +802,23 @@ value:
   }
 
 after_value:
-  if (frames.empty()) goto done;
+  if (depth_ == 0) goto done;
   p = skip_ws(p);
-  {
-    const bool obj = frames.back().is_object;
-    if (*p == ',') {
-      p = skip_ws(p + 1);
-      if (obj) {
-        if (*p == '}') fail(p, "trailing comma before '}'");
-        goto key;
-      }
-      if (*p == ']') fail(p, "trailing comma before ']'");
-      goto value;
+  if (*p == ',') {
+    p = skip_ws(p + 1);
+    if (in_object_) {
+      if (*p == '}') fail(p, "trailing comma before '}'");
+      goto key;
     }
-    if (*p == (obj ? '}' : ']')) {
-      ++p;
-      close_container();
-      goto after_value;
-    }
-    fail_unexpected(p, obj ? "',' or '}' after an object member" : "',' or ']' after an array element");
+    if (*p == ']') fail(p, "trailing comma before ']'");
+    goto value;
   }
+  if (*p == (in_object_ ? '}' : ']')) {
+    ++p;
+    close_container();
+    goto after_value;
+  }
+  fail_unexpected(p, in_object_ ? "',' or '}' after an object member" : "',' or ']' after an array element");
 
 key:
   if (*p != '"') fail_unexpected(p, "a string key");

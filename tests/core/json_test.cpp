@@ -272,6 +272,23 @@ TEST(JsonTest, BadInputsGiveLineAndColumn) {
   expect_bad("{\n  \"a\": [\n    1,\n    x\n  ]\n}", "line 4 column 5", "unexpected character 'x'");
 }
 
+TEST(JsonTest, WhitespaceRunsOfEveryLength) {
+  const std::string ws_chars = " \n\r\t";
+  for (int n = 0; n < 40; ++n) {
+    std::string ws;
+    for (int i = 0; i < n; ++i) ws += ws_chars[static_cast<std::size_t>((i * 7 + n) % 4)];
+    SCOPED_TRACE(n);
+    Document d = parse(ws + "[" + ws + "1" + ws + "," + ws + "{" + ws + "\"k\"" + ws + ":" + ws + "2" + ws + "}" + ws +
+                       "]" + ws);
+    ASSERT_EQ(d.root().size(), 2u);
+    EXPECT_EQ(d.root().at(0).as_int64(), 1);
+    EXPECT_EQ(d.root().at(1).find("k").as_int64(), 2);
+    // A non-whitespace byte right after a long run must not be skipped.
+    EXPECT_EQ(parse_error("[1" + ws + "x]").code(), ExitCode::kDataErr);
+    EXPECT_EQ(parse_error("[1" + ws + "\f]").code(), ExitCode::kDataErr);  // form feed is not JSON whitespace
+  }
+}
+
 TEST(JsonTest, DepthIsBounded) {
   const int depth = 300;
   const std::string deep = std::string(depth, '[') + std::string(depth, ']');
