@@ -4,6 +4,7 @@
 //   BM_ZlibInflate           zlib inflate of the .gz bytes, nothing else: the floor that
 //                            Python's json.load(gzip.open(p)) also pays
 //   BM_LibdeflateInflate     dmoe::gunzip_into (libdeflate)
+//   BM_ReadFileOnly          reading the .gz file (open/fstat/read/close, page cache)
 //   BM_AnnoReaderRead        full ingest: file read + inflate + parse + typed AnnoFrame
 //   BM_AnnoReaderReadInto    same, reusing the output frame's vectors
 //   BM_JsonParseOnly         dmoe::json parse of the inflated text (incl. a 96 KB text copy)
@@ -123,6 +124,17 @@ void BM_LibdeflateInflate(benchmark::State& state) {
   set_counters(state);
 }
 BENCHMARK(BM_LibdeflateInflate);
+
+void BM_ReadFileOnly(benchmark::State& state) {
+  const Input& in = input();
+  std::string buf;
+  for (auto _ : state) {
+    dmoe::read_file_into(in.gz_path, buf);
+    benchmark::DoNotOptimize(buf.data());
+  }
+  set_counters(state);
+}
+BENCHMARK(BM_ReadFileOnly);
 
 void BM_AnnoReaderRead(benchmark::State& state) {
   const Input& in = input();

@@ -182,6 +182,7 @@ class Parser {
   char* skip_ws(char* p) const {
     for (;;) {
       const char c = *p;
+      if (static_cast<unsigned char>(c) > ' ') return p;
       if (c == ' ') {
         if constexpr (kLittle) {
           while (end_ - p >= 8) {
@@ -207,7 +208,7 @@ class Parser {
 
   char* parse_string(char* p, Node& out);  // p: after the opening quote
   char* parse_escaped(char* start, char* p, Node& out);
-  char* parse_number(char* p, Node& out);
+  [[gnu::always_inline]] inline char* parse_number(char* p, Node& out);
   char* scan_digits(char* p, std::uint64_t& w) const;
   [[gnu::noinline]] char* parse_double_slow(char* start, char* p, char* int_begin, bool neg, Node& out);
   char* parse_literal(char* p, Node& out);
@@ -385,14 +386,13 @@ char* Parser::parse_escaped(char* start, char* p, Node& out) {
 
 namespace {
 
-// Value of eight ASCII digits loaded little endian (the first digit is the
-// low byte). A digit byte is 0x30..0x39: high nibble 3, and still 3 after +6.
-// Pairs, then quads, then the octet, each step one multiply.
-inline std::uint64_t parse_eight_word(std::uint64_t word) {
-  std::uint64_t v = word - 0x3030303030303030ull;
-  v = (v * 10 + (v >> 8)) & 0x00FF00FF00FF00FFull;       // 16-bit lanes: 2 digits
-  v = (v * 100 + (v >> 16)) & 0x0000FFFF0000FFFFull;     // 32-bit lanes: 4 digits
-  return (v * 10000 + (v >> 32)) & 0xFFFFFFFFull;          // 8 digits
+// Value of eight digits held as byte values 0..9, loaded little endian (the
+// first digit is the low byte): pairs, then quads, then the octet, each step
+// one multiply.
+inline std::uint64_t combine_eight(std::uint64_t v) {
+  v = (v * 10 + (v >> 8)) & 0x00FF00FF00FF00FFull;    // 16-bit lanes: 2 digits
+  v = (v * 100 + (v >> 16)) & 0x0000FFFF0000FFFFull;  // 32-bit lanes: 4 digits
+  return (v * 10000 + (v >> 32)) & 0xFFFFFFFFull;       // 8 digits
 }
 
 // Exact powers of ten as doubles (10^22 is the largest exact one).
@@ -482,20 +482,21 @@ constexpr std::uint64_t kPow10Int[9] = {1, 10, 100, 1000, 10000, 100000, 1000000
 inline char* Parser::scan_digits(char* p, std::uint64_t& w) const {
   if constexpr (kLittle) {
     while (end_ - p >= 8) {
-      std::uint64_t x = load8(p);
-      // Non-zero bytes mark non-digits; a carry out of a byte >= 0xFA only
-      // pollutes later bytes, so the lowest marked byte is exact.
-      const std::uint64_t t = ((x & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull) |
-                              (((x + 0x0606060606060606ull) & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull);
+      const std::uint64_t x = load8(p);
+      const std::uint64_t v = x - 0x3030303030303030ull;  // digit values where x holds digits
+      // High bit set in every byte that is not '0'..'9' (below: the
+      // subtraction wraps; above: adding 0x46 reaches 0x80). Borrows and
+      // carries only travel to later bytes, so the lowest marked byte is exact.
+      const std::uint64_t t = ((x + 0x4646464646464646ull) | v) & kHighs;
       if (t == 0) {
-        w = w * 100000000ull + parse_eight_word(x);
+        w = w * 100000000ull + combine_eight(v);
         p += 8;
         continue;
       }
       const unsigned n = static_cast<unsigned>(std::countr_zero(t)) >> 3;  // leading digits, 0..7
       if (n != 0) {
-        x = (x << (64 - 8 * n)) | (0x3030303030303030ull >> (8 * n));
-        w = w * kPow10Int[n] + parse_eight_word(x);
+        // Shift the n digits to the top; the zero bytes below are leading zeros.
+        w = w * kPow10Int[n] + combine_eight(v << (64 - 8 * n));
         p += n;
       }
       return p;

@@ -617,8 +617,11 @@ void AnnoReader::load(const std::filesystem::path& p, const std::string& source)
 void AnnoReader::read_into(const std::filesystem::path& p, AnnoFrame& out) {
   const std::string& source = p.native();
   load(p, source);
+  const std::size_t slash = source.rfind('/');
+  const std::string_view filename =
+      slash == std::string::npos ? std::string_view(source) : std::string_view(source).substr(slash + 1);
   try {
-    anno_frame_from_json(doc_.root(), source, anno_index_from_filename(p.filename().native()), out);
+    anno_frame_from_json(doc_.root(), source, anno_index_from_filename(filename), out);
   } catch (...) {
     text_ = doc_.release_text();
     throw;
