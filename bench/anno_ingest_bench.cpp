@@ -7,6 +7,8 @@
 //   BM_ReadFileOnly          reading the .gz file (open/fstat/read/close, page cache)
 //   BM_AnnoReaderRead        full ingest: file read + inflate + parse + typed AnnoFrame
 //   BM_AnnoReaderReadInto    same, reusing the output frame's vectors
+//   BM_AnnoReaderDecodeInto  inflate + parse + typed frame from the .gz bytes in memory
+//                            (the same input as the zlib floor; no file system)
 //   BM_JsonParseOnly         dmoe::json parse of the inflated text (incl. a 96 KB text copy)
 //   BM_TypedConversionOnly   parsed DOM -> AnnoFrame
 //
@@ -158,6 +160,20 @@ void BM_AnnoReaderReadInto(benchmark::State& state) {
   set_counters(state);
 }
 BENCHMARK(BM_AnnoReaderReadInto);
+
+// Full ingest from the .gz bytes in memory (inflate + parse + typed frame):
+// the same input as the zlib floor, no file system.
+void BM_AnnoReaderDecodeInto(benchmark::State& state) {
+  const Input& in = input();
+  dmoe::dataset::AnnoReader reader;
+  dmoe::dataset::AnnoFrame f;
+  for (auto _ : state) {
+    reader.decode_into(in.gz, "bench.json.gz", 93, f);
+    benchmark::DoNotOptimize(f.boxes.data());
+  }
+  set_counters(state);
+}
+BENCHMARK(BM_AnnoReaderDecodeInto);
 
 void BM_JsonParseOnly(benchmark::State& state) {
   const Input& in = input();

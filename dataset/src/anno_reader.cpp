@@ -9,6 +9,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <type_traits>
 #include <limits>
 #include <numbers>
 #include <nlohmann/json.hpp>
@@ -30,7 +32,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 class KeyTable {
  public:
   template <std::size_t N>
-  explicit KeyTable(const std::array<std::string_view, N>& names) {
+  constexpr explicit KeyTable(const std::array<std::string_view, N>& names) {
     static_assert(N < kSize / 2);
     slot_.fill(-1);
     for (std::size_t i = 0; i < N; ++i) {
@@ -44,7 +46,7 @@ class KeyTable {
     if (k.empty()) return -1;
     std::size_t h = hash(k);
     while (slot_[h] >= 0) {
-      if (keys_[h] == k) return slot_[h];
+      if (same(keys_[h], k)) return slot_[h];
       h = (h + 1) & (kSize - 1);
     }
     return -1;
@@ -52,7 +54,20 @@ class KeyTable {
 
  private:
   static constexpr std::size_t kSize = 128;
-  static std::size_t hash(std::string_view k) {
+  // Equal keys? Short keys are compared with two overlapping loads each (all
+  // within both strings), which beats a memcmp call.
+  static bool same(std::string_view a, std::string_view b) {
+    const std::size_t n = a.size();
+    if (n != b.size()) return false;
+    if (n >= 8 && n <= 16) return load<8>(a.data()) == load<8>(b.data()) &&
+                                  load<8>(a.data() + n - 8) == load<8>(b.data() + n - 8);
+    if (n >= 4 && n < 8) return load<4>(a.data()) == load<4>(b.data()) &&
+                                load<4>(a.data() + n - 4) == load<4>(b.data() + n - 4);
+    return a == b;
+  }
+  template <int N>
+  static std::conditional_t<N == 8, std::uint64_t, std::uint32_t> load(const char* p);
+  static constexpr std::size_t hash(std::string_view k) {
     const auto c = [&](std::size_t i) { return static_cast<std::size_t>(static_cast<unsigned char>(k[i])); };
     return (k.size() * 31 + c(0) * 7 + c(k.size() - 1) * 3 + c(k.size() / 2) * 11 + c(k.size() * 3 / 4)) &
            (kSize - 1);
@@ -60,6 +75,13 @@ class KeyTable {
   std::array<std::string_view, kSize> keys_{};
   std::array<std::int8_t, kSize> slot_{};
 };
+
+template <int N>
+std::conditional_t<N == 8, std::uint64_t, std::uint32_t> KeyTable::load(const char* p) {
+  std::conditional_t<N == 8, std::uint64_t, std::uint32_t> v;
+  std::memcpy(&v, p, N);
+  return v;
+}
 
 // Fills slots[k] with the first member whose key maps to slot k.
 template <std::size_t N>
@@ -110,22 +132,11 @@ constexpr std::array<std::string_view, kSensorKeyCount> kSensorNames = {
     "location", "rotation", "intrinsic", "world2cam", "cam2ego", "fov", "image_size_x", "image_size_y",
     "world2radar", "radar2ego", "world2lidar", "lidar2ego"};
 
-const KeyTable& top_table() {
-  static const KeyTable t(kTopNames);
-  return t;
-}
-const KeyTable& weather_table() {
-  static const KeyTable t(kWeatherNames);
-  return t;
-}
-const KeyTable& box_table() {
-  static const KeyTable t(kBoxNames);
-  return t;
-}
-const KeyTable& sensor_table() {
-  static const KeyTable t(kSensorNames);
-  return t;
-}
+// Built at compile time: no function-local static guards on the hot path.
+constexpr KeyTable kTopTable(kTopNames);
+constexpr KeyTable kWeatherTable(kWeatherNames);
+constexpr KeyTable kBoxTable(kBoxNames);
+constexpr KeyTable kSensorTable(kSensorNames);
 
 // ------------------------------------------------------------ error context
 
@@ -319,7 +330,7 @@ void get_bones(const Ctx& c, std::string_view f, Value v, std::vector<std::array
 void read_box(Ctx& c, Value v, BoundingBox& b) {
   if (!v.is_object()) [[unlikely]] c.wrong("", "an object", v);
   std::array<Value, kBoxKeyCount> s;
-  collect(v, box_table(), s);
+  collect(v, kBoxTable, s);
   auto name = [](BoxKey k) { return kBoxNames[k]; };
   auto str = [&](BoxKey k, std::string& out) { out.assign(get_string(c, name(k), s[k])); };
   auto num = [&](BoxKey k) { return get_double(c, name(k), s[k]); };
@@ -435,7 +446,7 @@ void read_box(Ctx& c, Value v, BoundingBox& b) {
 void read_sensor(const Ctx& c, Value v, Sensor& out) {
   if (!v.is_object()) [[unlikely]] c.wrong("", "an object", v);
   std::array<Value, kSensorKeyCount> s;
-  collect(v, sensor_table(), s);
+  collect(v, kSensorTable, s);
   auto name = [](SensorKey k) { return kSensorNames[k]; };
   get_vec3_into(c, name(sLocation), s[sLocation], out.location);
   get_vec3_into(c, name(sRotation), s[sRotation], out.rotation);
@@ -479,7 +490,7 @@ void anno_frame_from_json(Value root, std::string_view source, int index, AnnoFr
   if (!root.is_object()) c.wrong("", "a JSON object at the top level", root);
 
   std::array<Value, kTopKeyCount> s;
-  collect(root, top_table(), s);
+  collect(root, kTopTable, s);
   auto num = [&](TopKey k) { return get_double(c, kTopNames[k], s[k]); };
   auto flag = [&](TopKey k) { return get_bool(c, kTopNames[k], s[k]); };
   auto cmd = [&](TopKey k) { return get_command(c, kTopNames[k], s[k]); };
@@ -510,7 +521,7 @@ void anno_frame_from_json(Value root, std::string_view source, int index, AnnoFr
     const Value w = s[kWeather];
     if (!w.is_object()) c.wrong("weather", "an object", w);
     std::array<Value, kWeatherNames.size()> ws;
-    collect(w, weather_table(), ws);
+    collect(w, kWeatherTable, ws);
     Ctx wc = c;
     wc.kind = Ctx::Kind::kWeather;
     double* const dst[] = {&f.weather.cloudiness,         &f.weather.precipitation,
@@ -599,29 +610,12 @@ AnnoFrame read_anno_frame(const std::filesystem::path& p) {
   return reader.read(p);
 }
 
-void AnnoReader::load(const std::filesystem::path& p, const std::string& source) {
-  read_file_into(p, file_);
-  if (is_gzip(file_)) {
-    gunzip_into(file_, source, text_, kMaxAnnoJsonBytes);
-  } else {
-    text_.swap(file_);
-  }
+// text_ holds the JSON; parse it into doc_, convert, and take the buffer back
+// (also on errors) so that its capacity serves the next frame.
+void AnnoReader::convert_text(std::string_view source, int index, AnnoFrame& out) {
   try {
     doc_.reparse(std::move(text_), source);
-  } catch (...) {
-    text_ = doc_.release_text();
-    throw;
-  }
-}
-
-void AnnoReader::read_into(const std::filesystem::path& p, AnnoFrame& out) {
-  const std::string& source = p.native();
-  load(p, source);
-  const std::size_t slash = source.rfind('/');
-  const std::string_view filename =
-      slash == std::string::npos ? std::string_view(source) : std::string_view(source).substr(slash + 1);
-  try {
-    anno_frame_from_json(doc_.root(), source, anno_index_from_filename(filename), out);
+    anno_frame_from_json(doc_.root(), source, index, out);
   } catch (...) {
     text_ = doc_.release_text();
     throw;
@@ -629,9 +623,38 @@ void AnnoReader::read_into(const std::filesystem::path& p, AnnoFrame& out) {
   text_ = doc_.release_text();
 }
 
+void AnnoReader::read_into(const std::filesystem::path& p, AnnoFrame& out) {
+  const std::string& source = p.native();
+  read_file_into(p, file_);
+  if (is_gzip(file_)) {
+    gunzip_into(file_, source, text_, kMaxAnnoJsonBytes);
+  } else {
+    text_.swap(file_);
+  }
+  const std::size_t slash = source.rfind('/');
+  const std::string_view filename =
+      slash == std::string::npos ? std::string_view(source) : std::string_view(source).substr(slash + 1);
+  convert_text(source, anno_index_from_filename(filename), out);
+}
+
 AnnoFrame AnnoReader::read(const std::filesystem::path& p) {
   AnnoFrame f;
   read_into(p, f);
+  return f;
+}
+
+void AnnoReader::decode_into(std::string_view bytes, std::string_view source, int index, AnnoFrame& out) {
+  if (is_gzip(bytes)) {
+    gunzip_into(bytes, source, text_, kMaxAnnoJsonBytes);
+  } else {
+    text_.assign(bytes.data(), bytes.size());
+  }
+  convert_text(source, index, out);
+}
+
+AnnoFrame AnnoReader::decode(std::string_view bytes, std::string_view source, int index) {
+  AnnoFrame f;
+  decode_into(bytes, source, index, f);
   return f;
 }
 

@@ -48,8 +48,14 @@ class AnnoReader {
   // Same, into `out` (its vectors' capacity is reused).
   void read_into(const std::filesystem::path& p, AnnoFrame& out);
 
+  // From the bytes of a frame file already in memory (e.g. a member of a
+  // clip's .tar.gz): gzip (by magic bytes) or plain JSON. `source` names it
+  // in errors; `index` is its frame number (-1 when unknown).
+  AnnoFrame decode(std::string_view bytes, std::string_view source, int index = -1);
+  void decode_into(std::string_view bytes, std::string_view source, int index, AnnoFrame& out);
+
  private:
-  void load(const std::filesystem::path& p, const std::string& source);
+  void convert_text(std::string_view source, int index, AnnoFrame& out);
 
   std::string file_;  // raw file bytes
   std::string text_;  // inflated JSON (moved into doc_ while parsing)
