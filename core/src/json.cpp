@@ -8,8 +8,13 @@
 //  - strings are decoded in place inside the owned text (escape sequences
 //    never grow), so every string points into the text;
 //  - whitespace (57% of an indent=4 anno file) is skipped 8 bytes at a time;
-//  - integers are accumulated while scanning, other numbers go through
-//    std::from_chars (fast_float based in libstdc++ 12).
+//  - digits are read 8 at a time (SWAR) into a 64-bit mantissa; integers are
+//    exact; decimals up to 19 significant digits are converted exactly by
+//    Clinger's fast path or by a 128-bit reciprocal multiply (correctly
+//    rounded, checked bit for bit against std::from_chars in the tests);
+//    anything else (and the rare near-halfway case) goes to std::from_chars;
+//  - arrays of numbers (vectors, matrices: most of an anno file) take a
+//    dedicated loop.
 #include "dmoe/core/json.h"
 
 #include <algorithm>

@@ -3,8 +3,8 @@
 # ingest, parse / conversion splits) against Python's json.load(gzip.open(p)),
 # on the real fixture frame gzipped like Bench2Drive writes it (Python
 # gzip.open, compresslevel 9). Prints the ratios against the targets:
-#   ingest / zlib inflate floor  <= 1.5
-#   python / ingest              >= 3
+#   ingest / zlib inflate floor  <= 1.5  (both from the .gz bytes in memory)
+#   python / ingest              >= 3    (both reading the file)
 # Usage: scripts/bench/anno_ingest.sh [BUILD_DIR]   (default: build; built if needed)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -46,10 +46,13 @@ print(f"{'benchmark (CPU time, median of 5)':40s} {'us/frame':>10s}")
 for k, v in med.items():
     print(f"  {k:38s} {v:10.1f}")
 print(f"  {'Python json.load(gzip.open(p))':38s} {py['median_us']:10.1f}")
-zlib, ingest = med["BM_ZlibInflate"], med["BM_AnnoReaderRead"]
-r1, r2 = ingest / zlib, py["median_us"] / ingest
+zlib = med["BM_ZlibInflate"]
+ingest = med["BM_AnnoReaderDecodeInto"]  # inflate + parse + typed frame, from the same .gz bytes as the floor
+ingest_file = med["BM_AnnoReaderRead"]   # the same plus reading the file (what Python's number includes)
+r1, r1f, r2 = ingest / zlib, ingest_file / zlib, py["median_us"] / ingest_file
 ok1, ok2 = r1 <= 1.5, r2 >= 3.0
-print(f"ingest / zlib inflate floor = {r1:.2f}  (target <= 1.5: {'ok' if ok1 else 'MISSED'})")
-print(f"python / ingest             = {r2:.1f}  (target >= 3: {'ok' if ok2 else 'MISSED'})")
+print(f"ingest (bytes in memory) / zlib inflate floor = {r1:.2f}  (target <= 1.5: {'ok' if ok1 else 'MISSED'})")
+print(f"ingest incl. file read   / zlib inflate floor = {r1f:.2f}  (for information)")
+print(f"python / ingest incl. file read               = {r2:.1f}  (target >= 3: {'ok' if ok2 else 'MISSED'})")
 sys.exit(0 if ok1 and ok2 else 1)
 PYEOF
