@@ -82,12 +82,6 @@ std::uint32_t BoundingBox::light_mask() const {
   return 0;  // "None" (the call failed) or anything unknown
 }
 
-// CARLA 0.9.15 blueprints with special_type == 'emergency' (bench2drive-format.md §2.3).
-bool is_emergency_vehicle_type(std::string_view type_id) {
-  return type_id == "vehicle.ford.ambulance" || type_id == "vehicle.carlamotors.firetruck" ||
-         type_id == "vehicle.dodge.charger_police" || type_id == "vehicle.dodge.charger_police_2020";
-}
-
 const Sensor* AnnoFrame::find_sensor(std::string_view name) const {
   for (const Sensor& s : sensors) {
     if (s.name == name) return &s;

@@ -6,6 +6,7 @@
 // a small perfect-enough hash table, then the slots are converted with type
 // checks. Error paths (field names, messages) are built only when failing.
 #include "dmoe/dataset/anno_reader.h"
+#include "dmoe/dataset/geometry.h"
 
 #include <array>
 #include <cmath>
@@ -728,7 +729,7 @@ nlohmann::ordered_json json_summary(const AnnoFrame& f) {
     if (b.cls == BoxClass::kVehicle) {
       (b.is_static_vehicle() ? parked : dynamic) += 1;
       if (std::isnan(b.brake)) ++nan_brake;
-      if (is_emergency_vehicle_type(b.type_id)) {
+      if (is_emergency_vehicle(b.type_id)) {
         const std::uint32_t m = b.light_mask();
         emergency.push_back({{"id", b.id},
                              {"type_id", b.type_id},

@@ -1,4 +1,5 @@
 #include "dmoe/dataset/anno_reader.h"
+#include "dmoe/dataset/geometry.h"
 
 #include <gtest/gtest.h>
 
@@ -234,7 +235,7 @@ TEST(AnnoReaderTest, BoxesOfTheRealFrame) {
   const BoundingBox& police = f.boxes[16];
   EXPECT_EQ(police.id, "111");
   EXPECT_EQ(police.type_id, "vehicle.dodge.charger_police_2020");
-  EXPECT_TRUE(is_emergency_vehicle_type(police.type_id));
+  EXPECT_TRUE(is_emergency_vehicle(police.type_id));
   EXPECT_EQ(police.light_state, "1539");
   EXPECT_EQ(police.light_mask(), 1539u);
   EXPECT_TRUE(police.light_mask() & light_bits::kSpecial1);
@@ -413,9 +414,9 @@ TEST(AnnoReaderTest, Helpers) {
     b.light_state = s;
     EXPECT_EQ(b.light_mask(), m) << s;
   }
-  EXPECT_TRUE(is_emergency_vehicle_type("vehicle.ford.ambulance"));
-  EXPECT_TRUE(is_emergency_vehicle_type("vehicle.carlamotors.firetruck"));
-  EXPECT_FALSE(is_emergency_vehicle_type("vehicle.lincoln.mkz_2020"));
+  EXPECT_TRUE(is_emergency_vehicle("vehicle.ford.ambulance"));
+  EXPECT_TRUE(is_emergency_vehicle("vehicle.carlamotors.firetruck"));
+  EXPECT_FALSE(is_emergency_vehicle("vehicle.lincoln.mkz_2020"));
 }
 
 TEST(AnnoReaderTest, JsonSummary) {

@@ -45,10 +45,6 @@ inline constexpr std::uint32_t kPosition = 1, kLowBeam = 2, kHighBeam = 4, kBrak
                                kInterior = 256, kSpecial1 = 512, kSpecial2 = 1024;
 }
 
-// True for the CARLA 0.9.15 blueprints with special_type 'emergency' (reference §2.3):
-// ambulance, firetruck, both police chargers. No flag is stored in the data.
-bool is_emergency_vehicle_type(std::string_view type_id);
-
 struct Weather {
   double cloudiness = 0, precipitation = 0, precipitation_deposits = 0, wind_intensity = 0,
          sun_azimuth_angle = 0, sun_altitude_angle = 0, fog_density = 0, fog_distance = 0,
