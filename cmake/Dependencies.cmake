@@ -36,4 +36,6 @@ else()
     target_link_libraries(OpenCV::min INTERFACE ${OPENCV_${m}_LIBRARY})
   endforeach()
 endif()
+# libjpeg-turbo's CMake config also references libjpeg.a, which libjpeg62-turbo-dev ships
+# (setup.sh installs both).
 find_package(libjpeg-turbo QUIET)
