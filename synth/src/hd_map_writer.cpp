@@ -108,6 +108,9 @@ void write_center(PickleWriter& pw, const Town& town, const Lane& l) {
 
 std::string pickle_hd_map(const Town& town) {
   PickleWriter pw;
+  std::size_t points = 0;
+  for (const Lane& l : town.lanes) points += l.pts.size();
+  pw.reserve(points * 3 * 76 + (1 << 20));  // ~76 bytes per pickled point, 3 segments per lane
   // ndarray.__reduce__: _reconstruct(ndarray, (0,), b'b') then BUILD with the state.
   pw.global("numpy.core.multiarray", "_reconstruct");
   pw.begin_tuple();

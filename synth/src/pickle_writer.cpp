@@ -23,6 +23,7 @@ void put_le32(std::string& out, std::uint32_t v) {
 }  // namespace
 
 PickleWriter::PickleWriter() {
+  out_.reserve(1 << 16);
   out_.push_back(static_cast<char>(kProto));
   out_.push_back(3);
 }
@@ -30,11 +31,12 @@ PickleWriter::PickleWriter() {
 void PickleWriter::put_memo() {
   const std::uint32_t idx = memo_++;
   if (idx < 256) {
-    out_.push_back(kBinPut);
-    out_.push_back(static_cast<char>(idx));
+    const char b[2] = {kBinPut, static_cast<char>(idx)};
+    out_.append(b, 2);
   } else {
-    out_.push_back(kLongBinPut);
-    put_le32(out_, idx);
+    const char b[5] = {kLongBinPut, static_cast<char>(idx & 0xff), static_cast<char>((idx >> 8) & 0xff),
+                       static_cast<char>((idx >> 16) & 0xff), static_cast<char>((idx >> 24) & 0xff)};
+    out_.append(b, 5);
   }
 }
 
@@ -89,10 +91,12 @@ void PickleWriter::int_(std::int64_t v) {
 
 void PickleWriter::float_(double v) {
   before_item();
-  out_.push_back(kBinFloat);
   std::uint64_t bits;
   std::memcpy(&bits, &v, sizeof bits);
-  for (int i = 7; i >= 0; --i) out_.push_back(static_cast<char>((bits >> (8 * i)) & 0xff));  // big-endian
+  char b[9];
+  b[0] = kBinFloat;
+  for (int i = 0; i < 8; ++i) b[1 + i] = static_cast<char>((bits >> (8 * (7 - i))) & 0xff);  // big-endian
+  out_.append(b, 9);
 }
 
 void PickleWriter::bool_(bool v) {

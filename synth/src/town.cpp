@@ -69,6 +69,7 @@ const Road* Town::find_road(int id) const {
 }
 
 void Town::finalize() {
+  compute_conflicts();
   index_.clear();
   grid_.clear();
   std::sort(roads.begin(), roads.end(), [](const Road& a, const Road& b) { return a.id < b.id; });
@@ -84,6 +85,44 @@ void Town::finalize() {
     if ((n - 1) % stride != 0)
       grid_[cell_key(cell_of(l.pts[n - 1].x()), cell_of(l.pts[n - 1].y()))].emplace_back(static_cast<int>(li),
                                                                                         n - 1);
+  }
+}
+
+namespace {
+// First point (in the order of a) where two polylines come within `thr`.
+bool first_conflict(const Lane& a, const Lane& b, double thr, double& sa, double& sb) {
+  const std::size_t sa_step = std::max<std::size_t>(1, a.pts.size() / 200);
+  const std::size_t sb_step = std::max<std::size_t>(1, b.pts.size() / 200);
+  for (std::size_t i = 0; i < a.pts.size(); i += sa_step) {
+    for (std::size_t j = 0; j < b.pts.size(); j += sb_step) {
+      if ((a.pts[i] - b.pts[j]).squaredNorm() < thr * thr) {
+        sa = a.s[i];
+        sb = b.s[j];
+        return true;
+      }
+    }
+  }
+  return false;
+}
+}  // namespace
+
+void Town::compute_conflicts() {
+  conflicts.clear();
+  for (const Lane& a : lanes) {
+    if (!a.in_junction || a.role != ConnectorRole::kNormal) continue;
+    for (const Lane& b : lanes) {
+      if (&a == &b || !b.in_junction || b.junction_id != a.junction_id || b.role != ConnectorRole::kNormal) continue;
+      if (a.predecessors == b.predecessors) continue;  // same approach lane: queueing, not a conflict
+      double sa = 0, sb = 0;
+      const bool converge = a.successors == b.successors;
+      if (converge) {
+        sa = a.length();
+        sb = b.length();
+      } else if (!first_conflict(a, b, 0.5 * (a.width + b.width) * 0.9, sa, sb)) {
+        continue;
+      }
+      conflicts[a.key].push_back({b.key, sa, sb});
+    }
   }
 }
 

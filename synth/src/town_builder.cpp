@@ -410,6 +410,7 @@ void build_urban(Builder& b, Town& t, const TownParams& tp, const Frame& f) {
     u.conn[a][3] = b.connect({u.arm_road[a], 2}, {u.arm_road[right], -2}, u.junction_id, Turn::kRight,
                              ConnectorRole::kNormal, 6.0, false);
   }
+  for (int a = 0; a < 4; ++a) b.mutable_lane(u.conn[a][2]).priority = 1;  // left turns yield
   b.add_polygon(SurfaceKind::kJunction, {f.apply(Vec2{hj, hj}), f.apply(Vec2{-hj, hj}), f.apply(Vec2{-hj, -hj}),
                                          f.apply(Vec2{hj, -hj})});
   // Sidewalk corners.
@@ -494,6 +495,9 @@ void build_tjunction(Builder& b, Town& t, const TownParams& tp, const Frame& f) 
   ts.e_to_stem = b.connect({ts.east_road, 1}, {ts.stem_road, -1}, j, Turn::kLeft, ConnectorRole::kNormal, 7.0, false);
   ts.stem_to_e = b.connect({ts.stem_road, 1}, {ts.east_road, -1}, j, Turn::kRight, ConnectorRole::kNormal, 6.0, false);
   ts.stem_to_w = b.connect({ts.stem_road, 1}, {ts.west_road, -1}, j, Turn::kLeft, ConnectorRole::kNormal, 7.0, false);
+  b.mutable_lane(ts.e_to_stem).priority = 1;  // left turn off the main road yields to oncoming
+  b.mutable_lane(ts.stem_to_e).priority = 2;  // the stem (stop sign) yields to everything
+  b.mutable_lane(ts.stem_to_w).priority = 2;
   b.add_polygon(SurfaceKind::kJunction,
                 {f.apply(Vec2{hj, -w}), f.apply(Vec2{hj, hj}), f.apply(Vec2{-hj, hj}), f.apply(Vec2{-hj, -w})});
   b.add_polygon(SurfaceKind::kSidewalk, {f.apply(Vec2{hj, -w}), f.apply(Vec2{-hj, -w}), f.apply(Vec2{-hj, -w - 3.0}),

@@ -47,6 +47,7 @@ class PickleWriter {
   std::string finish();
 
   std::size_t size() const { return out_.size(); }
+  void reserve(std::size_t bytes) { out_.reserve(bytes); }
 
  private:
   struct Frame {

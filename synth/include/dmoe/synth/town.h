@@ -24,6 +24,9 @@
 
 namespace dmoe::synth {
 
+using dataset::Mat3;
+using dataset::Mat4;
+
 struct LaneKey {
   int road = 0;
   int lane = 0;
@@ -72,6 +75,7 @@ struct Lane {
   MarkingType left_marking = MarkingType::kNone, right_marking = MarkingType::kNone;
   MarkingColor left_color = MarkingColor::kWhite, right_color = MarkingColor::kWhite;
 
+  int priority = 0;       // junction connectors: lower yields to nothing, higher yields to lower
   int light_id = -1;      // traffic light stopping traffic at the end of this lane
   int stop_sign_id = -1;  // stop sign at the end of this lane
 
@@ -152,6 +156,13 @@ struct HighwaySite {  // one-way 3-lane highway with an on-ramp merge and an exi
   LaneKey exit_conn;  // h2 -3 -> ramp_out -1
 };
 
+// Two connectors of one junction whose centre lines cross or converge.
+struct ConflictSpec {
+  LaneKey other;
+  double s_self = 0.0;   // arc length of the conflict point on this connector
+  double s_other = 0.0;  // ... and on the other one
+};
+
 struct LaneHit {
   LaneKey key;
   double s = 0.0;
@@ -171,6 +182,7 @@ class Town {
   TSite tjunction;
   HighwaySite highway;
   StaticScene scene;  // ground, markings, stop-sign posts for the renderer
+  std::map<LaneKey, std::vector<ConflictSpec>> conflicts;  // per connector (urban and T junctions)
 
   const Lane& lane(LaneKey k) const;  // throws Error(kSoftware) if absent
   const Lane* find_lane(LaneKey k) const;
@@ -180,10 +192,11 @@ class Town {
   // project_to_road); nullopt when nothing lies within max_distance.
   std::optional<LaneHit> nearest_lane(const Vec2& p, double max_distance = 30.0) const;
 
-  // Builds the spatial index; call once after the lanes are final.
+  // Builds the spatial index and the junction conflicts; call once after the lanes are final.
   void finalize();
 
  private:
+  void compute_conflicts();
   std::map<LaneKey, int> index_;
   // Uniform grid (cell kGridCell m) of (lane index, sample index) about every metre.
   std::unordered_map<std::int64_t, std::vector<std::pair<int, int>>> grid_;

@@ -1,0 +1,239 @@
+#include "clip_generator.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "dmoe/core/error.h"
+#include "dmoe/core/gzip.h"
+#include "dmoe/dataset/anno_writer.h"
+#include "dmoe/dataset/camera_rig.h"
+#include "dmoe/dataset/geometry.h"
+#include "dmoe/synth/anno_builder.h"
+#include "dmoe/synth/route_planner.h"
+#include "dmoe/synth/scenario.h"
+#include "dmoe/synth/weather_presets.h"
+#include "dmoe/synth/world_scene.h"
+#include "synth_math.h"
+
+namespace dmoe::synth {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr double kStep = 0.05;  // internal step; two per 10 Hz frame (§1.3)
+constexpr int kLightIdBase = 20;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Plain write inside the clip's staging folder (the folder is renamed into place when complete).
+void write_plain(const fs::path& p, std::string_view data) {
+  const std::string name = p.string();
+  const int fd = ::open(name.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error(ExitCode::kCantCreate, name, "", std::string("cannot create: ") + std::strerror(errno));
+  std::size_t put = 0;
+  while (put < data.size()) {
+    const ssize_t n = ::write(fd, data.data() + put, data.size() - put);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int e = errno;
+      ::close(fd);
+      throw Error(ExitCode::kIoErr, name, "", std::string("write failed: ") + std::strerror(e));
+    }
+    put += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) throw Error(ExitCode::kIoErr, name, "", std::string("close failed: ") + std::strerror(errno));
+}
+
+std::string frame_name(int i) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%05d", i);  // f'{frame:05}' (§1.1)
+  return buf;
+}
+
+// The camera a scenario designer would look at: the one that sees the first
+// involved actor best, else by maneuver.
+std::string critical_camera(const World& w, const Activity& act, const std::vector<dataset::Sensor>& sensors) {
+  auto by_actor = [&](const Vec3& p) -> std::string {
+    std::string best = "CAM_FRONT";
+    double best_score = 1e9;
+    for (int c = 0; c < dataset::kNumCameras; ++c) {
+      const dataset::Sensor& s = sensors[static_cast<std::size_t>(c)];
+      const double b = std::abs(dataset::bearing_deg(s, p));
+      const double score = b - s.fov / 2.0;  // < 0 inside the view; most central wins
+      if (score < best_score) {
+        best_score = score;
+        best = s.name;
+      }
+    }
+    return best;
+  };
+  for (int idx : act.actors) {
+    if (idx <= 0 || idx >= static_cast<int>(w.actors().size())) continue;
+    const Actor& a = w.actor(idx);
+    if (!a.alive) continue;
+    return by_actor(Vec3(a.pos.x(), a.pos.y(), a.z + a.bbx_loc.z()));
+  }
+  const std::string& m = act.maneuver;
+  if (m == "lane_change_left_same_direction" || m == "lane_change_left_opposite_direction" ||
+      m == "turn_left_in_junction" || m == "merge_into_highway" || m == "cut_in_from_left")
+    return "CAM_FRONT_LEFT";
+  if (m == "lane_change_right_same_direction" || m == "return_right" || m == "turn_right_in_junction" ||
+      m == "exit_highway" || m == "cut_in_from_right")
+    return "CAM_FRONT_RIGHT";
+  if (m == "yield_emergency_from_back_left" || m == "parking_exit") return "CAM_BACK_LEFT";
+  if (m == "yield_emergency_from_back_right") return "CAM_BACK_RIGHT";
+  return "CAM_FRONT";
+}
+
+std::uint32_t seed32(std::uint64_t s) { return static_cast<std::uint32_t>(s ^ (s >> 32)); }
+
+}  // namespace
+
+ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const ClipSpec& spec,
+                         const fs::path& out_dir, int width, int height) {
+  ClipResult res;
+  res.spec = spec;
+  StageTimes& t = res.times;
+  auto t0 = Clock::now();
+
+  const dataset::Weather& weather = weather_preset(spec.weather_id);
+  World world(town, mix_seed(spec.seed, 1));
+  Rng rng(mix_seed(spec.seed, 2));
+  world.set_next_actor_id(kLightIdBase + static_cast<int>(town.lights.size() + town.signs.size()) + 80 +
+                          rng.range(0, 60));
+  const bool night = weather.sun_altitude_angle < 0.0;
+  const bool fog = weather.fog_density >= 40.0;
+  std::unique_ptr<Scenario> scenario = make_scenario(spec.scenario);
+  ScenarioBuilder builder(world, rng, night, fog);
+  scenario->setup(builder);
+  const ExpertDriver& ego = builder.ego_driver();
+  res.intended = scenario->intended();
+
+  // Global plan (dense 1 m + sparse), with the route's own lane changes at their earliest positions.
+  std::vector<RouteLaneChange> changes;
+  LateralProfile planned(ego.profile().at(ego.progress()));
+  {
+    double d = planned.at(ego.progress());
+    for (const auto& pc : ego.config().lane_changes) {
+      const double s0 = std::max(pc.s_min, ego.progress());
+      d += pc.direction * ego.config().lane_width;
+      planned.add(s0, s0 + 20.0, d);
+      changes.push_back({s0, s0 + 20.0, pc.direction});
+    }
+    if (ego.config().parking_exit) planned = LateralProfile(0.0);
+  }
+  const std::vector<RouteNode> dense = dense_plan(*ego.path(), planned, changes, std::max(0.0, ego.progress() - 2.0));
+  TcpRoutePlanner near_planner(4.0, 50.0), far_planner(7.5, 25.0);
+  near_planner.set_route(dense);
+  far_planner.set_route(downsample_plan(dense, 50.0));
+
+  const AnnoBuilder anno(width, height, weather, kLightIdBase, kLightIdBase + static_cast<int>(town.lights.size()));
+
+  // Staging folder.
+  const std::string name = spec.name();
+  const fs::path final_dir = out_dir / name;
+  const fs::path stage = out_dir / ("." + name + ".partial");
+  std::error_code ec;
+  fs::remove_all(stage, ec);
+  fs::create_directories(stage / "anno", ec);
+  for (const auto& m : dataset::bench2drive_cameras()) fs::create_directories(stage / "camera" / std::string(m.folder), ec);
+  if (ec) throw Error(ExitCode::kCantCreate, stage.string(), "", "cannot create the clip folder: " + ec.message());
+
+  cli::Json truth_frames = cli::Json::array();
+  std::map<std::string, int> seen;
+  t.simulate += since(t0);
+
+  for (int frame = 0; frame < spec.frames; ++frame) {
+    t0 = Clock::now();
+    if (frame > 0) {
+      world.step(kStep);
+      world.step(kStep);
+    }
+    const Actor& e = world.ego();
+    const Vec2 gps = gnss_position(e);
+    PlannerOutput plan;
+    plan.near = near_planner.run_step(gps);
+    plan.far = far_planner.run_step(gps);
+    plan.next_command = plan.far.cmd;
+    dataset::AnnoFrame f = anno.build(world, ego, plan, frame);
+
+    Activity act = ego.activity();
+    if (auto o = scenario->override_label(world, ego)) act = *o;
+    cli::Json tf = cli::Json::object();
+    tf["frame"] = frame;
+    tf["maneuver"] = act.maneuver;
+    cli::Json ids = cli::Json::array();
+    for (int idx : act.actors)
+      if (idx > 0 && idx < static_cast<int>(world.actors().size())) ids.push_back(std::to_string(world.actor(idx).id));
+    for (int l : act.lights) ids.push_back(std::to_string(anno.light_id(l)));
+    for (int s : act.signs) ids.push_back(std::to_string(anno.sign_id(s)));
+    tf["actors"] = ids;
+    tf["critical_camera"] = critical_camera(world, act, f.sensors);
+    truth_frames.push_back(std::move(tf));
+    ++seen[act.maneuver];
+    const DynamicScene scene = snapshot_scene(world, weather);
+    t.simulate += since(t0);
+
+    t0 = Clock::now();
+    const std::string gz = gzip_compress(dataset::write_anno_json(f), 6);
+    t.encode += since(t0);
+    std::string jpgs[dataset::kNumCameras];
+    for (int c = 0; c < dataset::kNumCameras; ++c)
+      jpgs[c] = renderer.render_jpeg(scene, f.sensors[static_cast<std::size_t>(c)], t.render, t.encode);
+
+    t0 = Clock::now();
+    const std::string fn = frame_name(frame);
+    write_plain(stage / "anno" / (fn + ".json.gz"), gz);
+    for (int c = 0; c < dataset::kNumCameras; ++c)
+      write_plain(stage / "camera" / std::string(dataset::bench2drive_cameras()[static_cast<std::size_t>(c)].folder) /
+                      (fn + ".jpg"),
+                  jpgs[c]);
+    t.write += since(t0);
+  }
+
+  t0 = Clock::now();
+  res.frames = spec.frames;
+  res.maneuver_frames = seen;
+  res.intended_ok = true;
+  for (const auto& m : res.intended) res.intended_ok &= seen.count(m) > 0;
+
+  cli::Json truth = cli::Json::object();
+  truth["format"] = "dmoe-synth-truth";
+  truth["version"] = 1;
+  truth["clip"] = name;
+  truth["scenario"] = spec.scenario;
+  truth["town"] = spec.town;
+  truth["route_id"] = spec.route_id;
+  truth["weather_id"] = spec.weather_id;
+  truth["seed"] = seed32(spec.seed);
+  truth["fps"] = 10;
+  truth["frames"] = spec.frames;
+  truth["ego_id"] = std::to_string(world.ego().id);
+  truth["intended_maneuvers"] = res.intended;
+  cli::Json roles = cli::Json::object();
+  for (const auto& [role, idx] : scenario->roles) {
+    cli::Json ids = cli::Json::array();
+    for (int i : idx) ids.push_back(std::to_string(world.actor(i).id));
+    roles[role] = ids;
+  }
+  truth["roles"] = roles;
+  cli::Json counts = cli::Json::object();
+  for (const auto& [m, n] : seen) counts[m] = n;
+  truth["maneuver_frames"] = counts;
+  truth["labels"] = std::move(truth_frames);
+  write_plain(stage / "synth_truth.json", truth.dump(1));
+  fs::remove_all(final_dir, ec);
+  fs::rename(stage, final_dir, ec);
+  if (ec) throw Error(ExitCode::kIoErr, final_dir.string(), "", "cannot move the clip into place: " + ec.message());
+  t.write += since(t0);
+  return res;
+}
+
+}  // namespace dmoe::synth
