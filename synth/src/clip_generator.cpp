@@ -74,16 +74,21 @@ std::string critical_camera(const World& w, const Activity& act, const std::vect
     }
     return best;
   };
+  const std::string& m = act.maneuver;
+  const bool by_maneuver = m.rfind("lane_change", 0) == 0 || m == "return_right" || m == "pass_obstacle" ||
+                           m.find("in_junction") != std::string::npos || m == "merge_into_highway" ||
+                           m == "exit_highway" || m == "parking_exit";
   for (int idx : act.actors) {
+    if (by_maneuver) break;
     if (idx <= 0 || idx >= static_cast<int>(w.actors().size())) continue;
     const Actor& a = w.actor(idx);
     if (!a.alive) continue;
     return by_actor(Vec3(a.pos.x(), a.pos.y(), a.z + a.bbx_loc.z()));
   }
-  const std::string& m = act.maneuver;
   if (m == "lane_change_left_same_direction" || m == "lane_change_left_opposite_direction" ||
       m == "turn_left_in_junction" || m == "merge_into_highway" || m == "cut_in_from_left")
     return "CAM_FRONT_LEFT";
+  if (m == "pass_obstacle") return "CAM_FRONT_RIGHT";  // the obstacle beside, on the right
   if (m == "lane_change_right_same_direction" || m == "return_right" || m == "turn_right_in_junction" ||
       m == "exit_highway" || m == "cut_in_from_right")
     return "CAM_FRONT_RIGHT";
@@ -91,8 +96,6 @@ std::string critical_camera(const World& w, const Activity& act, const std::vect
   if (m == "yield_emergency_from_back_right") return "CAM_BACK_RIGHT";
   return "CAM_FRONT";
 }
-
-std::uint32_t seed32(std::uint64_t s) { return static_cast<std::uint32_t>(s ^ (s >> 32)); }
 
 }  // namespace
 
@@ -212,7 +215,7 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   truth["town"] = spec.town;
   truth["route_id"] = spec.route_id;
   truth["weather_id"] = spec.weather_id;
-  truth["seed"] = seed32(spec.seed);
+  truth["seed"] = spec.seed;
   truth["fps"] = 10;
   truth["frames"] = spec.frames;
   truth["ego_id"] = std::to_string(world.ego().id);

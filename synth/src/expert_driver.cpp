@@ -42,7 +42,12 @@ ExpertDriver::LaneRel ExpertDriver::lane_at_offset(const World& w, double s, dou
   return LaneRel::kNone;
 }
 
-bool ExpertDriver::oncoming_clear(const World& w, double d, double range) const {
+bool ExpertDriver::oncoming_clear(const World& w, double d, double pass_length) const {
+  // Time to cover pass_length from the current speed, accelerating at ~1.5 m/s^2 up to the cruise speed.
+  const double v = std::max(v_, 0.0), vc = std::max(cfg_.cruise, v + 0.1), acc = 1.5;
+  const double d_acc = (vc * vc - v * v) / (2.0 * acc);
+  const double t_pass = pass_length <= d_acc ? (-v + std::sqrt(v * v + 2.0 * acc * pass_length)) / acc
+                                             : (vc - v) / acc + (pass_length - d_acc) / vc;
   const Actor& me = w.actor(actor);
   for (int i = 0; i < static_cast<int>(w.actors().size()); ++i) {
     if (i == actor) continue;
@@ -50,12 +55,14 @@ bool ExpertDriver::oncoming_clear(const World& w, double d, double range) const 
     if (!a.alive || a.cls != ActorClass::kVehicle || a.parked) continue;
     const Vec2 rel = a.pos - me.pos;
     const double dist = rel.norm();
-    if (dist > range + 20.0) continue;
+    if (dist > 400.0) continue;
     const double along = rel.dot(heading_vec(me.yaw));
     const auto pr = path_.project(a.pos, s_ + along, 0.5 * dist + 10.0);
     if (std::abs(pr.d - d) > 0.5 * cfg_.lane_width + a.extent.y()) continue;
     const double vrel = a.speed * std::cos(a.yaw - path_.yaw_at(pr.s));
-    if (pr.s - s_ > -8.0 && pr.s - s_ < range && vrel < 0.5) return false;
+    if (vrel >= 0.5) continue;  // moving our way: not oncoming
+    const double need = pass_length + std::max(0.0, -vrel) * t_pass + 15.0;
+    if (pr.s - s_ > -8.0 && pr.s - s_ < need) return false;
   }
   return true;
 }
@@ -77,7 +84,7 @@ void ExpertDriver::decide(const World& w, const std::vector<Hazard>& hz, double 
       }
     } else {
       speed_cap_ = 3.5;
-      if (!prof_.changing(s_) && std::abs(prof_.at(s_)) < 0.2) {
+      if (s_ >= prof_.last_end() && std::abs(prof_.at(s_)) < 0.2) {
         park_phase_ = 2;
         speed_cap_ = 1e9;
       }
@@ -130,7 +137,7 @@ void ExpertDriver::decide(const World& w, const std::vector<Hazard>& hz, double 
   const bool ev_active = ev_actor_ >= 0 && !ev_done_;
 
   // 2. Lane changes the route asks for.
-  if (change_dir_ != 0 && !prof_.changing(s_) && s_ > change_end_) change_dir_ = 0;
+  if (change_dir_ != 0 && s_ >= change_end_) change_dir_ = 0;
   if (change_dir_ == 0 && !ev_active && ot_phase_ == Phase::kNone && next_change_ < cfg_.lane_changes.size()) {
     const PlannedLaneChange& pc = cfg_.lane_changes[next_change_];
     if (s_ >= pc.s_min) {
@@ -191,12 +198,10 @@ void ExpertDriver::decide(const World& w, const std::vector<Hazard>& hz, double 
         const bool room = st->gap >= 0.55 * len || (v_ < 1.0 && st->gap > 4.0);
         bool safe;
         if (rel == LaneRel::kSame) {
-          safe = !band_occupied(w, actor, path_, s_, v_, d_left, 25.0, (s_clear - s_) + 10.0);
+          safe = !band_occupied(w, actor, path_, s_, v_, d_left, 25.0, (s_clear - s_) + 10.0, nullptr, true);
         } else {
-          const double t_pass = (s_clear - s_ + 15.0) / std::max(v_, 4.0) + 3.0;
-          const double range = (s_clear - s_) + 20.0 + 12.0 * t_pass;
-          safe = !band_occupied(w, actor, path_, s_, v_, d_left, 5.0, (s_clear - s_) + 10.0) &&
-                 oncoming_clear(w, d_left, range);
+          safe = !band_occupied(w, actor, path_, s_, v_, d_left, 5.0, (s_clear - s_) + 10.0, nullptr, true) &&
+                 oncoming_clear(w, d_left, (s_clear - s_) + 2.0 * me.extent.x() + 5.0);
         }
         if (room && safe) {
           prof_.add(s_, s_ + len, d_left);
@@ -208,7 +213,7 @@ void ExpertDriver::decide(const World& w, const std::vector<Hazard>& hz, double 
         }
       }
     }
-  } else if (ot_phase_ == Phase::kOut && !prof_.changing(s_)) {
+  } else if (ot_phase_ == Phase::kOut && s_ >= prof_.last_end()) {
     ot_phase_ = Phase::kPass;
   } else if (ot_phase_ == Phase::kPass) {
     if (s_ - me.extent.x() > ot_clear_) {
@@ -218,7 +223,7 @@ void ExpertDriver::decide(const World& w, const std::vector<Hazard>& hz, double 
         ot_phase_ = Phase::kBack;
       }
     }
-  } else if (ot_phase_ == Phase::kBack && !prof_.changing(s_)) {
+  } else if (ot_phase_ == Phase::kBack && s_ >= prof_.last_end()) {
     ot_phase_ = Phase::kNone;
     ot_kind_ = LaneRel::kNone;
   }
@@ -250,7 +255,7 @@ void ExpertDriver::label(const World& w, double a_cmd) {
   } else if (ot_phase_ == Phase::kBack) {
     act.maneuver = "return_right";
     act.actors = ot_obstacles_;
-  } else if (change_dir_ != 0 && prof_.changing(s_)) {
+  } else if (change_dir_ != 0 && s_ < change_end_) {
     act.maneuver = change_dir_ < 0 ? "lane_change_left_same_direction" : "lane_change_right_same_direction";
   } else if (binding_.kind == HazardKind::kRedLight && stopping) {
     act.maneuver = "stop_at_light";
@@ -261,7 +266,10 @@ void ExpertDriver::label(const World& w, double a_cmd) {
   } else if (binding_.kind == HazardKind::kYield && stopping) {
     act.maneuver = "yield_to_traffic";
     act.actors = {binding_.actor};
-  } else if (lane.in_junction) {
+  } else if (lane.in_junction && !(lane.role == ConnectorRole::kNormal &&
+                                    (lane.junction_id == w.town().highway.merge_junction ||
+                                     lane.junction_id == w.town().highway.exit_junction))) {
+    // (Through lanes of the highway junctions count as lane following.)
     if (lane.role == ConnectorRole::kMerge)
       act.maneuver = "merge_into_highway";
     else if (lane.role == ConnectorRole::kExit)

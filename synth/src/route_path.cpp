@@ -137,13 +137,13 @@ void LateralProfile::add(double s0, double s1, double d_to) {
 
 bool LateralProfile::changing(double s) const {
   for (const Tr& t : tr_)
-    if (s > t.s0 && s < t.s1 && std::abs(t.d1 - t.d0) > 1e-6) return true;
+    if (s >= t.s0 && s < t.s1 && std::abs(t.d1 - t.d0) > 1e-6) return true;
   return false;
 }
 
 int LateralProfile::direction_at(double s) const {
   for (const Tr& t : tr_)
-    if (s > t.s0 && s < t.s1) return t.d1 < t.d0 ? -1 : (t.d1 > t.d0 ? 1 : 0);
+    if (s >= t.s0 && s < t.s1) return t.d1 < t.d0 ? -1 : (t.d1 > t.d0 ? 1 : 0);
   return 0;
 }
 

@@ -75,7 +75,8 @@ class ObstacleScenario : public Scenario {
       // Following traffic behind the ego.
       p.cruise = cfg.cruise;
       b.spawn_vehicle(b.random_vehicle(), route, std::max(1.0, s0 - r.uniform(25.0, 40.0)), p.cruise, p);
-      tjunction_background(b, {lane, opp}, 0.7);
+      // Nothing else feeds the opposing lane (W->E, stem->E) so the gap stays open.
+      tjunction_background(b, {lane, opp, {t.west_road, 1}, {t.stem_road, 1}}, 0.7);
     }
   }
 
@@ -91,10 +92,10 @@ class ObstacleScenario : public Scenario {
         ids.push_back(b.spawn_parked(police_car(), pol,
                                      lb::kPosition | lb::kLowBeam | lb::kSpecial1 | lb::kSpecial2, true));
         Pose2 c1 = b.lane_pose(lane, s, 0.25);
-        c1.yaw += r.uniform(0.25, 0.5);
+        c1.yaw += r.uniform(0.2, 0.35);
         ids.push_back(b.spawn_parked(b.random_vehicle(false, false), c1, kHazardLights));
-        Pose2 c2 = b.lane_pose(lane, s + 6.0, -0.2);
-        c2.yaw -= r.uniform(0.3, 0.6);
+        Pose2 c2 = b.lane_pose(lane, s + 6.0, 0.15);
+        c2.yaw -= r.uniform(0.2, 0.35);
         ids.push_back(b.spawn_parked(b.random_vehicle(false, false), c2, kHazardLights));
         break;
       }

@@ -66,6 +66,20 @@ double World::time_to_green(int light_index) const {
   return 0.0;
 }
 
+int World::merge_leader(int id_a, int id_b, const std::function<int()>& decide) const {
+  const auto key = std::minmax(id_a, id_b);
+  auto it = merge_order_.find(key);
+  if (it != merge_order_.end()) return it->second;
+  const int leader = decide();
+  merge_order_.emplace(key, leader);
+  return leader;
+}
+
+int World::merge_leader_known(int id_a, int id_b) const {
+  auto it = merge_order_.find(std::minmax(id_a, id_b));
+  return it == merge_order_.end() ? -1 : it->second;
+}
+
 void World::step(double dt) {
   for (auto& h : hooks_) h(*this);
   for (auto& a : agents_)
@@ -142,6 +156,8 @@ std::vector<Hazard> find_hazards(const DriveContext& c, DriveMemory& mem, double
     const Actor& a = actors[static_cast<std::size_t>(i)];
     if (!a.alive) continue;
     if (!P.see_ego && i == 0) continue;
+    // A vehicle that yields to us at a merge is not an obstacle while it does.
+    if (a.cls == ActorClass::kVehicle && w.merge_leader_known(self.id, a.id) == self.id) continue;
     const Vec2 rel = a.pos - self.pos;
     const double dist = rel.norm();
     if (dist > P.horizon + 15.0) continue;
@@ -185,7 +201,7 @@ std::vector<Hazard> find_hazards(const DriveContext& c, DriveMemory& mem, double
   for (int i = i0; i < nl; ++i) {
     const double lane_end = c.path.lane_end(i);
     const double to_end = lane_end - c.s - front;  // front bumper to the end of lane i
-    if (c.path.lane_begin(i) - c.s > P.horizon) break;
+    if (c.path.lane_begin(i) - c.s > std::max(P.horizon, 90.0)) break;
     const Lane& lane = c.path.lane_ref(i);
     const bool last = i + 1 >= nl;
     if (!last && to_end > -0.3) {
@@ -264,13 +280,16 @@ std::vector<Hazard> find_hazards(const DriveContext& c, DriveMemory& mem, double
         }
       }
     }
-    // Merge: the vehicle nearer to the merge point leads.
-    if (i > i0 && !P.aggressive_merge && lane.predecessors.size() >= 2 && c.path.lane_begin(i) - c.s < 90.0) {
+    // Merge: who goes first is decided once per pair, by the distance to the
+    // merge point, the vehicle coming from the ramp counting 8 m farther (it yields
+    // when level); a scripted aggressive merger always goes first.
+    if (i > i0 && lane.predecessors.size() >= 2 && c.path.lane_begin(i) - c.s < 90.0) {
       bool has_merge_pred = false;
       for (const LaneKey& pk : lane.predecessors)
         if (town.lane(pk).role == ConnectorRole::kMerge) has_merge_pred = true;
       if (has_merge_pred) {
         const LaneKey my_pred = c.path.lanes()[static_cast<std::size_t>(i - 1)];
+        const bool self_ramp = town.lane(my_pred).role == ConnectorRole::kMerge;
         const double d_self = c.path.lane_begin(i) - c.s;
         for (int j = 0; j < static_cast<int>(actors.size()); ++j) {
           if (j == c.self) continue;
@@ -282,8 +301,22 @@ std::vector<Hazard> find_hazards(const DriveContext& c, DriveMemory& mem, double
           const int k = lane_index(op, lane.key, 1);
           if (k < 1 || op.lanes()[static_cast<std::size_t>(k - 1)] == my_pred) continue;
           const double d_other = op.lane_begin(k) - ag->progress();
-          const bool leads = d_other < d_self - 1e-3 || (std::abs(d_other - d_self) <= 1e-3 && a.id < self.id);
-          if (!leads || d_other < -40.0) continue;
+          if (d_other < -40.0) continue;
+          if (d_other > d_self + 80.0 && w.merge_leader_known(self.id, a.id) < 0) continue;
+          const bool other_ramp = op.lane_ref(k - 1).role == ConnectorRole::kMerge;
+          const bool other_aggr = ag->merges_aggressively();
+          const int leader = w.merge_leader(self.id, a.id, [&] {
+            if (P.aggressive_merge && !other_aggr) return self.id;
+            if (other_aggr && !P.aggressive_merge) return a.id;
+            // Arrival times at the merge point; the ramp vehicle counts 1 s later (it yields when level).
+            const double ts = d_self / std::max(c.v, 1.0) + (self_ramp ? 1.0 : 0.0);
+            const double to = d_other / std::max(a.speed, 1.0) + (other_ramp ? 1.0 : 0.0);
+            return (ts < to || (ts == to && self.id < a.id)) ? self.id : a.id;
+          });
+          if (leader == self.id || P.aggressive_merge) continue;
+          // A leader still behind us (it is faster) passes before the merge: only
+          // brake for it when we are close to the merge point.
+          if (d_other >= d_self && d_self > 25.0) continue;
           Hazard h;
           h.kind = HazardKind::kMerge;
           h.gap = d_self - d_other - front - a.extent.x() - 0.5;
@@ -342,13 +375,14 @@ double curvature_speed(const RoutePath& path, double s, double v_cap, double a_l
 }
 
 bool band_occupied(const World& w, int self, const RoutePath& path, double s, double v, double d, double behind,
-                   double ahead, int* who) {
+                   double ahead, int* who, bool moving_only) {
   const Actor& me = w.actor(self);
   const auto& actors = w.actors();
   for (int i = 0; i < static_cast<int>(actors.size()); ++i) {
     if (i == self) continue;
     const Actor& a = actors[static_cast<std::size_t>(i)];
     if (!a.alive || a.cls == ActorClass::kWalker) continue;
+    if (moving_only && (a.cls != ActorClass::kVehicle || a.parked)) continue;
     const Vec2 rel = a.pos - me.pos;
     const double dist = rel.norm();
     if (dist > behind + ahead + 80.0) continue;

@@ -17,6 +17,7 @@ class VehicleAgent : public Agent {
   void apply(World& w, double dt) override;
   const RoutePath* path() const override { return &path_; }
   double progress() const override { return s_; }
+  bool merges_aggressively() const override { return params_.aggressive_merge; }
 
   LateralProfile& profile() { return prof_; }
   const LateralProfile& profile() const { return prof_; }

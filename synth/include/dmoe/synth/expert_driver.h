@@ -66,7 +66,7 @@ class ExpertDriver : public Agent {
   enum class Phase : std::uint8_t { kNone, kOut, kPass, kBack };
   enum class LaneRel : std::uint8_t { kNone, kSame, kOpposite };
   LaneRel lane_at_offset(const World& w, double s, double d) const;
-  bool oncoming_clear(const World& w, double d, double range) const;
+  bool oncoming_clear(const World& w, double d, double pass_length) const;
   double change_length() const;
   void decide(const World& w, const std::vector<Hazard>& hz, double dt);
   void label(const World& w, double a_cmd);

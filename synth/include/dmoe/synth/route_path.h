@@ -69,8 +69,10 @@ class LateralProfile {
   // transitions that start after s0.
   void add(double s0, double s1, double d_to);
   double final_value() const { return tr_.empty() ? d0_ : tr_.back().d1; }
-  // True while s lies inside a transition.
+  // True while s lies inside a transition (from its start, inclusive).
   bool changing(double s) const;
+  // End of the last transition (-inf when none).
+  double last_end() const { return tr_.empty() ? -1e18 : tr_.back().s1; }
   // Direction of the transition active at s: -1 moving left, +1 right, 0 none.
   int direction_at(double s) const;
 

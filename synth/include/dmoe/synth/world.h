@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -57,6 +58,8 @@ class Agent {
   // Route-following agents expose their path and progress (others: nullptr).
   virtual const RoutePath* path() const { return nullptr; }
   virtual double progress() const { return 0.0; }
+  // Never yields at merges (scripted cut-ins).
+  virtual bool merges_aggressively() const { return false; }
   int actor = -1;
 };
 
@@ -97,6 +100,12 @@ class World {
   // Time (s) until the light next turns green (0 if green now).
   double time_to_green(int light_index) const;
 
+  // Who goes first where two lanes merge: decided once per pair (the first
+  // time either asks, by `decide`) and then kept, so both sides agree.
+  int merge_leader(int id_a, int id_b, const std::function<int()>& decide) const;
+  // The recorded leader of a pair, or -1 when none was decided yet.
+  int merge_leader_known(int id_a, int id_b) const;
+
   // Hooks run at the start of every step (scenario triggers).
   void on_step(std::function<void(World&)> hook) { hooks_.push_back(std::move(hook)); }
   void step(double dt);
@@ -110,6 +119,7 @@ class World {
   std::vector<std::unique_ptr<Agent>> agents_;
   std::vector<LightController> controllers_;
   std::vector<std::function<void(World&)>> hooks_;
+  mutable std::map<std::pair<int, int>, int> merge_order_;
 };
 
 // ---- shared driving logic (NPC vehicles and the expert ego) ----
@@ -170,7 +180,7 @@ double curvature_speed(const RoutePath& path, double s, double v_cap, double a_l
 // from `behind` m behind to `ahead` m ahead of s (used for lane-change gaps).
 // Vehicles approaching from behind count over `behind + 3 * closing speed`.
 bool band_occupied(const World& w, int self, const RoutePath& path, double s, double v, double d, double behind,
-                   double ahead, int* who = nullptr);
+                   double ahead, int* who = nullptr, bool moving_only = false);
 // Half extent of an actor's box across a direction of heading `yaw` (for corridor tests).
 double half_width_across(const Actor& a, double yaw);
 double half_length_along(const Actor& a, double yaw);
