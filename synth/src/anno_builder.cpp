@@ -145,7 +145,7 @@ std::vector<Sensor> AnnoBuilder::sensors(const Actor& ego) const {
 }
 
 dataset::AnnoFrame AnnoBuilder::build(const World& w, const ExpertDriver& drv, const PlannerOutput& plan,
-                                      int frame) const {
+                                      const ImuSample& imu, int frame) const {
   const Town& town = w.town();
   const Actor& ego = w.ego();
   dataset::AnnoFrame f;
@@ -170,8 +170,8 @@ dataset::AnnoFrame AnnoBuilder::build(const World& w, const ExpertDriver& drv, c
   f.y_target = plan.far.p.y();
   f.next_command = plan.next_command;
   f.weather = weather_;
-  f.acceleration = Vec3(ego.accel, ego.speed * ego.yaw_rate, 9.81);
-  f.angular_velocity = Vec3(0.0, 0.0, ego.yaw_rate);
+  f.acceleration = Vec3(imu.accel, ego.speed * imu.yaw_rate, 9.81);
+  f.angular_velocity = Vec3(0.0, 0.0, imu.yaw_rate);
   f.only_ap_brake = drv.only_ap_brake();
 
   // Ego box.

@@ -153,11 +153,17 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   std::map<std::string, int> seen;
   t.simulate += since(t0);
 
+  ImuSample imu;
+  imu.accel = world.ego().accel;
+  imu.yaw_rate = world.ego().yaw_rate;
   for (int frame = 0; frame < spec.frames; ++frame) {
     t0 = Clock::now();
     if (frame > 0) {
+      const double yaw0 = world.ego().yaw, v0 = world.ego().speed;
       world.step(kStep);
       world.step(kStep);
+      imu.accel = (world.ego().speed - v0) / (2.0 * kStep);
+      imu.yaw_rate = (world.ego().yaw - yaw0) / (2.0 * kStep);
     }
     const Actor& e = world.ego();
     const Vec2 gps = gnss_position(e);
@@ -165,7 +171,7 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
     plan.near = near_planner.run_step(gps);
     plan.far = far_planner.run_step(gps);
     plan.next_command = plan.far.cmd;
-    dataset::AnnoFrame f = anno.build(world, ego, plan, frame);
+    dataset::AnnoFrame f = anno.build(world, ego, plan, imu, frame);
 
     Activity act = ego.activity();
     if (auto o = scenario->override_label(world, ego)) act = *o;

@@ -66,12 +66,11 @@ double World::time_to_green(int light_index) const {
   return 0.0;
 }
 
-int World::merge_leader(int id_a, int id_b, const std::function<int()>& decide) const {
+int World::merge_leader(int id_a, int id_b, const std::function<int(int)>& rule) const {
   const auto key = std::minmax(id_a, id_b);
   auto it = merge_order_.find(key);
-  if (it != merge_order_.end()) return it->second;
-  const int leader = decide();
-  merge_order_.emplace(key, leader);
+  const int leader = rule(it == merge_order_.end() ? -1 : it->second);
+  merge_order_[key] = leader;
   return leader;
 }
 
@@ -156,8 +155,6 @@ std::vector<Hazard> find_hazards(const DriveContext& c, DriveMemory& mem, double
     const Actor& a = actors[static_cast<std::size_t>(i)];
     if (!a.alive) continue;
     if (!P.see_ego && i == 0) continue;
-    // A vehicle that yields to us at a merge is not an obstacle while it does.
-    if (a.cls == ActorClass::kVehicle && w.merge_leader_known(self.id, a.id) == self.id) continue;
     const Vec2 rel = a.pos - self.pos;
     const double dist = rel.norm();
     if (dist > P.horizon + 15.0) continue;
@@ -181,6 +178,10 @@ std::vector<Hazard> find_hazards(const DriveContext& c, DriveMemory& mem, double
       }
     }
     if (!inside) continue;
+    // A vehicle that yields to us at a merge is not an obstacle while it is not ahead of us.
+    if (a.cls == ActorClass::kVehicle && w.merge_leader_known(self.id, a.id) == self.id &&
+        pr.s - c.s < front + a.extent.x() + 1.0)
+      continue;
     Hazard h;
     h.actor = i;
     h.s = pr.s;
@@ -305,21 +306,23 @@ std::vector<Hazard> find_hazards(const DriveContext& c, DriveMemory& mem, double
           if (d_other > d_self + 80.0 && w.merge_leader_known(self.id, a.id) < 0) continue;
           const bool other_ramp = op.lane_ref(k - 1).role == ConnectorRole::kMerge;
           const bool other_aggr = ag->merges_aggressively();
-          const int leader = w.merge_leader(self.id, a.id, [&] {
+          const int leader = w.merge_leader(self.id, a.id, [&](int current) {
             if (P.aggressive_merge && !other_aggr) return self.id;
             if (other_aggr && !P.aggressive_merge) return a.id;
-            // Arrival times at the merge point; the ramp vehicle counts 1 s later (it yields when level).
-            const double ts = d_self / std::max(c.v, 1.0) + (self_ramp ? 1.0 : 0.0);
-            const double to = d_other / std::max(a.speed, 1.0) + (other_ramp ? 1.0 : 0.0);
-            return (ts < to || (ts == to && self.id < a.id)) ? self.id : a.id;
+            // The nearer to the merge point leads, the ramp vehicle counting 4 m farther;
+            // a decision flips (3 m hysteresis) only while both are more than 40 m away.
+            const double es = d_self + (self_ramp ? 4.0 : 0.0), eo = d_other + (other_ramp ? 4.0 : 0.0);
+            const int nearer = (es < eo || (es == eo && self.id < a.id)) ? self.id : a.id;
+            if (current < 0) return nearer;
+            if (d_self < 40.0 || d_other < 40.0) return current;
+            const double e_cur = current == self.id ? es : eo, e_oth = current == self.id ? eo : es;
+            return e_cur > e_oth + 3.0 ? (current == self.id ? a.id : self.id) : current;
           });
           if (leader == self.id || P.aggressive_merge) continue;
-          // A leader still behind us (it is faster) passes before the merge: only
-          // brake for it when we are close to the merge point.
-          if (d_other >= d_self && d_self > 25.0) continue;
           Hazard h;
           h.kind = HazardKind::kMerge;
-          h.gap = d_self - d_other - front - a.extent.x() - 0.5;
+          // The virtual gap, relaxed far from the merge point so the follower slows early and smoothly.
+          h.gap = d_self - d_other - front - a.extent.x() - 0.5 + 0.4 * std::max(0.0, d_self - 15.0);
           h.speed = a.speed;
           h.actor = j;
           h.s = c.path.lane_begin(i);

@@ -4,7 +4,8 @@
 //    (GNSS mount (-1.4, 0, 0), §3; no noise);
 //  - theta = radians(yaw + 90) in [0, 2 pi) (the compass, §2.1); speed = forward speed;
 //  - acceleration: IMU in the vehicle frame incl. gravity: [dv/dt, v * yaw_rate, 9.81];
-//    angular_velocity: [0, 0, yaw_rate] rad/s (+z = turning right);
+//    angular_velocity: [0, 0, yaw_rate] rad/s (+z = turning right); dv/dt and the
+//    yaw rate are the means over the 0.1 s since the previous frame (ImuSample);
 //  - boxes within 100 m (2D) of the ego (DIS_*_SAVE, §2.3), in the order ego,
 //    dynamic vehicles, static vehicles, walkers, traffic lights, signs (with
 //    trigger volume first, then props), ids as strings;
@@ -21,6 +22,12 @@
 
 namespace dmoe::synth {
 
+// The ego's mean longitudinal acceleration and yaw rate over the last frame interval.
+struct ImuSample {
+  double accel = 0.0;
+  double yaw_rate = 0.0;
+};
+
 struct PlannerOutput {
   RouteNode near, far;
   dataset::Command next_command = dataset::Command::kLaneFollow;
@@ -30,7 +37,8 @@ class AnnoBuilder {
  public:
   AnnoBuilder(int width, int height, const dataset::Weather& weather, int light_id_base, int sign_id_base);
 
-  dataset::AnnoFrame build(const World& w, const ExpertDriver& ego, const PlannerOutput& plan, int frame) const;
+  dataset::AnnoFrame build(const World& w, const ExpertDriver& ego, const PlannerOutput& plan, const ImuSample& imu,
+                           int frame) const;
 
   // Ego transform helpers (also used by the camera rendering).
   static Mat4 actor_to_world(const Actor& a);

@@ -100,9 +100,10 @@ class World {
   // Time (s) until the light next turns green (0 if green now).
   double time_to_green(int light_index) const;
 
-  // Who goes first where two lanes merge: decided once per pair (the first
-  // time either asks, by `decide`) and then kept, so both sides agree.
-  int merge_leader(int id_a, int id_b, const std::function<int()>& decide) const;
+  // Who goes first where two lanes merge. The pair's record is updated by
+  // `rule(current leader id or -1)` at every query; the rule is a symmetric,
+  // idempotent function of the snapshot, so both vehicles agree within a step.
+  int merge_leader(int id_a, int id_b, const std::function<int(int)>& rule) const;
   // The recorded leader of a pair, or -1 when none was decided yet.
   int merge_leader_known(int id_a, int id_b) const;
 
