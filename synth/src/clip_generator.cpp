@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -49,6 +50,38 @@ void write_plain(const fs::path& p, std::string_view data) {
     put += static_cast<std::size_t>(n);
   }
   if (::close(fd) != 0) throw Error(ExitCode::kIoErr, name, "", std::string("close failed: ") + std::strerror(errno));
+}
+
+// Footprints of two boxes overlap (2D separating axes), each shrunk by `margin`.
+bool footprints_overlap(const dataset::BoundingBox& a, const dataset::BoundingBox& b, double margin) {
+  auto corners = [&](const dataset::BoundingBox& x) {
+    const double yaw = x.rotation.z() * kRadPerDeg;
+    const Vec2 f = heading_vec(yaw), r = right_vec(yaw), c = x.center.head<2>();
+    const double ex = x.extent.x() - margin, ey = x.extent.y() - margin;
+    return std::array<Vec2, 4>{c + ex * f + ey * r, c + ex * f - ey * r, c - ex * f - ey * r, c - ex * f + ey * r};
+  };
+  const auto ca = corners(a), cb = corners(b);
+  for (const auto* poly : {&ca, &cb}) {
+    for (int i = 0; i < 4; ++i) {
+      const Vec2 e = (*poly)[static_cast<std::size_t>((i + 1) % 4)] - (*poly)[static_cast<std::size_t>(i)];
+      const Vec2 n(-e.y(), e.x());
+      double amin = 1e18, amax = -1e18, bmin = 1e18, bmax = -1e18;
+      for (const auto& p : ca) amin = std::min(amin, n.dot(p)), amax = std::max(amax, n.dot(p));
+      for (const auto& p : cb) bmin = std::min(bmin, n.dot(p)), bmax = std::max(bmax, n.dot(p));
+      if (amax < bmin || bmax < amin) return false;
+    }
+  }
+  return true;
+}
+
+bool ego_collides(const dataset::AnnoFrame& f) {
+  for (std::size_t i = 1; i < f.boxes.size(); ++i) {
+    const auto& b = f.boxes[i];
+    if (b.cls == dataset::BoxClass::kTrafficLight || (b.cls == dataset::BoxClass::kTrafficSign && b.has_trigger_volume))
+      continue;
+    if (b.distance < 12.0 && footprints_overlap(f.boxes[0], b, 0.05)) return true;
+  }
+  return false;
 }
 
 std::string frame_name(int i) {
@@ -187,6 +220,7 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
     tf["critical_camera"] = critical_camera(world, act, f.sensors);
     truth_frames.push_back(std::move(tf));
     ++seen[act.maneuver];
+    if (ego_collides(f)) ++res.collision_frames;
     const DynamicScene scene = snapshot_scene(world, weather);
     t.simulate += since(t0);
 
@@ -236,6 +270,7 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   cli::Json counts = cli::Json::object();
   for (const auto& [m, n] : seen) counts[m] = n;
   truth["maneuver_frames"] = counts;
+  truth["collision_frames"] = res.collision_frames;
   truth["labels"] = std::move(truth_frames);
   write_plain(stage / "synth_truth.json", truth.dump(1));
   fs::remove_all(final_dir, ec);

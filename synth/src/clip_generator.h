@@ -29,6 +29,7 @@ struct ClipResult {
   std::vector<std::string> intended;
   std::map<std::string, int> maneuver_frames;  // maneuver -> frames labelled with it
   bool intended_ok = false;
+  int collision_frames = 0;  // frames where the ego's box overlaps another actor's (should be 0)
   StageTimes times;
 };
 

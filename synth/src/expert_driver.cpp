@@ -198,7 +198,7 @@ void ExpertDriver::decide(const World& w, const std::vector<Hazard>& hz, double 
         const bool room = st->gap >= 0.55 * len || (v_ < 1.0 && st->gap > 4.0);
         bool safe;
         if (rel == LaneRel::kSame) {
-          safe = !band_occupied(w, actor, path_, s_, v_, d_left, 25.0, (s_clear - s_) + 10.0, nullptr, true);
+          safe = !band_occupied(w, actor, path_, s_, v_, d_left, 12.0, (s_clear - s_) + 10.0, nullptr, true);
         } else {
           safe = !band_occupied(w, actor, path_, s_, v_, d_left, 5.0, (s_clear - s_) + 10.0, nullptr, true) &&
                  oncoming_clear(w, d_left, (s_clear - s_) + 2.0 * me.extent.x() + 5.0);

@@ -233,6 +233,17 @@ void ScenarioBuilder::clear_box(const Pose2& p, double behind, double ahead, dou
   });
 }
 
+void ScenarioBuilder::remove_vehicles_through(LaneKey lane) {
+  for (std::size_t i = 1; i < world.actors().size(); ++i) {
+    Actor& a = world.actors()[i];
+    if (a.cls != ActorClass::kVehicle || a.parked || !a.alive) continue;
+    const Agent* ag = world.agent_of(static_cast<int>(i));
+    if (!ag || !ag->path()) continue;
+    const auto& ls = ag->path()->lanes();
+    if (std::find(ls.begin(), ls.end(), lane) != ls.end()) a.alive = false;
+  }
+}
+
 LightController& ScenarioBuilder::signal(int junction_id) {
   for (auto& c : world.controllers())
     if (c.junction_id == junction_id) return c;

@@ -86,7 +86,7 @@ class ParkingExit : public Scenario {
     b.spawn_ego({lane}, s0, 0.0, cfg, LateralProfile(park));
     std::vector<int> parked;
     parked.push_back(b.spawn_static_vehicle(b.lane_pose(lane, s0 - 7.6, park)));
-    parked.push_back(b.spawn_static_vehicle(b.lane_pose(lane, s0 + 8.2, park)));
+    parked.push_back(b.spawn_static_vehicle(b.lane_pose(lane, s0 + 12.0, park)));
     b.parked_row(lane, park, 12.0, b.town.lane(lane).length() - 10.0, s0 - 10.0, s0 + 10.0, 0.7);
     roles.push_back({"parked", parked});
     urban_background(b, {lane, {u.arm_road[arm], -3}}, 0.8);

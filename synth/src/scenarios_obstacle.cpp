@@ -41,6 +41,7 @@ class ObstacleScenario : public Scenario {
       place_obstacle(b, lane, s0 + r.uniform(52.0, 62.0));
       // Oncoming traffic and the rest of the site; the ego's lane stays free.
       urban_background(b, {lane, outbound(u, arm, 1)});
+      b.remove_vehicles_through(outbound(u, arm, 1));  // no steady flow into the passing lane
       // Sometimes a car in the left lane that the ego has to let pass first.
       if (r.chance(0.6)) {
         DriveParams p;
@@ -77,6 +78,8 @@ class ObstacleScenario : public Scenario {
       b.spawn_vehicle(b.random_vehicle(), route, std::max(1.0, s0 - r.uniform(25.0, 40.0)), p.cruise, p);
       // Nothing else feeds the opposing lane (W->E, stem->E) so the gap stays open.
       tjunction_background(b, {lane, opp, {t.west_road, 1}, {t.stem_road, 1}}, 0.7);
+      b.remove_vehicles_through(t.w_to_e);
+      b.remove_vehicles_through(t.stem_to_e);
     }
   }
 

@@ -196,7 +196,7 @@ cli::Json run_synth(const SynthOptions& opt) {
   manifest["map_step"] = opt.map_step;
   cli::Json mclips = cli::Json::array();
   std::map<std::string, int> per_scenario;
-  std::vector<std::string> failed;
+  std::vector<std::string> failed, collided;
   for (const auto& r : results) {
     total += r.times;
     ++per_scenario[r.spec.scenario];
@@ -208,6 +208,8 @@ cli::Json run_synth(const SynthOptions& opt) {
     j["frames"] = r.frames;
     j["intended_maneuvers"] = r.intended;
     j["intended_ok"] = r.intended_ok;
+    j["collision_frames"] = r.collision_frames;
+    if (r.collision_frames > 0) collided.push_back(r.spec.name());
     cli::Json mf = cli::Json::object();
     for (const auto& [m, n] : r.maneuver_frames) mf[m] = n;
     j["maneuver_frames"] = mf;
@@ -235,6 +237,7 @@ cli::Json run_synth(const SynthOptions& opt) {
   out["scenarios"] = ps;
   out["intended_ok"] = failed.empty();
   out["intended_failed"] = failed;
+  out["collisions"] = collided;
   out["wall_s"] = wall;
   out["frames_per_s"] = wall > 0 ? total_frames / wall : 0.0;
   cli::Json ts = cli::Json::object();  // seconds summed over the workers

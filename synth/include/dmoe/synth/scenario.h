@@ -64,6 +64,8 @@ class ScenarioBuilder {
   // Removes background vehicles within `ahead` m in front of / `behind` m behind p along heading yaw,
   // and within `lateral` m sideways.
   void clear_box(const Pose2& p, double behind, double ahead, double lateral);
+  // Removes background vehicles whose route uses `lane` (the ego is never removed).
+  void remove_vehicles_through(LaneKey lane);
 
   LightController& signal(int junction_id);
   // The light's group turns green at t_green and stays green for at least `duration` s.
