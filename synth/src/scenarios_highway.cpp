@@ -141,10 +141,10 @@ class HighwayExit : public Scenario {
     cfg.cruise = r.uniform(12.5, 14.0);
     cfg.lane_width = w;
     const double s0 = r.uniform(2.0, 6.0);
-    cfg.lane_changes = {{s0 + 6.0, 70.0, +1}, {s0 + 42.0, 120.0, +1}};
+    cfg.lane_changes = {{s0 + 6.0, s0 + 35.0, +1}, {s0 + 42.0, s0 + 75.0, +1}};
     const std::vector<LaneKey> route = {{h.h2, -3}, h.exit_conn, {h.ramp_out, -1}};
     b.spawn_ego(route, s0, cfg.cruise, cfg, LateralProfile(-2.0 * w));
-    highway_background(b, {}, 0.8);
+    highway_background(b, {{h.h1, -3}}, 0.8);
     b.clear_box(b.lane_pose({h.h2, -1}, s0), 25.0, 30.0, 2.5 * w);
     // Traffic on the lanes to cross, with gaps.
     std::vector<int> others;

@@ -345,7 +345,8 @@ double idm_accel(const DriveContext& c, double v0, const std::vector<Hazard>& ha
   const DriveParams& P = c.params;
   const double v = std::max(0.0, c.v);
   v0 = std::max(v0, 0.1);
-  const double free = P.a_max * (1.0 - std::pow(v / v0, 4.0));
+  // Above the desired speed (a lower limit ahead, a speed cap) slow down comfortably.
+  const double free = std::max(P.a_max * (1.0 - std::pow(v / v0, 4.0)), -2.0);
   double a = free;
   Hazard bind;
   for (const Hazard& h : hazards) {
