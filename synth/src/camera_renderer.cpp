@@ -38,7 +38,8 @@ CameraRenderer::CameraRenderer(const StaticScene& scene, int width, int height, 
 std::string CameraRenderer::render_jpeg(const DynamicScene& scene, const dataset::Sensor& camera, double& render_s,
                                         double& encode_s) const {
   auto t0 = std::chrono::steady_clock::now();
-  cv::Mat img = impl_->renderer.render(scene, camera);
+  thread_local cv::Mat img;  // reused between frames (no allocation / page faults per image)
+  impl_->renderer.render(scene, camera, img);
   render_s += since(t0);
   t0 = std::chrono::steady_clock::now();
   std::string jpg = impl_->renderer.encode_jpeg(img);

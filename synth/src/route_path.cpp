@@ -75,21 +75,44 @@ RoutePath::Projection RoutePath::project(const Vec2& p, double s_hint, double wi
   std::size_t hi = static_cast<std::size_t>(hi_it - s_.begin());
   if (lo > 0) --lo;
   hi = std::min(hi, pts_.size() - 1);
+  // Coarse pass over every 8th point, then the segments around the best one.
+  constexpr std::size_t kStride = 8;
+  std::size_t best_i = lo;
+  double best_p2 = std::numeric_limits<double>::infinity();
+  for (std::size_t i = lo; i <= hi; i += kStride) {
+    const double d2 = (pts_[i] - p).squaredNorm();
+    if (d2 < best_p2) {
+      best_p2 = d2;
+      best_i = i;
+    }
+  }
+  if ((hi - lo) % kStride != 0) {
+    const double d2 = (pts_[hi] - p).squaredNorm();
+    if (d2 < best_p2) best_i = hi;
+  }
+  const std::size_t rlo = best_i > lo + kStride ? best_i - kStride : lo;
+  const std::size_t rhi = std::min(hi, best_i + kStride);
   double best_d2 = std::numeric_limits<double>::infinity();
-  for (std::size_t i = lo; i < hi; ++i) {
+  std::size_t seg = rlo;
+  double seg_t = 0.0;
+  for (std::size_t i = rlo; i < std::max(rhi, rlo + 1) && i + 1 < pts_.size(); ++i) {
     const Vec2 a = pts_[i], b = pts_[i + 1];
     const Vec2 ab = b - a;
     const double len2 = ab.squaredNorm();
     const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    const Vec2 q = a + t * ab;
-    const double d2 = (p - q).squaredNorm();
+    const double d2 = (p - (a + t * ab)).squaredNorm();
     if (d2 < best_d2) {
       best_d2 = d2;
-      best.s = s_[i] + t * (s_[i + 1] - s_[i]);
-      const double yaw = yaw_[i] + t * (yaw_[i + 1] - yaw_[i]);
-      best.d = (p - q).dot(right_vec(yaw));
-      best.dist = std::sqrt(d2);
+      seg = i;
+      seg_t = t;
     }
+  }
+  {
+    const Vec2 q = pts_[seg] + seg_t * (pts_[seg + 1] - pts_[seg]);
+    best.s = s_[seg] + seg_t * (s_[seg + 1] - s_[seg]);
+    const double yaw = yaw_[seg] + seg_t * (yaw_[seg + 1] - yaw_[seg]);
+    best.d = (p - q).dot(right_vec(yaw));
+    best.dist = std::sqrt(best_d2);
   }
   // Before the start / past the end: extend along the end tangents.
   if (best.s <= 1e-9) {

@@ -150,15 +150,17 @@ std::vector<Hazard> find_hazards(const DriveContext& c, DriveMemory& mem, double
 
   // 1. Actors inside the corridor of the driven line.
   const auto& actors = w.actors();
+  const Vec2 fwd = heading_vec(self.yaw);
+  const double reach2 = (P.horizon + 15.0) * (P.horizon + 15.0);
   for (int i = 0; i < static_cast<int>(actors.size()); ++i) {
     if (i == c.self) continue;
     const Actor& a = actors[static_cast<std::size_t>(i)];
     if (!a.alive) continue;
     if (!P.see_ego && i == 0) continue;
     const Vec2 rel = a.pos - self.pos;
+    if (rel.squaredNorm() > reach2) continue;
+    if (rel.dot(fwd) < -6.0) continue;
     const double dist = rel.norm();
-    if (dist > P.horizon + 15.0) continue;
-    if (rel.dot(heading_vec(self.yaw)) < -6.0) continue;
     RoutePath::Projection pr = c.path.project(a.pos, c.s + dist, 0.5 * dist + 8.0);
     if (pr.s <= c.s) continue;
     double path_yaw = c.path.yaw_at(pr.s);
@@ -382,15 +384,17 @@ bool band_occupied(const World& w, int self, const RoutePath& path, double s, do
                    double ahead, int* who, bool moving_only) {
   const Actor& me = w.actor(self);
   const auto& actors = w.actors();
+  const Vec2 fwd = heading_vec(me.yaw);
+  const double reach = behind + ahead + 80.0;
   for (int i = 0; i < static_cast<int>(actors.size()); ++i) {
     if (i == self) continue;
     const Actor& a = actors[static_cast<std::size_t>(i)];
     if (!a.alive || a.cls == ActorClass::kWalker) continue;
     if (moving_only && (a.cls != ActorClass::kVehicle || a.parked)) continue;
     const Vec2 rel = a.pos - me.pos;
+    if (rel.squaredNorm() > reach * reach) continue;
     const double dist = rel.norm();
-    if (dist > behind + ahead + 80.0) continue;
-    const double along = rel.dot(heading_vec(me.yaw));
+    const double along = rel.dot(fwd);
     const RoutePath::Projection pr = path.project(a.pos, s + along, 0.5 * dist + 10.0);
     const double yaw = path.yaw_at(pr.s);
     if (std::abs(pr.d - d) > half_width_across(a, yaw) + me.extent.y() + 0.3) continue;
