@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs, builds and runs the main job: inspects the real Bench2Drive fixtures
-# (a frame, the route file, the split) with `dmoe inspect`.
+# (a frame, the route file, the split) with `dmoe inspect`, synthesizes the mini
+# world (`dmoe synth --preset mini`) and inspects it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -13,4 +14,10 @@ mkdir -p "$OUT"
 "$DMOE" inspect "$FIX/KimMinwoo1214_Bench2Drive_dataset_manage/Scenario/Accident_Town03_Route24816_Weather25/00093.json" >"$OUT/frame.json"
 "$DMOE" inspect "$FIX/Thinklab-SJTU_Bench2Drive/leaderboard/data/bench2drive220.xml" >"$OUT/routes.json"
 "$DMOE" inspect "$FIX/Thinklab-SJTU_Bench2DriveZoo/data/splits/bench2drive_base_train_val_split.json" >"$OUT/split.json"
-echo "run: summaries written to $OUT/ (frame.json, routes.json, split.json)" >&2
+# The synthetic Bench2Drive world (issue 3): every scenario type, then inspect it.
+"$DMOE" synth --out "$OUT/synth" --preset mini --seed 1 >"$OUT/synth.json"
+"$DMOE" inspect "$OUT/synth" >"$OUT/synth_root.json"
+CLIP=$(ls -d "$OUT"/synth/*_Route*_Weather* | head -n 1)
+"$DMOE" inspect "$CLIP" >"$OUT/synth_clip.json"
+"$DMOE" inspect "$OUT/synth/maps/Town12_HD_map.npz" >"$OUT/synth_map.json"
+echo "run: summaries written to $OUT/ (frame.json, routes.json, split.json, synth*.json)" >&2

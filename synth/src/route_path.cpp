@@ -90,7 +90,7 @@ RoutePath::Projection RoutePath::project(const Vec2& p, double s_hint, double wi
     const double d2 = (pts_[hi] - p).squaredNorm();
     if (d2 < best_p2) best_i = hi;
   }
-  const std::size_t rlo = best_i > lo + kStride ? best_i - kStride : lo;
+  const std::size_t rlo = std::min(best_i > lo + kStride ? best_i - kStride : lo, pts_.size() - 2);
   const std::size_t rhi = std::min(hi, best_i + kStride);
   double best_d2 = std::numeric_limits<double>::infinity();
   std::size_t seg = rlo;

@@ -11,7 +11,9 @@ namespace dmoe::synth {
 namespace {
 constexpr double kGridCell = 5.0;
 std::int64_t cell_key(int cx, int cy) {
-  return (static_cast<std::int64_t>(cx) << 32) ^ static_cast<std::int64_t>(static_cast<std::uint32_t>(cy));
+  const std::uint64_t k = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cx)) << 32) |
+                          static_cast<std::uint64_t>(static_cast<std::uint32_t>(cy));
+  return static_cast<std::int64_t>(k);
 }
 int cell_of(double v) { return static_cast<int>(std::floor(v / kGridCell)); }
 }  // namespace
