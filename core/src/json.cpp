@@ -8,8 +8,13 @@
 //  - strings are decoded in place inside the owned text (escape sequences
 //    never grow), so every string points into the text;
 //  - whitespace (57% of an indent=4 anno file) is skipped 8 bytes at a time;
-//  - integers are accumulated while scanning, other numbers go through
-//    std::from_chars (fast_float based in libstdc++ 12).
+//  - digits are read 8 at a time (SWAR) into a 64-bit mantissa; integers are
+//    exact; decimals up to 19 significant digits are converted exactly by
+//    Clinger's fast path or by a 128-bit reciprocal multiply (correctly
+//    rounded, checked bit for bit against std::from_chars in the tests);
+//    anything else (and the rare near-halfway case) goes to std::from_chars;
+//  - arrays of numbers (vectors, matrices: most of an anno file) take a
+//    dedicated loop.
 #include "dmoe/core/json.h"
 
 #include <algorithm>
@@ -177,10 +182,12 @@ class Parser {
   }
 
   // Skips JSON whitespace (space, tab, LF, CR). Relies on the NUL that
-  // std::string keeps after the last character.
+  // std::string keeps after the last character. Runs of spaces (indentation:
+  // 57% of an indent=4 anno file) go 8 bytes at a time.
   char* skip_ws(char* p) const {
     for (;;) {
       const char c = *p;
+      if (static_cast<unsigned char>(c) > ' ') return p;
       if (c == ' ') {
         if constexpr (kLittle) {
           while (end_ - p >= 8) {
@@ -206,15 +213,19 @@ class Parser {
 
   char* parse_string(char* p, Node& out);  // p: after the opening quote
   char* parse_escaped(char* start, char* p, Node& out);
-  char* parse_number(char* p, Node& out);
+  [[gnu::always_inline]] inline char* parse_number(char* p, Node& out);
   char* scan_digits(char* p, std::uint64_t& w) const;
   [[gnu::noinline]] char* parse_double_slow(char* start, char* p, char* int_begin, bool neg, Node& out);
   char* parse_literal(char* p, Node& out);
   void close_container();
+  void open_container(const char* at, bool is_object);
 
   detail::DocState& d_;
   Node* base_ = nullptr;
   std::size_t top_ = 0, cap_ = 0;
+  Frame* frames_ = nullptr;  // open containers (storage: d_.frames)
+  std::size_t depth_ = 0;
+  bool in_object_ = false;   // innermost open container is an object
   char* begin_;
   char* end_;
   std::size_t max_depth_;
@@ -380,14 +391,13 @@ char* Parser::parse_escaped(char* start, char* p, Node& out) {
 
 namespace {
 
-// Value of eight ASCII digits loaded little endian (the first digit is the
-// low byte). A digit byte is 0x30..0x39: high nibble 3, and still 3 after +6.
-// Pairs, then quads, then the octet, each step one multiply.
-inline std::uint64_t parse_eight_word(std::uint64_t word) {
-  std::uint64_t v = word - 0x3030303030303030ull;
-  v = (v * 10 + (v >> 8)) & 0x00FF00FF00FF00FFull;       // 16-bit lanes: 2 digits
-  v = (v * 100 + (v >> 16)) & 0x0000FFFF0000FFFFull;     // 32-bit lanes: 4 digits
-  return (v * 10000 + (v >> 32)) & 0xFFFFFFFFull;          // 8 digits
+// Value of eight digits held as byte values 0..9, loaded little endian (the
+// first digit is the low byte): pairs, then quads, then the octet, each step
+// one multiply.
+inline std::uint64_t combine_eight(std::uint64_t v) {
+  v = (v * 10 + (v >> 8)) & 0x00FF00FF00FF00FFull;    // 16-bit lanes: 2 digits
+  v = (v * 100 + (v >> 16)) & 0x0000FFFF0000FFFFull;  // 32-bit lanes: 4 digits
+  return (v * 10000 + (v >> 32)) & 0xFFFFFFFFull;       // 8 digits
 }
 
 // Exact powers of ten as doubles (10^22 is the largest exact one).
@@ -477,20 +487,21 @@ constexpr std::uint64_t kPow10Int[9] = {1, 10, 100, 1000, 10000, 100000, 1000000
 inline char* Parser::scan_digits(char* p, std::uint64_t& w) const {
   if constexpr (kLittle) {
     while (end_ - p >= 8) {
-      std::uint64_t x = load8(p);
-      // Non-zero bytes mark non-digits; a carry out of a byte >= 0xFA only
-      // pollutes later bytes, so the lowest marked byte is exact.
-      const std::uint64_t t = ((x & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull) |
-                              (((x + 0x0606060606060606ull) & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull);
+      const std::uint64_t x = load8(p);
+      const std::uint64_t v = x - 0x3030303030303030ull;  // digit values where x holds digits
+      // High bit set in every byte that is not '0'..'9' (below: the
+      // subtraction wraps; above: adding 0x46 reaches 0x80). Borrows and
+      // carries only travel to later bytes, so the lowest marked byte is exact.
+      const std::uint64_t t = ((x + 0x4646464646464646ull) | v) & kHighs;
       if (t == 0) {
-        w = w * 100000000ull + parse_eight_word(x);
+        w = w * 100000000ull + combine_eight(v);
         p += 8;
         continue;
       }
       const unsigned n = static_cast<unsigned>(std::countr_zero(t)) >> 3;  // leading digits, 0..7
       if (n != 0) {
-        x = (x << (64 - 8 * n)) | (0x3030303030303030ull >> (8 * n));
-        w = w * kPow10Int[n] + parse_eight_word(x);
+        // Shift the n digits to the top; the zero bytes below are leading zeros.
+        w = w * kPow10Int[n] + combine_eight(v << (64 - 8 * n));
         p += n;
       }
       return p;
@@ -524,7 +535,10 @@ char* Parser::parse_number(char* p, Node& out) {
     ++p;
     if (is_digit(*p)) fail(start, "leading zeros are not allowed in numbers");
   } else if (is_digit(*p)) {
-    p = scan_digits(p, w);
+    do {  // integer parts are short (1-3 digits in anno files): a plain loop
+      w = w * 10 + static_cast<unsigned>(*p - '0');
+      ++p;
+    } while (is_digit(*p));
   } else {
     fail(start, "invalid number: expected a digit");
   }
@@ -691,28 +705,44 @@ char* Parser::parse_literal(char* p, Node& out) {
   fail_unexpected(p, "a value");
 }
 
-void Parser::close_container() {
-  const Frame f = d_.frames.back();
-  d_.frames.pop_back();
+inline void Parser::close_container() {
+  const Frame f = frames_[--depth_];
+  in_object_ = depth_ != 0 && frames_[depth_ - 1].is_object;
   const std::size_t n = top_ - f.begin;
   Node node;
   node.type = f.is_object ? Type::kObject : Type::kArray;
   node.size = static_cast<std::uint32_t>(f.is_object ? n / 2 : n);
   if (n != 0) {
     Node* dst = d_.arena.alloc(n);
-    std::memcpy(static_cast<void*>(dst), base_ + f.begin, n * sizeof(Node));
+    const Node* src = base_ + f.begin;
+    if (n <= 8) {
+      for (std::size_t i = 0; i < n; ++i) dst[i] = src[i];  // vectors, matrix rows: no libc call
+    } else {
+      std::memcpy(static_cast<void*>(dst), src, n * sizeof(Node));
+    }
     node.u.kids = dst;
     d_.nodes += n;
   } else {
     node.u.kids = nullptr;
   }
   top_ = f.begin;
-  *push() = node;
+  *push() = node;  // (an empty container may sit at the top of a full stack)
+}
+
+inline void Parser::open_container(const char* at, bool is_object) {
+  if (depth_ >= max_depth_) fail(at, "nesting deeper than " + std::to_string(max_depth_) + " levels");
+  if (depth_ == d_.frames.size()) {
+    d_.frames.resize(std::max<std::size_t>(64, d_.frames.size() * 2));
+    frames_ = d_.frames.data();
+  }
+  frames_[depth_++] = Frame{static_cast<std::uint32_t>(top_), is_object};
+  in_object_ = is_object;
 }
 
 void Parser::run() {
-  std::vector<Frame>& frames = d_.frames;
-  frames.clear();
+  frames_ = d_.frames.data();
+  depth_ = 0;
+  in_object_ = false;
   base_ = d_.scratch.data();
   cap_ = d_.scratch.size();
   top_ = 0;
@@ -723,8 +753,7 @@ void Parser::run() {
 value:
   switch (*p) {
     case '{':
-      if (frames.size() >= max_depth_) fail(p, "nesting deeper than " + std::to_string(max_depth_) + " levels");
-      frames.push_back(Frame{static_cast<std::uint32_t>(top_), true});
+      open_container(p, true);
       p = skip_ws(p + 1);
       if (*p == '}') {
         ++p;
@@ -733,13 +762,28 @@ value:
       }
       goto key;
     case '[':
-      if (frames.size() >= max_depth_) fail(p, "nesting deeper than " + std::to_string(max_depth_) + " levels");
-      frames.push_back(Frame{static_cast<std::uint32_t>(top_), false});
+      open_container(p, false);
       p = skip_ws(p + 1);
       if (*p == ']') {
         ++p;
         close_container();
         goto after_value;
+      }
+      // Arrays of numbers (vectors, matrix rows, corners: most of an anno
+      // file) take a tight loop; anything else continues generically.
+      while (is_digit(*p) || *p == '-') {
+        p = skip_ws(parse_number(p, *push()));
+        if (*p == ',') {
+          p = skip_ws(p + 1);
+          if (*p == ']') fail(p, "trailing comma before ']'");
+          continue;
+        }
+        if (*p == ']') {
+          ++p;
+          close_container();
+          goto after_value;
+        }
+        fail_unexpected(p, "',' or ']' after an array element");
       }
       goto value;
     case '"':
@@ -764,26 +808,23 @@ value:
   }
 
 after_value:
-  if (frames.empty()) goto done;
+  if (depth_ == 0) goto done;
   p = skip_ws(p);
-  {
-    const bool obj = frames.back().is_object;
-    if (*p == ',') {
-      p = skip_ws(p + 1);
-      if (obj) {
-        if (*p == '}') fail(p, "trailing comma before '}'");
-        goto key;
-      }
-      if (*p == ']') fail(p, "trailing comma before ']'");
-      goto value;
+  if (*p == ',') {
+    p = skip_ws(p + 1);
+    if (in_object_) {
+      if (*p == '}') fail(p, "trailing comma before '}'");
+      goto key;
     }
-    if (*p == (obj ? '}' : ']')) {
-      ++p;
-      close_container();
-      goto after_value;
-    }
-    fail_unexpected(p, obj ? "',' or '}' after an object member" : "',' or ']' after an array element");
+    if (*p == ']') fail(p, "trailing comma before ']'");
+    goto value;
   }
+  if (*p == (in_object_ ? '}' : ']')) {
+    ++p;
+    close_container();
+    goto after_value;
+  }
+  fail_unexpected(p, in_object_ ? "',' or '}' after an object member" : "',' or ']' after an array element");
 
 key:
   if (*p != '"') fail_unexpected(p, "a string key");
