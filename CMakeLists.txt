@@ -24,6 +24,7 @@ enable_testing()
 add_subdirectory(core)
 add_subdirectory(dataset)
 add_subdirectory(synth)
+add_subdirectory(shards)
 add_subdirectory(app)
 
 if(DMOE_BUILD_TESTS)
