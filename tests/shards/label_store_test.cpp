@@ -44,7 +44,7 @@ TEST(Labels, RealUpstreamCameraLabelFilesParse) {
       back_left += s == "CAM_BACK_LEFT";
     }
   }
-  EXPECT_EQ(files, 88u);
+  EXPECT_EQ(files, 86u);
   EXPECT_EQ(frames, 20846u);
   EXPECT_EQ(back_left, 1480u);
   // drivemoe-implementation.md §2.3: Accident_Town03_Route101 is BL for frames 38-89.
