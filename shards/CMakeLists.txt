@@ -18,6 +18,15 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
 endif()
 
 find_package(Torch REQUIRED)
+# Torch's imported targets are directory-scoped; users of dmoe_loader elsewhere
+# (tests/, bench/) need them too.
+get_property(_dmoe_torch_targets DIRECTORY PROPERTY IMPORTED_TARGETS)
+foreach(t ${_dmoe_torch_targets})
+  get_target_property(_global ${t} IMPORTED_GLOBAL)
+  if(NOT _global)
+    set_target_properties(${t} PROPERTIES IMPORTED_GLOBAL TRUE)
+  endif()
+endforeach()
 file(GLOB DMOE_LOADER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/loader/*.cpp)
 if(DMOE_LOADER_SOURCES)
   add_library(dmoe_loader STATIC ${DMOE_LOADER_SOURCES})

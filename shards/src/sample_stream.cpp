@@ -1,0 +1,259 @@
+#include "dmoe/shards/sample_stream.h"
+
+#include <algorithm>
+#include <cstring>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "dmoe/core/error.h"
+#include "dmoe/core/json.h"
+#include "dmoe/shards/image_codec.h"
+#include "dmoe/shards/npy.h"
+#include "dmoe/shards/rng.h"
+
+namespace dmoe::shards {
+
+std::vector<std::vector<std::size_t>> SampleStream::assignment(const StreamOptions& o, std::uint64_t epoch) {
+  if (o.world_size < 1 || o.rank < 0 || o.rank >= o.world_size)
+    throw Error(ExitCode::kUsage, "", "rank", "rank must be in [0, world_size)");
+  if (o.workers < 1) throw Error(ExitCode::kUsage, "", "workers", "need at least one worker");
+  std::vector<std::size_t> perm(o.shards.size());
+  for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
+  if (o.shuffle_shards) Rng({o.seed, epoch, 0x5348415244ull}).shuffle(perm);
+  std::vector<std::size_t> mine;
+  for (std::size_t p = 0; p < perm.size(); ++p)
+    if (static_cast<int>(p % static_cast<std::size_t>(o.world_size)) == o.rank) mine.push_back(perm[p]);
+  std::vector<std::vector<std::size_t>> out(static_cast<std::size_t>(o.workers));
+  for (std::size_t q = 0; q < mine.size(); ++q) out[q % out.size()].push_back(mine[q]);
+  return out;
+}
+
+namespace {
+
+void expect_shape(const NpyView& v, std::initializer_list<long long> shape, const std::string& src,
+                  const std::string& field) {
+  if (v.type != NpyType::kFloat32) throw_data_error(src, field, "dtype is not <f4");
+  if (v.shape.size() != shape.size()) throw_data_error(src, field, "wrong number of dimensions");
+  std::size_t i = 0;
+  for (long long d : shape) {
+    if (d >= 0 && v.shape[i] != static_cast<std::size_t>(d)) throw_data_error(src, field, "wrong shape");
+    ++i;
+  }
+}
+
+void copy_floats(const NpyView& v, float* dst) {
+  if (v.count()) std::memcpy(dst, v.data.data(), v.count() * sizeof(float));
+}
+
+}  // namespace
+
+void decode_sample(const RawSample& raw, const StreamOptions& o, std::uint64_t epoch, StreamSample& out,
+                   const std::string& source) {
+  thread_local std::unique_ptr<JpegCodec> codec;
+  if (!codec) codec = std::make_unique<JpegCodec>();
+  out.key = raw.key;
+  auto field = [&](Member m) { return raw.key + "." + std::string(kMemberExtensions[member_index(m)]); };
+  const NpyView st = parse_npy(raw[Member::kState], source, field(Member::kState));
+  expect_shape(st, {kHistoryFrames, kStateDim}, source, field(Member::kState));
+  copy_floats(st, out.state.data());
+  const NpyView nav = parse_npy(raw[Member::kNav], source, field(Member::kNav));
+  expect_shape(nav, {2}, source, field(Member::kNav));
+  copy_floats(nav, out.nav.data());
+  const NpyView traj = parse_npy(raw[Member::kTraj], source, field(Member::kTraj));
+  expect_shape(traj, {-1, 2}, source, field(Member::kTraj));
+  out.horizon = static_cast<int>(traj.shape[0]);
+  out.traj.resize(traj.count());
+  copy_floats(traj, out.traj.data());
+  const NpyView boxes = parse_npy(raw[Member::kBoxes], source, field(Member::kBoxes));
+  expect_shape(boxes, {-1, out.horizon, kBoxFields}, source, field(Member::kBoxes));
+  out.box_count = boxes.shape[0];
+  out.boxes.resize(boxes.count());
+  copy_floats(boxes, out.boxes.data());
+
+  out.meta = raw[Member::kMeta];
+  const std::string mfield = field(Member::kMeta);
+  thread_local json::Document doc;
+  doc.reparse(out.meta, source);
+  const json::Value meta = doc.root();
+  const json::Value cam = meta.find("camera_id");
+  if (!cam.is_integer() || cam.as_int64() < 0 || cam.as_int64() > 4)
+    throw_data_error(source, mfield + ".camera_id", "expected an integer 0..4");
+  out.camera_id = static_cast<int>(cam.as_int64());
+  out.skill_ids.clear();
+  const json::Value skills = meta.find("skills");
+  for (std::size_t i = 0; i < skills.size(); ++i) {
+    const json::Value id = skills.value_at(i).find("id");
+    if (!id.is_integer()) throw_data_error(source, mfield + ".skills", "expected integer ids");
+    out.skill_ids.push_back(static_cast<int>(id.as_int64()));
+  }
+
+  const std::size_t W = static_cast<std::size_t>(o.width), H = static_cast<std::size_t>(o.height);
+  const std::size_t per_view = W * H * 3;
+  if (o.images == ImageOutput::kNone) return;
+  thread_local std::vector<std::uint8_t> hwc;
+  std::uint8_t* dst = nullptr;
+  if (o.images == ImageOutput::kUint8HWC) {
+    out.pixels.resize(per_view * o.views.size());
+  } else {
+    hwc.resize(per_view);
+    out.fpixels.resize(per_view * o.views.size());
+  }
+  thread_local cv::Mat full;
+  for (std::size_t v = 0; v < o.views.size(); ++v) {
+    const Member m = o.views[v];
+    dst = o.images == ImageOutput::kUint8HWC ? out.pixels.data() + v * per_view : hwc.data();
+    const std::string& jpg = raw[m];
+    AugmentParams aug;
+    if (o.augment) {
+      Rng rng({o.seed, epoch, hash64(raw.key), static_cast<std::uint64_t>(m)});
+      aug = draw_augment(rng);
+    }
+    if (o.decoder == Decoder::kTurboScaled) {
+      codec->decode_to(jpg, source + ": " + field(m), o.width, o.height, o.augment ? &aug : nullptr, dst);
+    } else {
+      full = cv::imdecode(cv::Mat(1, static_cast<int>(jpg.size()), CV_8UC1, const_cast<char*>(jpg.data())),
+                          cv::IMREAD_COLOR);
+      if (full.empty()) throw_data_error(source, field(m), "not a readable JPEG");
+      cv::Mat d(o.height, o.width, CV_8UC3, dst);
+      cv::resize(full, d, d.size(), 0, 0, cv::INTER_AREA);
+      cv::cvtColor(d, d, cv::COLOR_BGR2RGB);
+      if (o.augment) apply_color_jitter(d, aug);
+    }
+    if (o.images == ImageOutput::kFloatCHW) {
+      float* f = out.fpixels.data() + v * per_view;
+      const std::size_t plane = W * H;
+      for (std::size_t p = 0; p < plane; ++p) {
+        f[p] = static_cast<float>(dst[3 * p]) * (1.0f / 127.5f) - 1.0f;
+        f[plane + p] = static_cast<float>(dst[3 * p + 1]) * (1.0f / 127.5f) - 1.0f;
+        f[2 * plane + p] = static_cast<float>(dst[3 * p + 2]) * (1.0f / 127.5f) - 1.0f;
+      }
+    }
+  }
+}
+
+struct SampleStream::Worker {
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<std::unique_ptr<StreamSample>> queue;
+  bool done = false;
+  bool stop = false;
+  std::exception_ptr error;
+  std::thread thread;
+};
+
+SampleStream::SampleStream(StreamOptions options) : opt_(std::move(options)) {
+  (void)assignment(opt_, 0);  // validates rank / workers
+  if (opt_.images != ImageOutput::kNone && (opt_.width <= 0 || opt_.height <= 0))
+    throw Error(ExitCode::kUsage, "", "width", "image size must be positive");
+}
+
+SampleStream::~SampleStream() { stop(); }
+
+void SampleStream::stop() {
+  for (auto& w : workers_) {
+    {
+      std::lock_guard<std::mutex> lock(w->mu);
+      w->stop = true;
+    }
+    w->cv.notify_all();
+  }
+  for (auto& w : workers_)
+    if (w->thread.joinable()) w->thread.join();
+  workers_.clear();
+  active_.clear();
+}
+
+void SampleStream::start_epoch(std::uint64_t epoch) {
+  stop();
+  const auto plan = assignment(opt_, epoch);
+  for (std::size_t wi = 0; wi < plan.size(); ++wi) {
+    auto w = std::make_unique<Worker>();
+    Worker* wp = w.get();
+    std::vector<std::filesystem::path> files;
+    for (std::size_t s : plan[wi]) files.push_back(opt_.shards[s]);
+    const StreamOptions& o = opt_;
+    const std::uint64_t wseed = static_cast<std::uint64_t>(wi);
+    wp->thread = std::thread([wp, files, &o, epoch, wseed] {
+      auto push = [&](std::unique_ptr<StreamSample> s) {
+        std::unique_lock<std::mutex> lock(wp->mu);
+        wp->cv.wait(lock, [&] { return wp->stop || wp->queue.size() < std::max<std::size_t>(1, o.queue_capacity); });
+        if (wp->stop) return false;
+        wp->queue.push_back(std::move(s));
+        wp->cv.notify_all();
+        return true;
+      };
+      try {
+        Rng rng({o.seed, epoch, static_cast<std::uint64_t>(o.rank), wseed, 0x42554646ull});
+        std::vector<std::pair<RawSample, std::string>> buffer;
+        const std::size_t cap = std::max<std::size_t>(1, o.shuffle_buffer);
+        auto emit = [&](std::pair<RawSample, std::string>& item) {
+          auto s = std::make_unique<StreamSample>();
+          decode_sample(item.first, o, epoch, *s, item.second);
+          return push(std::move(s));
+        };
+        for (const auto& f : files) {
+          SampleReader reader(f);
+          const std::string src = f.string();
+          std::pair<RawSample, std::string> item;
+          while (reader.next(item.first, o.images != ImageOutput::kNone)) {
+            item.second = src;
+            if (cap <= 1) {
+              if (!emit(item)) return;
+              continue;
+            }
+            if (buffer.size() < cap) {
+              buffer.push_back(std::move(item));
+              item = {};
+              continue;
+            }
+            const std::size_t j = static_cast<std::size_t>(rng.below(buffer.size()));
+            std::swap(buffer[j], item);
+            if (!emit(item)) return;
+          }
+          {
+            std::lock_guard<std::mutex> lock(wp->mu);
+            if (wp->stop) return;
+          }
+        }
+        rng.shuffle(buffer);
+        for (auto& item : buffer)
+          if (!emit(item)) return;
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(wp->mu);
+        wp->error = std::current_exception();
+      }
+      std::lock_guard<std::mutex> lock(wp->mu);
+      wp->done = true;
+      wp->cv.notify_all();
+    });
+    workers_.push_back(std::move(w));
+    active_.push_back(wi);
+  }
+  turn_ = 0;
+}
+
+bool SampleStream::next(StreamSample& out) {
+  while (!active_.empty()) {
+    if (turn_ >= active_.size()) turn_ = 0;
+    Worker& w = *workers_[active_[turn_]];
+    std::unique_lock<std::mutex> lock(w.mu);
+    w.cv.wait(lock, [&] { return !w.queue.empty() || w.done; });
+    if (!w.queue.empty()) {
+      out = std::move(*w.queue.front());
+      w.queue.pop_front();
+      w.cv.notify_all();
+      ++turn_;
+      return true;
+    }
+    if (w.error) {
+      const std::exception_ptr e = w.error;
+      lock.unlock();
+      stop();
+      std::rethrow_exception(e);
+    }
+    active_.erase(active_.begin() + static_cast<std::ptrdiff_t>(turn_));  // finished: the next one takes its turn
+  }
+  return false;
+}
+
+}  // namespace dmoe::shards
