@@ -10,3 +10,8 @@ endforeach()
 if(TARGET render_bench)
   target_link_libraries(render_bench PRIVATE dmoe_synth)
 endif()
+# The shard build/loader benchmark needs the loader (LibTorch) and the test clip generator.
+if(TARGET shards_bench)
+  target_link_libraries(shards_bench PRIVATE dmoe_loader dmoe_shards)
+  target_include_directories(shards_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/shards)
+endif()

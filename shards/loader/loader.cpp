@@ -1,11 +1,51 @@
 #include "dmoe/shards/loader.h"
 
+#include <cstdlib>
 #include <cstring>
+#include <mutex>
 
 #include "dmoe/core/error.h"
 #include "dmoe/shards/manifest.h"
 
 namespace dmoe::shards {
+
+// Recycles the batch tensors' memory: a float image batch is tens of MB, and a
+// fresh mmap per batch costs a page fault per 4 KB. Tensors own their buffer
+// through a deleter that hands it back here (the pool outlives them: shared_ptr).
+class Loader::BufferPool {
+ public:
+  ~BufferPool() {
+    for (auto& [size, p] : free_) std::free(p);
+  }
+  void* get(std::size_t bytes) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      for (std::size_t i = 0; i < free_.size(); ++i)
+        if (free_[i].first == bytes) {
+          void* p = free_[i].second;
+          free_.erase(free_.begin() + static_cast<std::ptrdiff_t>(i));
+          return p;
+        }
+    }
+    void* p = std::aligned_alloc(64, (std::max<std::size_t>(bytes, 1) + 63) / 64 * 64);
+    if (!p) throw std::bad_alloc();
+    return p;
+  }
+  void put(void* p, std::size_t bytes) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (free_.size() >= kMaxFree) {
+      std::free(free_.front().second);
+      free_.erase(free_.begin());
+    }
+    free_.emplace_back(bytes, p);
+  }
+
+ private:
+  static constexpr std::size_t kMaxFree = 16;
+  std::mutex mu_;
+  std::vector<std::pair<std::size_t, void*>> free_;
+};
+
 namespace {
 StreamOptions with_output(StreamOptions s, bool uint8_images) {
   if (s.images != ImageOutput::kNone) s.images = uint8_images ? ImageOutput::kUint8HWC : ImageOutput::kFloatCHW;
@@ -13,8 +53,20 @@ StreamOptions with_output(StreamOptions s, bool uint8_images) {
 }
 }  // namespace
 
+Loader::~Loader() = default;
+
+torch::Tensor Loader::empty(std::vector<int64_t> sizes, torch::ScalarType type) {
+  std::size_t bytes = torch::elementSize(type);
+  for (int64_t s : sizes) bytes *= static_cast<std::size_t>(s);
+  void* p = pool_->get(bytes);
+  std::shared_ptr<BufferPool> pool = pool_;
+  return torch::from_blob(p, sizes, [pool, bytes](void* q) { pool->put(q, bytes); }, torch::TensorOptions().dtype(type));
+}
+
 Loader::Loader(LoaderOptions options)
-    : opt_(std::move(options)), stream_(with_output(opt_.stream, opt_.uint8_images)) {
+    : opt_(std::move(options)),
+      stream_(with_output(opt_.stream, opt_.uint8_images)),
+      pool_(std::make_shared<BufferPool>()) {
   if (opt_.batch_size < 1) throw Error(ExitCode::kUsage, "", "batch_size", "must be >= 1");
 }
 
@@ -45,15 +97,15 @@ std::optional<Batch> Loader::next() {
   const auto V = static_cast<int64_t>(so.views.size());
   const auto S = static_cast<int64_t>(rows_[0].skill_ids.size());
   Batch b;
-  b.state = torch::empty({B, kHistoryFrames, kStateDim}, torch::kFloat32);
-  b.nav = torch::empty({B, 2}, torch::kFloat32);
-  b.traj = torch::empty({B, H, 2}, torch::kFloat32);
-  b.camera_id = torch::empty({B}, torch::kInt64);
-  b.skill_id = torch::empty({B, S}, torch::kInt64);
+  b.state = empty({B, kHistoryFrames, kStateDim}, torch::kFloat32);
+  b.nav = empty({B, 2}, torch::kFloat32);
+  b.traj = empty({B, H, 2}, torch::kFloat32);
+  b.camera_id = empty({B}, torch::kInt64);
+  b.skill_id = empty({B, S}, torch::kInt64);
   const bool imgs = so.images != ImageOutput::kNone;
   if (imgs) {
-    b.images = opt_.uint8_images ? torch::empty({B, V, so.height, so.width, 3}, torch::kUInt8)
-                                 : torch::empty({B, V, 3, so.height, so.width}, torch::kFloat32);
+    b.images = opt_.uint8_images ? empty({B, V, so.height, so.width, 3}, torch::kUInt8)
+                                 : empty({B, V, 3, so.height, so.width}, torch::kFloat32);
   }
   std::size_t kmax = 0;
   for (std::size_t i = 0; i < n; ++i) kmax = std::max(kmax, rows_[i].box_count);

@@ -58,22 +58,30 @@ void JpegCodec::dimensions(std::string_view jpeg, std::string_view source, int& 
 }
 
 cv::Mat JpegCodec::decode_rgb(std::string_view jpeg, std::string_view source, int min_width, int min_height) {
+  cv::Mat out;
+  decode_rgb_into(jpeg, source, min_width, min_height, out);
+  return out;
+}
+
+void JpegCodec::decode_rgb_into(std::string_view jpeg, std::string_view source, int min_width, int min_height,
+                                cv::Mat& out) {
   int w = 0, h = 0;
   dimensions(jpeg, source, w, h);
-  // The smallest scaled size still >= the target (factors are sorted large to small by libjpeg-turbo,
-  // so scan them all and keep the smallest that qualifies).
-  int n = 0;
-  const tjscalingfactor* f = tjGetScalingFactors(&n);
   int sw = w, sh = h;
-  for (int i = 0; i < n; ++i) {
-    const int cw = TJSCALED(w, f[i]), ch = TJSCALED(h, f[i]);
-    if (cw >= min_width && ch >= min_height && static_cast<long>(cw) * ch < static_cast<long>(sw) * sh &&
-        f[i].num <= f[i].denom) {
-      sw = cw;
-      sh = ch;
+  if (min_width > 0 || min_height > 0) {
+    // The smallest scaled size still >= the target (scan every factor <= 1).
+    int n = 0;
+    const tjscalingfactor* f = tjGetScalingFactors(&n);
+    for (int i = 0; i < n; ++i) {
+      if (f[i].num > f[i].denom) continue;
+      const int cw = TJSCALED(w, f[i]), ch = TJSCALED(h, f[i]);
+      if (cw >= min_width && ch >= min_height && static_cast<long>(cw) * ch < static_cast<long>(sw) * sh) {
+        sw = cw;
+        sh = ch;
+      }
     }
   }
-  cv::Mat out(sh, sw, CV_8UC3);
+  out.create(sh, sw, CV_8UC3);  // reuses the buffer when the size is unchanged
   if (tjDecompress2(static_cast<tjhandle>(dec_), reinterpret_cast<const unsigned char*>(jpeg.data()),
                     static_cast<unsigned long>(jpeg.size()), out.data, sw, static_cast<int>(out.step), sh, TJPF_RGB,
                     TJFLAG_FASTDCT) != 0) {
@@ -82,7 +90,6 @@ cv::Mat JpegCodec::decode_rgb(std::string_view jpeg, std::string_view source, in
       throw_data_error(std::string(source), "jpeg",
                        std::string("JPEG decode failed: ") + tjGetErrorStr2(static_cast<tjhandle>(dec_)));
   }
-  return out;
 }
 
 std::string JpegCodec::encode_rgb(const cv::Mat& rgb, int quality) {
@@ -131,7 +138,8 @@ void JpegCodec::decode_to(std::string_view jpeg, std::string_view source, int wi
                           const AugmentParams* aug, std::uint8_t* out) {
   // The crop keeps at least sqrt(0.8 * 0.9) of each side, so decoding at the
   // target size (not the cropped one) is enough resolution.
-  cv::Mat img = decode_rgb(jpeg, source, width, height);
+  decode_rgb_into(jpeg, source, width, height, scratch_);
+  const cv::Mat& img = scratch_;
   cv::Mat dst(height, width, CV_8UC3, out);
   cv::Mat src = img;
   if (aug) {
@@ -141,8 +149,15 @@ void JpegCodec::decode_to(std::string_view jpeg, std::string_view source, int wi
     const int ch = std::clamp(static_cast<int>(std::lround(aug->h * img.rows)), 1, img.rows - y0);
     src = img(cv::Rect(x0, y0, cw, ch));
   }
-  if (src.cols == width && src.rows == height) src.copyTo(dst);
-  else cv::resize(src, dst, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+  if (src.cols == width && src.rows == height) {
+    src.copyTo(dst);
+  } else {
+    // After the DCT-domain downscale what is left is a factor < 2 in the
+    // limiting dimension: bilinear is enough there (and ~4x cheaper than
+    // INTER_AREA); larger factors (no DCT scaling possible) use INTER_AREA.
+    const bool small = src.cols < 2 * width && src.rows < 2 * height;
+    cv::resize(src, dst, cv::Size(width, height), 0, 0, small ? cv::INTER_LINEAR : cv::INTER_AREA);
+  }
   if (aug && aug->color) apply_color_jitter(dst, *aug);
 }
 

@@ -135,6 +135,7 @@ struct SampleStream::Worker {
   std::mutex mu;
   std::condition_variable cv;
   std::deque<std::unique_ptr<StreamSample>> queue;
+  std::vector<std::unique_ptr<StreamSample>> spare;  // recycled samples (their buffers are reused)
   bool done = false;
   bool stop = false;
   std::exception_ptr error;
@@ -187,7 +188,15 @@ void SampleStream::start_epoch(std::uint64_t epoch) {
         std::vector<std::pair<RawSample, std::string>> buffer;
         const std::size_t cap = std::max<std::size_t>(1, o.shuffle_buffer);
         auto emit = [&](std::pair<RawSample, std::string>& item) {
-          auto s = std::make_unique<StreamSample>();
+          std::unique_ptr<StreamSample> s;
+          {
+            std::lock_guard<std::mutex> lock(wp->mu);
+            if (!wp->spare.empty()) {
+              s = std::move(wp->spare.back());
+              wp->spare.pop_back();
+            }
+          }
+          if (!s) s = std::make_unique<StreamSample>();
           decode_sample(item.first, o, epoch, *s, item.second);
           return push(std::move(s));
         };
@@ -239,8 +248,12 @@ bool SampleStream::next(StreamSample& out) {
     std::unique_lock<std::mutex> lock(w.mu);
     w.cv.wait(lock, [&] { return !w.queue.empty() || w.done; });
     if (!w.queue.empty()) {
-      out = std::move(*w.queue.front());
+      // Swap, so that `out`'s old buffers go back to the worker for reuse
+      // (no page faults for a fresh multi-MB image buffer per sample).
+      std::unique_ptr<StreamSample> item = std::move(w.queue.front());
       w.queue.pop_front();
+      std::swap(out, *item);
+      if (w.spare.size() < opt_.queue_capacity + 2) w.spare.push_back(std::move(item));
       w.cv.notify_all();
       ++turn_;
       return true;

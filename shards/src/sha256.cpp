@@ -9,6 +9,10 @@
 
 #include "dmoe/core/error.h"
 
+#ifdef DMOE_HAVE_OPENSSL
+#include <openssl/evp.h>
+#endif
+
 namespace dmoe::shards {
 namespace {
 
@@ -26,9 +30,25 @@ inline std::uint32_t rotr(std::uint32_t x, int n) { return (x >> n) | (x << (32 
 
 }  // namespace
 
-Sha256::Sha256() { reset(); }
+Sha256::Sha256() {
+#ifdef DMOE_HAVE_OPENSSL
+  evp_ = EVP_MD_CTX_new();
+  if (!evp_) throw Error(ExitCode::kSoftware, "", "sha256", "EVP_MD_CTX_new failed");
+#endif
+  reset();
+}
+
+Sha256::~Sha256() {
+#ifdef DMOE_HAVE_OPENSSL
+  EVP_MD_CTX_free(static_cast<EVP_MD_CTX*>(evp_));
+#endif
+}
 
 void Sha256::reset() {
+#ifdef DMOE_HAVE_OPENSSL
+  if (EVP_DigestInit_ex(static_cast<EVP_MD_CTX*>(evp_), EVP_sha256(), nullptr) != 1)
+    throw Error(ExitCode::kSoftware, "", "sha256", "EVP_DigestInit_ex failed");
+#endif
   h_ = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
   buf_len_ = 0;
   total_ = 0;
@@ -72,6 +92,11 @@ void Sha256::block(const std::uint8_t* p) {
 }
 
 void Sha256::update(const void* data, std::size_t size) {
+#ifdef DMOE_HAVE_OPENSSL
+  if (size > 0 && EVP_DigestUpdate(static_cast<EVP_MD_CTX*>(evp_), data, size) != 1)
+    throw Error(ExitCode::kSoftware, "", "sha256", "EVP_DigestUpdate failed");
+  total_ += size;
+#else
   const auto* p = static_cast<const std::uint8_t*>(data);
   total_ += size;
   if (buf_len_ > 0) {
@@ -93,9 +118,18 @@ void Sha256::update(const void* data, std::size_t size) {
     std::memcpy(buf_.data(), p, size);
     buf_len_ = size;
   }
+#endif
 }
 
 std::array<std::uint8_t, 32> Sha256::digest() {
+#ifdef DMOE_HAVE_OPENSSL
+  std::array<std::uint8_t, 32> md{};
+  unsigned int md_len = 0;
+  if (EVP_DigestFinal_ex(static_cast<EVP_MD_CTX*>(evp_), md.data(), &md_len) != 1 || md_len != 32)
+    throw Error(ExitCode::kSoftware, "", "sha256", "EVP_DigestFinal_ex failed");
+  reset();
+  return md;
+#else
   const std::uint64_t bits = total_ * 8;
   const std::uint8_t one = 0x80;
   update(&one, 1);
@@ -109,6 +143,7 @@ std::array<std::uint8_t, 32> Sha256::digest() {
     for (std::size_t j = 0; j < 4; ++j) out[4 * i + j] = static_cast<std::uint8_t>(h_[i] >> (24 - 8 * j));
   reset();
   return out;
+#endif
 }
 
 std::string Sha256::hex_digest() {

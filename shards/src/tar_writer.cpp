@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "dmoe/core/error.h"
@@ -74,6 +75,8 @@ void encode_header(std::string_view name, std::uint64_t size, char out[kBlock]) 
 
 namespace {
 constexpr std::size_t kBufferBytes = std::size_t{4} << 20;
+constexpr std::size_t kDirectBytes = std::size_t{64} << 10;   // larger members skip the buffer
+constexpr std::uint64_t kWritebackStep = std::uint64_t{8} << 20;  // start writeback every 8 MiB
 }
 
 TarWriter::TarWriter(const std::filesystem::path& path) : path_(path.string()) {
@@ -88,17 +91,28 @@ TarWriter::~TarWriter() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-void TarWriter::flush() {
-  if (memory_) return;
+void TarWriter::write_fd(const char* data, std::size_t size) {
   std::size_t put = 0;
-  while (put < buf_.size()) {
-    const ssize_t n = ::write(fd_, buf_.data() + put, buf_.size() - put);
+  while (put < size) {
+    const ssize_t n = ::write(fd_, data + put, size - put);
     if (n < 0) {
       if (errno == EINTR) continue;
       throw Error(ExitCode::kIoErr, path_, "", std::string("write failed: ") + std::strerror(errno));
     }
     put += static_cast<std::size_t>(n);
   }
+  on_disk_ += size;
+  // Start the write-back of what is written so far, so that the final fsync
+  // has little left to wait for (disk I/O overlaps the rest of the build).
+  if (on_disk_ - synced_ >= kWritebackStep) {
+    if (!std::getenv("DMOE_NO_SFR")) ::sync_file_range(fd_, static_cast<off_t>(synced_), static_cast<off_t>(on_disk_ - synced_), SYNC_FILE_RANGE_WRITE);
+    synced_ = on_disk_;
+  }
+}
+
+void TarWriter::flush() {
+  if (memory_) return;
+  write_fd(buf_.data(), buf_.size());
   buf_.clear();
 }
 
@@ -109,12 +123,12 @@ void TarWriter::put(const char* data, std::size_t n) {
     memory_->append(data, n);
     return;
   }
-  if (buf_.size() + n > kBufferBytes) flush();
-  if (n >= kBufferBytes) {
-    buf_.assign(data, n);  // large member: one write of its own
+  if (n >= kDirectBytes) {  // large member: written straight from the caller's memory
     flush();
+    write_fd(data, n);
     return;
   }
+  if (buf_.size() + n > kBufferBytes) flush();
   buf_.append(data, n);
 }
 

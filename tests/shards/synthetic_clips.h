@@ -32,7 +32,25 @@ struct SynthClip {
   int image_width = 64, image_height = 36, jpeg_quality = 80;
   bool textured = false;          // busy image content (benchmarks)
   bool camera_labels = true, scenario_labels = true, extra_scheme = true;
+  // When set, frame k of camera c gets image_pool[(7 k + c) % size] instead of
+  // a freshly encoded image (fast generation of big benchmark clips).
+  const std::vector<std::string>* image_pool = nullptr;
 };
+
+// A busy 8-bit BGR image (noise + rectangles) encoded as JPEG.
+inline std::string synth_textured_jpeg(int width, int height, int quality, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat img(height, width, CV_8UC3);
+  rng.fill(img, cv::RNG::UNIFORM, 0, 60);
+  for (int r = 0; r < 40; ++r)
+    cv::rectangle(img, cv::Rect(rng.uniform(0, width), rng.uniform(0, height), rng.uniform(10, width / 4),
+                                rng.uniform(10, height / 4)),
+                  cv::Scalar(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255)), cv::FILLED);
+  cv::GaussianBlur(img, img, cv::Size(5, 5), 0);
+  std::vector<unsigned char> jpg;
+  cv::imencode(".jpg", img, jpg, {cv::IMWRITE_JPEG_QUALITY, quality});
+  return std::string(jpg.begin(), jpg.end());
+}
 
 inline const char* const kSynthCameraFolders[6] = {"rgb_front", "rgb_front_left", "rgb_front_right",
                                                    "rgb_back", "rgb_back_left", "rgb_back_right"};
@@ -128,6 +146,11 @@ inline void write_synth_clip(const std::filesystem::path& data_root, const std::
     dmoe::write_file_atomic(dir / "anno" / (synth_stem(k) + ".json.gz"), dmoe::gzip_compress(f.dump(4), 1));
 
     for (int ci = 0; ci < 6; ++ci) {
+      if (c.image_pool && !c.image_pool->empty()) {
+        write_text(dir / "camera" / kSynthCameraFolders[ci] / (synth_stem(k) + ".jpg"),
+                   (*c.image_pool)[static_cast<std::size_t>(7 * k + ci) % c.image_pool->size()]);
+        continue;
+      }
       cv::Mat img(c.image_height, c.image_width, CV_8UC3,
                   cv::Scalar((k * 9 + clip_index * 50) % 256, ci * 40, (255 - k * 5) % 256));
       if (c.textured) {

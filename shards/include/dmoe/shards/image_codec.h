@@ -39,13 +39,16 @@ class JpegCodec {
   // Image size from the header. Error(kDataErr, source, "jpeg", ...) for bad data.
   void dimensions(std::string_view jpeg, std::string_view source, int& width, int& height);
   // Decodes to RGB (CV_8UC3), at the smallest libjpeg-turbo scaling factor
-  // whose output is at least min_width x min_height (0 = full size).
+  // whose output is at least min_width x min_height (both 0 = full size).
   cv::Mat decode_rgb(std::string_view jpeg, std::string_view source, int min_width = 0, int min_height = 0);
+  // Same, into `out` (its buffer reused when the size matches).
+  void decode_rgb_into(std::string_view jpeg, std::string_view source, int min_width, int min_height, cv::Mat& out);
   // Encodes RGB (CV_8UC3) at `quality` with 4:2:0 subsampling.
   std::string encode_rgb(const cv::Mat& rgb, int quality);
 
   // Decode + optional crop + resize to width x height + optional colour
   // augmentation, into `out` (width*height*3 bytes, RGB, row-major HWC).
+  // Resize: INTER_LINEAR for the factor < 2 left after DCT scaling, else INTER_AREA.
   void decode_to(std::string_view jpeg, std::string_view source, int width, int height,
                  const AugmentParams* aug, std::uint8_t* out);
 

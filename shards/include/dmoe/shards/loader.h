@@ -20,6 +20,7 @@
 
 #include <torch/torch.h>
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +48,7 @@ struct Batch {
 class Loader {
  public:
   explicit Loader(LoaderOptions options);
+  ~Loader();
   // Options for a split of a shard folder: its shards from manifest.json and,
   // when present, stats.json for normalization.
   static LoaderOptions for_split(const std::filesystem::path& dir, const std::string& split);
@@ -55,8 +57,12 @@ class Loader {
   std::optional<Batch> next();
 
  private:
+  class BufferPool;
+  torch::Tensor empty(std::vector<int64_t> sizes, torch::ScalarType type);
+
   LoaderOptions opt_;
   SampleStream stream_;
+  std::shared_ptr<BufferPool> pool_;
   bool started_ = false;
   std::vector<StreamSample> rows_;
 };

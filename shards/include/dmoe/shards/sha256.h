@@ -1,5 +1,7 @@
 // SHA-256 (FIPS 180-4), incremental. Used for shard hashes in manifest.json
-// and for the config hash.
+// and for the config hash. With OpenSSL's libcrypto (EVP, SHA-NI when the CPU
+// has it: ~2 GB/s) when it is found at build time, else a portable
+// implementation (~0.3 GB/s).
 #pragma once
 
 #include <array>
@@ -13,6 +15,9 @@ namespace dmoe::shards {
 class Sha256 {
  public:
   Sha256();
+  ~Sha256();
+  Sha256(const Sha256&) = delete;
+  Sha256& operator=(const Sha256&) = delete;
   void update(const void* data, std::size_t size);
   void update(std::string_view s) { update(s.data(), s.size()); }
   // Finishes and returns 64 lowercase hex digits; the object is then reset.
@@ -26,6 +31,7 @@ class Sha256 {
   std::array<std::uint8_t, 64> buf_{};
   std::size_t buf_len_ = 0;
   std::uint64_t total_ = 0;
+  void* evp_ = nullptr;  // EVP_MD_CTX when built with OpenSSL
 };
 
 std::string sha256_hex(std::string_view data);

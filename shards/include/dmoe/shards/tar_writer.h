@@ -56,12 +56,14 @@ class TarWriter {
  private:
   void put(const char* data, std::size_t n);
   void flush();
+  void write_fd(const char* data, std::size_t size);
 
   std::string path_;
   int fd_ = -1;
   std::string* memory_ = nullptr;
   std::string buf_;
   std::uint64_t written_ = 0;
+  std::uint64_t on_disk_ = 0, synced_ = 0;  // bytes handed to the kernel / whose write-back was started
   Sha256 sha_;
   std::string sha_hex_;
   bool finished_ = false;
