@@ -1,8 +1,12 @@
 #include "dmoe/shards/dataset_builder.h"
 
+#include <fcntl.h>
 #include <spdlog/spdlog.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <algorithm>
 #include <atomic>
@@ -80,6 +84,51 @@ std::uint64_t file_size_or_zero(const fs::path& p) {
   if (::stat(p.c_str(), &st) != 0) return 0;
   return static_cast<std::uint64_t>(st.st_size);
 }
+
+// A growable read buffer: unlike std::string::resize, growing it does not
+// zero-fill (a shard build reads hundreds of MB of JPEG bytes).
+class FileBuffer {
+ public:
+  ~FileBuffer() { std::free(data_); }
+  std::string_view read(const fs::path& p) {
+    const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw_no_input(p.string(), std::string("cannot open: ") + std::strerror(errno));
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd);
+      throw_no_input(p.string(), "not a regular file");
+    }
+    const auto size = static_cast<std::size_t>(st.st_size);
+    if (size > (std::size_t{256} << 20)) {
+      ::close(fd);
+      throw_data_error(p.string(), "", "image file above 256 MiB");
+    }
+    if (size > cap_) {
+      std::free(data_);
+      cap_ = std::max(size, cap_ * 2);
+      data_ = static_cast<char*>(std::malloc(cap_));
+      if (!data_) throw std::bad_alloc();
+    }
+    std::size_t got = 0;
+    while (got < size) {
+      const ssize_t n = ::read(fd, data_ + got, size - got);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        const int e = errno;
+        ::close(fd);
+        throw Error(ExitCode::kIoErr, p.string(), "", n < 0 ? std::string("read failed: ") + std::strerror(e)
+                                                          : std::string("file shrank while reading"));
+      }
+      got += static_cast<std::size_t>(n);
+    }
+    ::close(fd);
+    return {data_, size};
+  }
+
+ private:
+  char* data_ = nullptr;
+  std::size_t cap_ = 0;
+};
 
 bool split_name_ok(std::string_view s) {
   if (s.empty() || s.size() > 32) return false;
@@ -556,26 +605,28 @@ ShardResult write_shard(const ShardContext& ctx, const ShardSpec& spec) {
   std::set<std::string> clips_in;
   {
     TarWriter tar(tmp);
-    RawSample raw;
+    std::array<FileBuffer, kMemberCount> files;
+    std::array<std::string, kMemberCount> reencoded;
+    std::array<std::string_view, kMemberCount> views;
     std::unique_ptr<JpegCodec> codec;
     if (c.resize_width > 0) codec = std::make_unique<JpegCodec>();
-    cv::Mat resized;
+    cv::Mat decoded, resized;
     for (std::size_t i : order) {
       Pending& q = samples[i];
-      raw.key = q.key;
       for (std::size_t m = 0; m < kMemberCount; ++m) {
         if (!is_image(static_cast<Member>(m))) {
-          raw.members[m] = std::move(q.arrays[m]);
+          views[m] = q.arrays[m];
           continue;
         }
-        read_file_into(q.images[m], raw.members[m], std::uint64_t{256} << 20);
+        views[m] = files[m].read(q.images[m]);
         if (codec) {
-          const cv::Mat img = codec->decode_rgb(raw.members[m], q.images[m].string(), c.resize_width, c.resize_height);
-          cv::resize(img, resized, cv::Size(c.resize_width, c.resize_height), 0, 0, cv::INTER_AREA);
-          raw.members[m] = codec->encode_rgb(resized, c.jpeg_quality);
+          codec->decode_rgb_into(views[m], q.images[m].string(), c.resize_width, c.resize_height, decoded);
+          cv::resize(decoded, resized, cv::Size(c.resize_width, c.resize_height), 0, 0, cv::INTER_AREA);
+          reencoded[m] = codec->encode_rgb(resized, c.jpeg_quality);
+          views[m] = reencoded[m];
         }
       }
-      write_sample(tar, raw);
+      write_sample(tar, q.key, views);
       ++cam_counts[static_cast<std::size_t>(q.camera_code)];
       ++id_counts[static_cast<std::size_t>(camera_id_of_code(q.camera_code))];
       for (std::size_t k = 0; k < schemes.size(); ++k) {
@@ -778,6 +829,10 @@ cli::Json build_dataset(const BuildConfig& c) {
                plan.clips.size(), plan.skipped.size(), plan.shards.size(), c.part_index, c.num_parts, todo.size(),
                reused);
 
+  // Largest shards first, so that the threads finish together (the output does not depend on the order).
+  std::stable_sort(todo.begin(), todo.end(), [&](std::size_t a, std::size_t b) {
+    return plan.shards[a].samples > plan.shards[b].samples;
+  });
   const ShardContext ctx{&c, &plan, &labels};
   const int stop_after = abort_after();
   std::atomic<int> written{0};

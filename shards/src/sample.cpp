@@ -57,14 +57,20 @@ std::string sample_key(std::string_view clip, long long frame) {
   return key;
 }
 
-void write_sample(TarWriter& tar, const RawSample& s) {
+void write_sample(TarWriter& tar, std::string_view key, const std::array<std::string_view, kMemberCount>& members) {
   std::string name;
   for (std::size_t i = 0; i < kMemberCount; ++i) {
-    name.assign(s.key);
+    name.assign(key);
     name += '.';
     name += kMemberExtensions[i];
-    tar.add(name, s.members[i]);
+    tar.add(name, members[i]);
   }
+}
+
+void write_sample(TarWriter& tar, const RawSample& s) {
+  std::array<std::string_view, kMemberCount> views;
+  for (std::size_t i = 0; i < kMemberCount; ++i) views[i] = s.members[i];
+  write_sample(tar, s.key, views);
 }
 
 SampleReader::SampleReader(const std::filesystem::path& shard, TarReaderOptions options) : tar_(shard, options) {}

@@ -105,7 +105,7 @@ void TarWriter::write_fd(const char* data, std::size_t size) {
   // Start the write-back of what is written so far, so that the final fsync
   // has little left to wait for (disk I/O overlaps the rest of the build).
   if (on_disk_ - synced_ >= kWritebackStep) {
-    if (!std::getenv("DMOE_NO_SFR")) ::sync_file_range(fd_, static_cast<off_t>(synced_), static_cast<off_t>(on_disk_ - synced_), SYNC_FILE_RANGE_WRITE);
+    ::sync_file_range(fd_, static_cast<off_t>(synced_), static_cast<off_t>(on_disk_ - synced_), SYNC_FILE_RANGE_WRITE);
     synced_ = on_disk_;
   }
 }

@@ -70,6 +70,8 @@ struct RawSample {
 };
 
 void write_sample(TarWriter& tar, const RawSample& s);
+// Same from views (member bytes in kMemberExtensions order).
+void write_sample(TarWriter& tar, std::string_view key, const std::array<std::string_view, kMemberCount>& members);
 
 // Reads samples back from a shard: groups consecutive members by key (the
 // name up to the first dot of its last component, as WebDataset does).
