@@ -192,19 +192,17 @@ SplitAssign load_splits(const BuildConfig& c) {
     if (first != std::string::npos && text[first] == '{') {
       from_split_file(text, src);
     } else {
-      std::size_t pos = 0, line_no = 0;
+      std::size_t pos = 0;
       while (pos <= text.size()) {
         std::size_t end = text.find('\n', pos);
         if (end == std::string::npos) end = text.size();
         std::string line = text.substr(pos, end - pos);
-        ++line_no;
         pos = end + 1;
         if (const auto h = line.find('#'); h != std::string::npos) line.resize(h);
         const auto b = line.find_first_not_of(" \t\r");
         if (b == std::string::npos) continue;
         line = line.substr(b, line.find_last_not_of(" \t\r") - b + 1);
         s.split[std::string(dataset::clip_name_stem(line))] = "val";
-        (void)line_no;
       }
     }
     s.source = {{"kind", "val_list"}, {"file", c.val_list->filename().string()}, {"sha256", sha256_hex(text)}};
@@ -512,11 +510,8 @@ struct ShardContext {
   const LabelStore* labels;
 };
 
-struct ShardResult {
-  Json record;
-};
-
-ShardResult write_shard(const ShardContext& ctx, const ShardSpec& spec) {
+// Writes one shard and its record; returns the record.
+Json write_shard(const ShardContext& ctx, const ShardSpec& spec) {
   const BuildConfig& c = *ctx.config;
   const int H = c.horizon;
   SampleConfig scfg;
@@ -664,7 +659,7 @@ ShardResult write_shard(const ShardContext& ctx, const ShardSpec& spec) {
     rec["skipped_clips"] = sj;
     if (spec.split == "train") write_file_atomic(values_file(c.out, spec.name), values.serialize());
     write_file_atomic(done_file(c.out, spec.name), dump(rec));
-    return {rec};
+    return rec;
   }
 }
 
@@ -779,6 +774,8 @@ std::vector<std::string> finalize(const fs::path& out) {
   m["stats"] = {{"file", kStatsFile}, {"split", "train"}, {"samples", train_samples}};
   write_file_atomic(out / kStatsFile, dump(stats));
   write_file_atomic(out / kManifestFile, dump(m));
+  std::error_code ec;
+  fs::remove_all(build_dir(out) / "tmp", ec);  // partial files of killed runs
   return {};
 }
 
@@ -818,10 +815,9 @@ cli::Json build_dataset(const BuildConfig& c) {
   }
 
   std::vector<std::size_t> todo;
-  std::size_t reused = 0, mine = 0;
+  std::size_t reused = 0;
   for (std::size_t g = 0; g < plan.shards.size(); ++g) {
     if (static_cast<int>(g % static_cast<std::size_t>(c.num_parts)) != c.part_index) continue;
-    ++mine;
     if (shard_done(c.out, plan.shards[g].name)) ++reused;
     else todo.push_back(g);
   }
@@ -839,11 +835,11 @@ cli::Json build_dataset(const BuildConfig& c) {
   std::atomic<long long> samples_written{0};
   parallel_for(todo.size(), threads, [&](std::size_t i) {
     const ShardSpec& spec = plan.shards[todo[i]];
-    const ShardResult r = write_shard(ctx, spec);
-    samples_written += r.record["samples"].get<long long>();
+    const Json rec = write_shard(ctx, spec);
+    samples_written += rec["samples"].get<long long>();
     const int n = ++written;
     spdlog::info("dataset build: wrote {} ({} samples, {:.1f} MB) [{}/{}]", spec.name,
-                 r.record["samples"].get<long long>(), r.record["bytes"].get<double>() / 1e6, n, todo.size());
+                 rec["samples"].get<long long>(), rec["bytes"].get<double>() / 1e6, n, todo.size());
     if (stop_after > 0 && n >= stop_after) {
       spdlog::warn("dataset build: {}={} reached, exiting with 137", kAbortEnv, stop_after);
       std::fflush(nullptr);
@@ -868,7 +864,6 @@ cli::Json build_dataset(const BuildConfig& c) {
     spdlog::info("dataset build: {} shards of other parts still missing; run `dmoe dataset merge {}` when all parts are done",
                  missing.size(), c.out.string());
   }
-  (void)mine;
   return j;
 }
 

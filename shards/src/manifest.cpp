@@ -110,7 +110,6 @@ void check_shard(const Manifest& man, const ShardInfo& info, bool decode, ShardC
     SampleReader reader(path, topt);
     RawSample s;
     while (reader.next(s)) {
-      const std::string where = s.key;
       out.keys.push_back(s.key);
       auto arr = [&](Member m, std::vector<std::size_t> shape, bool free_first) {
         const std::string field = s.key + "." + std::string(kMemberExtensions[member_index(m)]);
@@ -164,7 +163,6 @@ void check_shard(const Manifest& man, const ShardInfo& info, bool decode, ShardC
           throw_data_error(file, field, "not a JPEG (no SOI marker)");
         if (codec) (void)codec->decode_rgb(jpg, file + ": " + field, 1, 1);
       }
-      (void)where;
       ++out.samples;
     }
     const std::string sha = reader.tar().file_sha256();
