@@ -25,6 +25,7 @@ add_subdirectory(core)
 add_subdirectory(dataset)
 add_subdirectory(synth)
 add_subdirectory(eval)
+add_subdirectory(shards)
 add_subdirectory(app)
 
 if(DMOE_BUILD_TESTS)
