@@ -24,6 +24,8 @@ enable_testing()
 add_subdirectory(core)
 add_subdirectory(dataset)
 add_subdirectory(synth)
+add_subdirectory(rules)
+add_subdirectory(annotate)
 add_subdirectory(app)
 
 if(DMOE_BUILD_TESTS)

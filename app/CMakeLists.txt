@@ -1,2 +1,2 @@
 add_executable(dmoe main.cpp)
-target_link_libraries(dmoe PRIVATE dmoe_core dmoe_dataset)
+target_link_libraries(dmoe PRIVATE dmoe_core dmoe_dataset dmoe_annotate)

@@ -1,7 +1,8 @@
 // The one `dmoe` binary. Each module contributes its subcommands.
+#include "dmoe/annotate/cli.h"
 #include "dmoe/core/cli.h"
 #include "dmoe/dataset/cli.h"
 
 int main(int argc, char** argv) {
-  return dmoe::cli::run_main(argc, argv, {dmoe::dataset::register_cli});
+  return dmoe::cli::run_main(argc, argv, {dmoe::dataset::register_cli, dmoe::annotate::register_cli});
 }
