@@ -1,0 +1,460 @@
+// Each camera rule on hand-built frames (map + boxes + command), with ties,
+// priorities, smoothing and the degraded no-map mode.
+#include "dmoe/rules/camera_rules.h"
+
+#include <gtest/gtest.h>
+
+#include "rule_test_support.h"
+
+namespace {
+
+using dmoe::dataset::Command;
+using dmoe::dataset::TrafficLightState;
+using dmoe::rules::CameraLabel;
+using dmoe::rules::FrameResult;
+using dmoe::rules::RuleId;
+using dmoe::rules::RulesConfig;
+using namespace dmoe::rules::testing;
+
+const RulesConfig& cfg() {
+  static const RulesConfig c = RulesConfig::defaults();
+  return c;
+}
+
+FrameResult one(const dmoe::dataset::AnnoFrame& f, const dmoe::rules::MapContext* map, const std::string& scenario = "Accident",
+                const RulesConfig& c = cfg()) {
+  auto rs = dmoe::rules::label_frames(c, map, scenario, {f});
+  return rs.at(0);
+}
+
+const char* reason_of(const FrameResult& r, RuleId id) {
+  for (std::size_t i = 0; i < r.considered_count; ++i)
+    if (r.considered[i].rule == id) return r.considered[i].reason;
+  return "?";
+}
+
+// ---------------------------------------------------------------- geometry
+
+TEST(CameraGeometry, SideCamerasComeFromSensorYaws) {
+  for (double yaw : {0.0, 37.0, -120.0, 179.0}) {
+    const auto f = FrameBuilder(10, 20, yaw).build();
+    EXPECT_EQ(dmoe::rules::side_camera(f, -1, false), CameraLabel::kFrontLeft) << yaw;
+    EXPECT_EQ(dmoe::rules::side_camera(f, +1, false), CameraLabel::kFrontRight) << yaw;
+    EXPECT_EQ(dmoe::rules::side_camera(f, -1, true), CameraLabel::kBackLeft) << yaw;
+    EXPECT_EQ(dmoe::rules::side_camera(f, +1, true), CameraLabel::kBackRight) << yaw;
+  }
+  // A rig whose "CAM_FRONT_LEFT" is mounted looking right: the yaw decides, not the name.
+  auto f = FrameBuilder(0, 0, 0).build();
+  for (auto& s : f.sensors)
+    if (s.name == "CAM_FRONT_LEFT") s.rotation.z() = 40.0;
+  for (auto& s : f.sensors)
+    if (s.name == "CAM_FRONT_RIGHT") s.rotation.z() = -40.0;
+  EXPECT_EQ(dmoe::rules::side_camera(f, -1, false), CameraLabel::kFrontRight);
+}
+
+TEST(CameraGeometry, FacingPicksTheMostCentralView) {
+  const auto f = FrameBuilder(0, 0, 0).build();
+  const auto& o = cfg().camera.facing;
+  auto at = [&](double bearing_deg, double r = 20.0) {
+    const double a = bearing_deg * M_PI / 180.0;
+    return dmoe::rules::camera_facing(f, Vec3(r * std::cos(a), r * std::sin(a), 1.6), o);
+  };
+  EXPECT_EQ(at(0).camera, "CAM_FRONT");
+  EXPECT_FALSE(at(0).label.has_value());
+  EXPECT_EQ(at(-60).label, CameraLabel::kFrontLeft);
+  EXPECT_EQ(at(60).label, CameraLabel::kFrontRight);
+  EXPECT_EQ(at(-115).label, CameraLabel::kBackLeft);
+  EXPECT_EQ(at(115).label, CameraLabel::kBackRight);
+  EXPECT_EQ(at(180).label, CameraLabel::kBack);
+  EXPECT_EQ(at(150).label, CameraLabel::kBack);  // margin: deep inside the 110-degree back view
+}
+
+TEST(CameraGeometry, TiesGoToTheTieOrder) {
+  // A point on the bisector of FL (-55) and BL (-110), both 70-degree views:
+  // equal margins; the camera mounts are 0.05 m apart in x so the bearings
+  // differ by ~0.1 degree -> use a generous tie epsilon.
+  const auto f = FrameBuilder(0, 0, 0).build();
+  RulesConfig c = RulesConfig::defaults();
+  c.camera.facing.tie_epsilon = 0.5;
+  const double a = -82.5 * M_PI / 180.0;
+  const Vec3 p(30 * std::cos(a), 30 * std::sin(a), 1.6);
+  EXPECT_EQ(dmoe::rules::camera_facing(f, p, c.camera.facing).label, CameraLabel::kFrontLeft);
+  c.camera.facing.tie_order = {"CAM_BACK_LEFT", "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT", "CAM_BACK_RIGHT", "CAM_BACK", "CAM_FRONT"};
+  EXPECT_EQ(dmoe::rules::camera_facing(f, p, c.camera.facing).label, CameraLabel::kBackLeft);
+}
+
+// ---------------------------------------------------------------- defaults
+
+TEST(CameraRules, PlainLaneFollowingIsNull) {
+  auto map = two_way_road();
+  const auto r = one(FrameBuilder(50, 0, 0).vehicle("7", 80, 0, 0, 8.0).vehicle("8", 60, -3.5, 180, 8.0), map.get());
+  EXPECT_EQ(r.label, CameraLabel::kNull);
+  EXPECT_EQ(r.rule, RuleId::kNone);
+  EXPECT_TRUE(r.map);
+  ASSERT_TRUE(r.ego_lane.has_value());
+  EXPECT_EQ(r.ego_lane->road, 1);
+  EXPECT_EQ(r.ego_lane->lane, -1);
+  EXPECT_EQ(r.considered_count, 4);
+  EXPECT_STREQ(reason_of(r, RuleId::kLaneChange), "no_lane_change");
+  EXPECT_STREQ(reason_of(r, RuleId::kMergeCutIn), "scenario_not_listed");
+  const auto n = one(FrameBuilder(50, 0, 0), nullptr);
+  EXPECT_EQ(n.label, CameraLabel::kNull);
+  EXPECT_FALSE(n.map);
+}
+
+// ---------------------------------------------------------------- junction turn
+
+TEST(JunctionTurn, LeftAndRightInTheJunction) {
+  auto map = junction_map();
+  const auto l = one(FrameBuilder(103, -0.3, -10).command(Command::kLeft), map.get());
+  EXPECT_EQ(l.label, CameraLabel::kFrontLeft);
+  EXPECT_EQ(l.rule, RuleId::kJunctionTurn);
+  EXPECT_TRUE(l.in_junction);
+  EXPECT_EQ(l.evidence.side, -1);
+  const auto r = one(FrameBuilder(105, 0, 0).command(Command::kRight), map.get());
+  EXPECT_EQ(r.label, CameraLabel::kFrontRight);
+}
+
+TEST(JunctionTurn, ExtendDistanceBeforeTheJunction) {
+  auto map = junction_map();
+  const auto near = one(FrameBuilder(94, 0, 0).command(Command::kLeft), map.get());  // 6 m before
+  EXPECT_EQ(near.label, CameraLabel::kFrontLeft);
+  ASSERT_TRUE(near.evidence.distance.has_value());
+  EXPECT_NEAR(*near.evidence.distance, 6.0, 0.6);
+  const auto far = one(FrameBuilder(80, 0, 0).command(Command::kLeft), map.get());  // 20 m before
+  EXPECT_EQ(far.label, CameraLabel::kNull);
+  EXPECT_STREQ(reason_of(far, RuleId::kJunctionTurn), "not_in_junction");
+  const auto straight = one(FrameBuilder(105, 0, 0).command(Command::kStraight), map.get());
+  EXPECT_EQ(straight.label, CameraLabel::kNull);
+  EXPECT_STREQ(reason_of(straight, RuleId::kJunctionTurn), "no_turn_command");
+  // command_far only counts when configured.
+  const auto f = FrameBuilder(105, 0, 0).command_far(Command::kLeft).build();
+  EXPECT_EQ(one(f, map.get()).label, CameraLabel::kNull);
+  RulesConfig c = RulesConfig::defaults();
+  c.camera.junction_turn.use_command_far = true;
+  EXPECT_EQ(one(f, map.get(), "Accident", c).label, CameraLabel::kFrontLeft);
+}
+
+TEST(JunctionTurn, NoMapFiresOnTheCommandAloneWhenConfigured) {
+  const auto f = FrameBuilder(80, 0, 0).command(Command::kRight).build();
+  const auto r = one(f, nullptr);
+  EXPECT_EQ(r.label, CameraLabel::kFrontRight);
+  EXPECT_STREQ(r.reason, "turn_command_no_map");
+  RulesConfig c = RulesConfig::defaults();
+  c.camera.junction_turn.fire_without_map = false;
+  const auto n = one(f, nullptr, "Accident", c);
+  EXPECT_EQ(n.label, CameraLabel::kNull);
+  EXPECT_STREQ(reason_of(n, RuleId::kJunctionTurn), "no_map");
+}
+
+// ---------------------------------------------------------------- lane change
+
+TEST(LaneChange, CommandIntoSameDirectionLaneIsRearSide) {
+  auto map = two_lane_road();
+  const auto r = one(FrameBuilder(50, 3.5, 0).command(Command::kChangeLaneLeft), map.get());
+  EXPECT_EQ(r.label, CameraLabel::kBackLeft);
+  EXPECT_STREQ(r.reason, "change_lane_command");
+  EXPECT_STREQ(r.evidence.direction, "same");
+  const auto s = one(FrameBuilder(50, 0, 0).command(Command::kChangeLaneRight), map.get());
+  EXPECT_EQ(s.label, CameraLabel::kBackRight);
+}
+
+TEST(LaneChange, IntoTheOpposingLaneIsFrontSide) {
+  auto map = two_way_road();
+  const auto r = one(FrameBuilder(50, 0, 0).command(Command::kChangeLaneLeft), map.get());
+  EXPECT_EQ(r.label, CameraLabel::kFrontLeft);
+  EXPECT_STREQ(r.evidence.direction, "opposing");
+}
+
+TEST(LaneChange, ObstacleAheadInTheEgoLane) {
+  auto two_lane = two_lane_road();
+  auto two_way = two_way_road();
+  // A static (parked) vehicle 15 m ahead in the right lane of a one-way road: pass on the left, same direction.
+  const auto a = one(FrameBuilder(50, 3.5, 0).vehicle("9", 65, 3.5, 0, 0, "SM_Parked", "", true), two_lane.get());
+  EXPECT_EQ(a.label, CameraLabel::kBackLeft);
+  EXPECT_STREQ(a.reason, "obstacle_ahead");
+  EXPECT_EQ(a.evidence.actor_id, "9");
+  // Left lane: no left neighbour, pass on the right.
+  const auto b = one(FrameBuilder(50, 0, 0).prop("5", 62, 0.5), two_lane.get());
+  EXPECT_EQ(b.label, CameraLabel::kBackRight);
+  // Two-way road: the bypass uses the opposing lane -> front-left.
+  const auto c = one(FrameBuilder(50, 0, 0).vehicle("9", 70, 0.4, 0, 0.0), two_way.get());
+  EXPECT_EQ(c.label, CameraLabel::kFrontLeft);
+  EXPECT_STREQ(c.evidence.direction, "opposing");
+  // A slow bicycle at the side of the lane is an obstacle, a moving car is not.
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("4", 62, 1.2, 0, 2.5, "vehicle.bh.crossbike", "bicycle"), two_way.get()).label,
+            CameraLabel::kFrontLeft);
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("4", 62, 0, 0, 6.0), two_way.get()).label, CameraLabel::kNull);
+  // Too far, or in the other lane.
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("9", 80, 0, 0, 0, "SM_Parked", "", true), two_way.get()).label,
+            CameraLabel::kNull);
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("9", 60, -3.5, 180, 0.0), two_way.get()).label, CameraLabel::kNull);
+  // Behind the ego: not ahead.
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0).prop("5", 45, 0), two_way.get()).label, CameraLabel::kNull);
+}
+
+TEST(LaneChange, QueuesAreNotObstacles) {
+  auto map = junction_map();
+  // A stopped car 4 m before the junction: a queue.
+  const auto q = one(FrameBuilder(85, 0, 0).vehicle("9", 96, 0, 0, 0.0), map.get());
+  EXPECT_EQ(q.label, CameraLabel::kNull);
+  EXPECT_STREQ(reason_of(q, RuleId::kLaneChange), "queue_at_junction");
+  // Far from the junction but a red light affects the ego.
+  auto road = two_way_road();
+  const auto r = one(FrameBuilder(50, 0, 0).vehicle("9", 60, 0, 0, 0.0).light("3", 90, 2, TrafficLightState::kRed, true),
+                     road.get());
+  EXPECT_EQ(r.label, CameraLabel::kNull);
+  EXPECT_STREQ(reason_of(r, RuleId::kLaneChange), "queue_at_light");
+  // Green light: an obstacle again.
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("9", 60, 0, 0, 0.0).light("3", 90, 2, TrafficLightState::kGreen, true),
+                road.get())
+                .label,
+            CameraLabel::kFrontLeft);
+}
+
+TEST(LaneChange, NotInTheTargetLaneAndTheReturn) {
+  auto map = two_lane_road();
+  // Ego in the left lane, route in the right lane, right lane clear -> rear-right.
+  const auto a = one(FrameBuilder(50, 0, 0).route_node(54, 3.5), map.get());
+  EXPECT_EQ(a.label, CameraLabel::kBackRight);
+  EXPECT_STREQ(a.reason, "not_in_target_lane");
+  // The obstacle still beside the ego in the target lane: passing, NULL.
+  const auto b = one(FrameBuilder(50, 0, 0).route_node(54, 3.5).vehicle("9", 49, 3.5, 0, 0, "SM", "", true), map.get());
+  EXPECT_EQ(b.label, CameraLabel::kNull);
+  EXPECT_STREQ(reason_of(b, RuleId::kLaneChange), "target_lane_blocked");
+  // Obstacle far enough behind: the return starts.
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0).route_node(54, 3.5).vehicle("9", 40, 3.5, 0, 0, "SM", "", true), map.get()).label,
+            CameraLabel::kBackRight);
+}
+
+TEST(LaneChange, OccupyingAndLeavingTheOpposingLane) {
+  auto map = two_way_road();
+  // Ego in the opposing lane (y = -3.5, heading +x), own lane blocked beside it.
+  const auto occ = one(FrameBuilder(50, -3.5, 0).route_node(54, 0).vehicle("9", 52, 0, 0, 0.0), map.get());
+  EXPECT_TRUE(occ.ego_opposing);
+  EXPECT_EQ(occ.label, CameraLabel::kFrontLeft);
+  EXPECT_STREQ(occ.reason, "occupying_opposing_lane");
+  // Own lane clear: return to the right through the front-right view.
+  const auto ret = one(FrameBuilder(50, -3.5, 0).route_node(54, 0).vehicle("9", 30, 0, 0, 0.0), map.get());
+  EXPECT_EQ(ret.label, CameraLabel::kFrontRight);
+  EXPECT_STREQ(ret.reason, "not_in_target_lane");
+}
+
+TEST(LaneChange, NoMapUsesLaneIdsAndTheEgoFrame) {
+  // Lane -1 of a two-way road: left neighbour is the opposing lane 1.
+  const auto a = one(FrameBuilder(50, 0, 0).lane_ids(7, -1).vehicle("9", 62, 0.2, 0, 0.0), nullptr);
+  EXPECT_EQ(a.label, CameraLabel::kFrontLeft);
+  EXPECT_FALSE(a.map);
+  // Lane -2: left neighbour -1 runs the same way.
+  const auto b = one(FrameBuilder(50, 0, 0).lane_ids(7, -2).command(Command::kChangeLaneLeft), nullptr);
+  EXPECT_EQ(b.label, CameraLabel::kBackLeft);
+  // The lane id changes sign on the same road: the ego is in the opposing lane.
+  std::vector<dmoe::dataset::AnnoFrame> frames = {FrameBuilder(50, 0, 0, 8, 0).lane_ids(7, -1),
+                                                  FrameBuilder(55, -3.5, 0, 8, 1).lane_ids(7, 1).route_node(59, 0)};
+  const auto rs = dmoe::rules::label_frames(cfg(), nullptr, "AccidentTwoWays", frames);
+  EXPECT_FALSE(rs[0].ego_opposing);
+  EXPECT_TRUE(rs[1].ego_opposing);
+  EXPECT_EQ(rs[1].label, CameraLabel::kFrontRight);
+}
+
+// ---------------------------------------------------------------- emergency vehicle
+
+TEST(EmergencyVehicle, TheCameraFacingAnApproachingOne) {
+  auto map = two_lane_road();
+  // Ambulance 15 m behind-left, faster than the ego, same heading: approaching.
+  const auto a = one(FrameBuilder(50, 3.5, 0, 8).vehicle("30", 36, -1.5, 0, 16, "vehicle.ford.ambulance", "van"),
+                     map.get(), "YieldToEmergencyVehicle");
+  EXPECT_EQ(a.rule, RuleId::kEmergencyVehicle);
+  EXPECT_EQ(a.label, CameraLabel::kBack);  // most central in the wide back view
+  EXPECT_EQ(a.evidence.actor_id, "30");
+  // Beside-left, about to pass.
+  EXPECT_EQ(one(FrameBuilder(50, 3.5, 0, 8).vehicle("30", 47, -1.5, 0, 16, "vehicle.ford.ambulance", "van"), map.get())
+                .label,
+            CameraLabel::kBackLeft);
+  // Beside-right.
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0, 8).vehicle("30", 47.5, 3.5, 0, 16, "vehicle.dodge.charger_police_2020"), map.get())
+                .label,
+            CameraLabel::kBackRight);
+  // Crossing ahead-right in a junction, heading across the ego's path.
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0, 2).vehicle("30", 58, 12, -90, 12, "vehicle.carlamotors.firetruck", "truck"),
+                map.get())
+                .label,
+            CameraLabel::kFrontRight);
+}
+
+TEST(EmergencyVehicle, StoppedMovingAwayTooFarOrInFront) {
+  auto map = two_way_road();
+  // The stopped police car of an Accident scenario.
+  const auto s = one(FrameBuilder(50, 0, 0).vehicle("30", 40, 3, 0, 0.0, "vehicle.dodge.charger_police_2020"), map.get());
+  EXPECT_NE(s.rule, RuleId::kEmergencyVehicle);
+  EXPECT_STREQ(reason_of(s, RuleId::kEmergencyVehicle), "too_slow");
+  // Passed and driving away ahead.
+  const auto away = one(FrameBuilder(50, 0, 0, 8).vehicle("30", 70, 0, 0, 16, "vehicle.ford.ambulance"), map.get());
+  EXPECT_STREQ(reason_of(away, RuleId::kEmergencyVehicle), "not_approaching");
+  // Too far.
+  const auto far = one(FrameBuilder(50, 0, 0, 8).vehicle("30", 5, 0, 0, 20, "vehicle.ford.ambulance"), map.get());
+  EXPECT_STREQ(reason_of(far, RuleId::kEmergencyVehicle), "too_far");
+  // Oncoming straight ahead: the front camera faces it, which is never a label.
+  const auto front = one(FrameBuilder(50, 0, 0, 8).vehicle("30", 80, -3.5, 180, 15, "vehicle.ford.ambulance"), map.get());
+  EXPECT_EQ(front.label, CameraLabel::kNull);
+  EXPECT_STREQ(reason_of(front, RuleId::kEmergencyVehicle), "in_front_view");
+  // Not an emergency type.
+  const auto car = one(FrameBuilder(50, 0, 0, 8).vehicle("30", 40, 3, 0, 16, "vehicle.tesla.model3"), map.get());
+  EXPECT_STREQ(reason_of(car, RuleId::kEmergencyVehicle), "no_emergency_vehicle");
+}
+
+TEST(EmergencyVehicle, EquidistantTieGoesToTheLowerId) {
+  const auto r = one(FrameBuilder(50, 0, 0, 8)
+                         .vehicle("12", 48, -3.5, 0, 16, "vehicle.ford.ambulance")
+                         .vehicle("11", 48, 3.5, 0, 16, "vehicle.ford.ambulance"),
+                     nullptr);
+  EXPECT_EQ(r.evidence.actor_id, "11");
+  EXPECT_EQ(r.label, CameraLabel::kBackRight);
+}
+
+// ---------------------------------------------------------------- merge / cut-in
+
+TEST(MergeCutIn, MergeLocationAheadThenBehind) {
+  auto map = on_ramp_map();
+  const auto ahead = one(FrameBuilder(90, 0, 0, 15), map.get(), "HighwayCutIn");
+  EXPECT_EQ(ahead.rule, RuleId::kMergeCutIn);
+  EXPECT_EQ(ahead.label, CameraLabel::kFrontRight);
+  EXPECT_STREQ(ahead.reason, "merge_location");
+  ASSERT_TRUE(ahead.evidence.merge_x.has_value());
+  EXPECT_NEAR(*ahead.evidence.merge_x, 130.0, 0.6);
+  const auto behind = one(FrameBuilder(140, 0, 0, 15), map.get(), "HighwayCutIn");
+  EXPECT_EQ(behind.label, CameraLabel::kBackRight);
+  // Far before the junction: nothing to merge yet.
+  const auto early = one(FrameBuilder(20, 0, 0, 15), map.get(), "HighwayCutIn");
+  EXPECT_EQ(early.label, CameraLabel::kNull);
+  EXPECT_STREQ(reason_of(early, RuleId::kMergeCutIn), "no_junction_near");
+  // The same frame under a scenario that is not a merge: not fired.
+  const auto other = one(FrameBuilder(90, 0, 0, 15), map.get(), "ParkingCutIn");
+  EXPECT_STREQ(reason_of(other, RuleId::kMergeCutIn), "scenario_not_listed");
+}
+
+TEST(MergeCutIn, EgoOnTheRampSeesTheMainLineOnItsLeft) {
+  auto map = on_ramp_map();
+  // On the ramp connector heading to (130, 0): the main-line connector joins from the left.
+  const double yaw = std::atan2(0 - 6, 130 - 100) * 180 / M_PI;
+  const auto r = one(FrameBuilder(110, 4, yaw, 12), map.get(), "MergerIntoSlowTraffic");
+  EXPECT_EQ(r.rule, RuleId::kMergeCutIn);
+  EXPECT_TRUE(r.label == CameraLabel::kFrontLeft || r.label == CameraLabel::kBackLeft) << dmoe::rules::camera_label_name(r.label);
+  EXPECT_EQ(r.evidence.side, -1);
+}
+
+TEST(MergeCutIn, NoMapUsesAConvergingVehicle) {
+  // A car ahead-right heading left towards the ego's lane.
+  const auto r = one(FrameBuilder(50, 0, 0, 15).vehicle("40", 62, 5, -12, 13), nullptr, "HighwayCutIn");
+  EXPECT_EQ(r.label, CameraLabel::kFrontRight);
+  EXPECT_STREQ(r.reason, "converging_vehicle");
+  EXPECT_EQ(r.evidence.actor_id, "40");
+  // Parallel traffic does not converge.
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0, 15).vehicle("40", 62, 5, 0, 13), nullptr, "HighwayCutIn").label, CameraLabel::kNull);
+  // Behind-left, converging: rear-left.
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0, 15).vehicle("41", 42, -4, 10, 16), nullptr, "HighwayCutIn").label,
+            CameraLabel::kBackLeft);
+}
+
+// ---------------------------------------------------------------- priority
+
+TEST(Priority, FirstFiringRuleWinsAndAllAreRecorded) {
+  auto map = junction_map();
+  const auto f = FrameBuilder(105, 0, 0, 5)
+                     .command(Command::kLeft)
+                     .vehicle("30", 103, 3.5, 0, 14, "vehicle.ford.ambulance")
+                     .build();
+  const auto r = one(f, map.get());
+  EXPECT_EQ(r.rule, RuleId::kEmergencyVehicle);
+  EXPECT_EQ(r.label, CameraLabel::kBackRight);
+  EXPECT_TRUE(r.considered[0].fired);
+  EXPECT_TRUE(r.considered[1].fired);  // the turn fired too
+  EXPECT_EQ(r.considered[1].label, CameraLabel::kFrontLeft);
+  EXPECT_TRUE(r.triggers.test(static_cast<std::size_t>(dmoe::rules::Trigger::kJunctionTurn)));
+  EXPECT_TRUE(r.triggers.test(static_cast<std::size_t>(dmoe::rules::Trigger::kEmergencyVehicle)));
+  RulesConfig c = RulesConfig::defaults();
+  c.camera.priority = {RuleId::kJunctionTurn, RuleId::kEmergencyVehicle};
+  const auto t = one(f, map.get(), "Accident", c);
+  EXPECT_EQ(t.rule, RuleId::kJunctionTurn);
+  EXPECT_EQ(t.label, CameraLabel::kFrontLeft);
+  EXPECT_EQ(t.considered_count, 2);
+  // Disabled: the emergency vehicle alone no longer labels.
+  c.camera.priority = {RuleId::kLaneChange};
+  EXPECT_EQ(one(f, map.get(), "Accident", c).label, CameraLabel::kNull);
+}
+
+// ---------------------------------------------------------------- fallbacks, triggers
+
+TEST(CameraRules, FrameWithoutSensorsUsesTheNominalRig) {
+  auto map = two_lane_road();
+  const auto r = one(FrameBuilder(50, 3.5, 0).command(Command::kChangeLaneLeft).no_sensors(), map.get());
+  EXPECT_TRUE(r.rig_fallback);
+  EXPECT_EQ(r.label, CameraLabel::kBackLeft);
+}
+
+TEST(CameraRules, EgoFarFromAnyLaneDegradesLikeNoMap) {
+  auto map = two_way_road();
+  const auto r = one(FrameBuilder(50, 40, 0).command(Command::kLeft), map.get());
+  EXPECT_FALSE(r.map);
+  EXPECT_EQ(r.label, CameraLabel::kFrontLeft);
+  EXPECT_STREQ(r.reason, "turn_command_no_ego_lane");
+}
+
+TEST(CameraRules, ActivePartTriggers) {
+  auto map = junction_map();
+  using dmoe::rules::Trigger;
+  const auto w = one(FrameBuilder(50, 0, 0).walker("60", 60, 0.5), map.get());
+  EXPECT_TRUE(w.triggers.test(static_cast<std::size_t>(Trigger::kHazardAhead)));
+  EXPECT_TRUE(w.triggers.test(static_cast<std::size_t>(Trigger::kClipStart)));
+  const auto follow = one(FrameBuilder(50, 0, 0).vehicle("61", 60, 0, 0, 8), map.get());
+  EXPECT_FALSE(follow.triggers.test(static_cast<std::size_t>(Trigger::kHazardAhead)));  // a lead car is no hazard
+  const auto cross = one(FrameBuilder(50, 0, 0).vehicle("61", 60, 0, 90, 8), map.get());
+  EXPECT_TRUE(cross.triggers.test(static_cast<std::size_t>(Trigger::kHazardAhead)));
+  const auto tl = one(FrameBuilder(50, 0, 0).light("3", 70, 2, TrafficLightState::kRed, true), map.get());
+  EXPECT_TRUE(tl.triggers.test(static_cast<std::size_t>(Trigger::kTrafficControl)));
+  const auto j = one(FrameBuilder(104, 0, 0), map.get());
+  EXPECT_TRUE(j.triggers.test(static_cast<std::size_t>(Trigger::kJunction)));
+  const auto nj = one(FrameBuilder(50, 0, 0), map.get());
+  EXPECT_FALSE(nj.triggers.test(static_cast<std::size_t>(Trigger::kJunction)));
+}
+
+// ---------------------------------------------------------------- smoothing
+
+std::vector<FrameResult> raw(const std::string& s) {
+  std::vector<FrameResult> v;
+  for (char c : s) {
+    FrameResult r;
+    r.raw = c == 'L' ? CameraLabel::kBackLeft : (c == 'R' ? CameraLabel::kBackRight : CameraLabel::kNull);
+    v.push_back(r);
+  }
+  return v;
+}
+std::string labels(const std::vector<FrameResult>& v) {
+  std::string s;
+  for (const auto& r : v)
+    s += r.label == CameraLabel::kBackLeft ? 'L' : (r.label == CameraLabel::kBackRight ? 'R' : '.');
+  return s;
+}
+
+TEST(Smoothing, FillGapsHoldAndMinimumRuns) {
+  dmoe::rules::SmoothingOptions o;
+  o.hold_frames = 0;
+  o.fill_gap_frames = 2;
+  o.min_run_frames = 1;
+  auto v = raw("LL..LL...LLR.R");
+  dmoe::rules::apply_smoothing(v, o);
+  EXPECT_EQ(labels(v), "LLLLLL...LLRRR");
+  EXPECT_STREQ(v[2].smoothing, "fill_gap");
+  o.fill_gap_frames = 0;
+  o.min_run_frames = 3;
+  v = raw("LL..LLL.R");
+  dmoe::rules::apply_smoothing(v, o);
+  EXPECT_EQ(labels(v), "....LLL..");
+  o.min_run_frames = 1;
+  o.hold_frames = 2;
+  v = raw("L.....R..");
+  dmoe::rules::apply_smoothing(v, o);
+  EXPECT_EQ(labels(v), "LLL...RRR");
+}
+
+}  // namespace
