@@ -65,6 +65,7 @@ void register_cli(CLI::App& root) {
   auto* merge = app->add_subcommand("merge", "Join the shard manifests of LABELS into LABELS/manifest.json");
   auto merge_dir = std::make_shared<std::string>();
   merge->add_option("LABELS", *merge_dir, "the output folder of the sharded runs")->required();
+  merge->add_flag("--compact", *compact, "print the summary as one line of JSON");
   merge->callback([merge_dir, compact] { cli::print_json(merge_manifests(*merge_dir), !*compact); });
 
   cli::add_examples(*app, {
