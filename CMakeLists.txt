@@ -26,6 +26,7 @@ add_subdirectory(dataset)
 add_subdirectory(synth)
 add_subdirectory(rules)
 add_subdirectory(annotate)
+add_subdirectory(eval)
 add_subdirectory(app)
 
 if(DMOE_BUILD_TESTS)

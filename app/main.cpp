@@ -2,7 +2,9 @@
 #include "dmoe/annotate/cli.h"
 #include "dmoe/core/cli.h"
 #include "dmoe/dataset/cli.h"
+#include "dmoe/eval/cli.h"
 
 int main(int argc, char** argv) {
-  return dmoe::cli::run_main(argc, argv, {dmoe::dataset::register_cli, dmoe::annotate::register_cli});
+  return dmoe::cli::run_main(argc, argv,
+                             {dmoe::dataset::register_cli, dmoe::eval::register_cli, dmoe::annotate::register_cli});
 }
