@@ -13,7 +13,10 @@ using dataset::MapPoint;
 constexpr double kLinkTolerance = 1.0;  // m: a successor starts where its predecessor ends
 constexpr double kLinkFallback = 5.0;   // m: else the nearest start of the linked lane, up to this
 
-double dist(const MapPoint& a, const MapPoint& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+double dist(const MapPoint& a, const MapPoint& b) {
+  const double dx = a.x - b.x, dy = a.y - b.y;
+  return std::sqrt(dx * dx + dy * dy);
+}
 
 bool junction_at(const LaneSegment& s, std::size_t i) { return i < s.is_junction.size() && s.is_junction[i] != 0; }
 
