@@ -133,6 +133,7 @@ Json run_annotate(const AnnotateOptions& opt) {
   ctx.strict = opt.strict;
   ctx.force = opt.force;
   ctx.provenance = opt.provenance;
+  ctx.durability = opt.sync_each_file ? Durability::kFsync : Durability::kDeferred;
 
   fs::path maps_dir = opt.maps;
   if (maps_dir.empty() && fs::is_directory(opt.data_root / "maps", ec)) maps_dir = opt.data_root / "maps";
@@ -182,7 +183,7 @@ Json run_annotate(const AnnotateOptions& opt) {
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   std::mutex mu;
-  std::size_t done = 0, done_frames = 0, reused = 0;
+  std::size_t done = 0, done_frames = 0, reused = 0, fresh_frames = 0;
   StageTimes total;
   double last_print = -1;
 
@@ -198,6 +199,7 @@ Json run_annotate(const AnnotateOptions& opt) {
       ++done;
       done_frames += o.frames;
       reused += o.reused ? 1 : 0;
+      fresh_frames += o.reused ? 0 : o.frames;
       total.add(o.times);
       if (!o.ok && opt.strict) stop.store(true);
       outcomes[i] = std::move(o);
@@ -259,6 +261,9 @@ Json run_annotate(const AnnotateOptions& opt) {
     manifest_name = shard_manifest_name(opt.shard_index, opt.num_shards);
   }
   const Json manifest = build_manifest(head, records, skipped, shard_ptr);
+  const auto t_sync = Clock::now();
+  if (!opt.sync_each_file) sync_filesystem(opt.out);  // the label files are durable before the manifest
+  const double sync_s = std::chrono::duration<double>(Clock::now() - t_sync).count();
   write_file_atomic(opt.out / manifest_name, manifest.dump(2) + "\n");
 
   Json prof = Json::object();
@@ -267,8 +272,13 @@ Json run_annotate(const AnnotateOptions& opt) {
   prof["clips"] = mine.size();
   prof["clips_reused"] = reused;
   prof["frames"] = frames;
+  prof["frames_labelled_now"] = fresh_frames;
   prof["wall_s"] = wall;
   prof["frames_per_s"] = wall > 0 ? static_cast<double>(frames) / wall : 0.0;
+  prof["cpu_s"] = total.cpu;
+  // Throughput of `workers` cores without contention from other processes.
+  prof["frames_per_cpu_s"] = total.cpu > 0 ? static_cast<double>(fresh_frames) / total.cpu : 0.0;
+  prof["sync_s"] = sync_s;
   Json split = {{"read_s", total.read},   {"inflate_s", total.inflate}, {"parse_s", total.parse},
                 {"map_s", total.map},     {"rules_s", total.rules},     {"write_s", total.write}};
   prof["split_s"] = split;

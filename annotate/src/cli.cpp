@@ -61,6 +61,11 @@ void register_cli(CLI::App& root) {
   app->add_flag("--no-provenance", *no_provenance, "write only the header line of provenance/<clip>.jsonl");
   app->add_option("--max-maps", opt->max_maps, "HD maps kept in memory at once (default 4)");
   app->add_flag("--compact", *compact, "print the summary as one line of JSON");
+  auto sync = std::make_shared<std::string>("run");
+  app->add_option("--sync", *sync,
+                  "durability: 'run' (default) = atomic renames, one file-system sync before the manifest; "
+                  "'file' = fsync every file")
+      ->check(CLI::IsMember({"run", "file"}));
 
   auto* merge = app->add_subcommand("merge", "Join the shard manifests of LABELS into LABELS/manifest.json");
   auto merge_dir = std::make_shared<std::string>();
@@ -86,6 +91,7 @@ void register_cli(CLI::App& root) {
     o.config = *config;
     o.profile = *profile;
     o.provenance = !*no_provenance;
+    o.sync_each_file = *sync == "file";
     o.progress = *no_progress ? 0 : (*progress ? 1 : -1);
     if (!schemes->empty()) {
       o.schemes.clear();

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <time.h>
+
 #include <chrono>
 #include <fstream>
 
@@ -24,6 +26,12 @@ using rules::SkillScheme;
 namespace {
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double thread_cpu_s() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 cli::Json scheme_names(const std::vector<SkillScheme>& v) {
   cli::Json a = cli::Json::array();
@@ -169,12 +177,19 @@ bool ClipLabeller::try_reuse(const std::string& name, ClipOutcome& out) const {
       h.value("config_hash", "") != ctx_.config_hash || h.value("tool_version", "") != std::string(version()) ||
       h.value("schemes", cli::Json()) != scheme_names(ctx_.schemes) || !h.contains("record"))
     return false;
+  // Every output must be there with the size recorded when it was written (a
+  // file lost or cut short by a power failure before the final sync is relabelled).
   std::error_code ec;
-  if (!fs::is_regular_file(ctx_.out / camera_label_path(name), ec) ||
-      !fs::is_regular_file(ctx_.out / scenario_label_path(name), ec))
-    return false;
-  for (SkillScheme s : ctx_.schemes)
-    if (!fs::is_regular_file(ctx_.out / skill_label_path(s, name), ec)) return false;
+  const cli::Json& sizes = h.value("sizes", cli::Json::object());
+  std::vector<std::string> want = {camera_label_path(name), scenario_label_path(name)};
+  for (SkillScheme s : ctx_.schemes) want.push_back(skill_label_path(s, name));
+  for (const std::string& rel : want) {
+    if (!sizes.contains(rel)) return false;
+    const auto n = fs::file_size(ctx_.out / rel, ec);
+    if (ec || n != sizes[rel].get<std::uintmax_t>()) return false;
+  }
+  const auto total = fs::file_size(ctx_.out / provenance_path(name), ec);
+  if (ec || total != line.size() + 1 + h.value("body_bytes", std::uintmax_t{0})) return false;
   out.record = h["record"];
   out.frames = out.record.value("frames", std::size_t{0});
   out.ok = true;
@@ -189,6 +204,7 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
   try {
     if (!ctx_.force && try_reuse(out.name, out)) return out;
     StageTimes& t = out.times;
+    const double cpu0 = thread_cpu_s();
     dataset::ClipOpenOptions oo;
     oo.strict = ctx_.strict;
     const dataset::Clip clip = dataset::open_clip(clip_dir, oo);
@@ -244,13 +260,18 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
 
     // Outputs: labels first, provenance (the done marker) last.
     const auto t_write = Clock::now();
+    cli::Json sizes = cli::Json::object();
+    auto put = [&](const std::string& rel, const std::string& text) {
+      write_file_atomic(ctx_.out / rel, text, ctx_.durability);
+      sizes[rel] = text.size();
+    };
     {
       std::vector<std::string_view> cam(n);
       for (std::size_t i = 0; i < n; ++i) cam[i] = rules::camera_label_name(rs[i].label);
-      write_file_atomic(ctx_.out / camera_label_path(out.name), rules::format_label_file(cam));
+      put(camera_label_path(out.name), rules::format_label_file(cam));
     }
     const std::string scenario_text = rules::format_label_file(skill7);
-    write_file_atomic(ctx_.out / scenario_label_path(out.name), scenario_text);
+    put(scenario_label_path(out.name), scenario_text);
     for (SkillScheme s : ctx_.schemes) {
       std::string text;
       if (s == SkillScheme::kDriveMoE7) {
@@ -273,7 +294,7 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
         std::vector<std::string_view> v(n, label);
         text = rules::format_label_file(v);
       }
-      write_file_atomic(ctx_.out / skill_label_path(s, out.name), text);
+      put(skill_label_path(s, out.name), text);
     }
 
     // The manifest record (integers and strings only: it round-trips byte-exactly).
@@ -335,13 +356,18 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
     header["config_hash"] = ctx_.config_hash;
     header["schemes"] = scheme_names(ctx_.schemes);
     header["record"] = rec;
+    header["sizes"] = sizes;
+    body_.clear();
+    if (ctx_.provenance)
+      for (std::size_t i = 0; i < n; ++i) append_frame_line(body_, i, rs[i], skill7[i]);
+    header["body_bytes"] = body_.size();
     buf_.clear();
     buf_ += header.dump();
     buf_.push_back('\n');
-    if (ctx_.provenance)
-      for (std::size_t i = 0; i < n; ++i) append_frame_line(buf_, i, rs[i], skill7[i]);
-    write_file_atomic(ctx_.out / provenance_path(out.name), buf_);
+    buf_ += body_;
+    write_file_atomic(ctx_.out / provenance_path(out.name), buf_, ctx_.durability);
     t.write += since(t_write);
+    t.cpu = thread_cpu_s() - cpu0;
     out.record = std::move(rec);
     out.ok = true;
   } catch (const Error& e) {

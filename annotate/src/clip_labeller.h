@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dmoe/core/cli.h"
+#include "dmoe/core/file_io.h"
 #include "dmoe/core/json.h"
 #include "dmoe/dataset/anno_frame.h"
 #include "dmoe/rules/rules_config.h"
@@ -19,8 +20,10 @@ namespace dmoe::annotate {
 
 struct StageTimes {
   double read = 0, inflate = 0, parse = 0, map = 0, rules = 0, write = 0;
+  double cpu = 0;  // thread CPU time of the clip
   void add(const StageTimes& o) {
     read += o.read, inflate += o.inflate, parse += o.parse, map += o.map, rules += o.rules, write += o.write;
+    cpu += o.cpu;
   }
   double total() const { return read + inflate + parse + map + rules + write; }
 };
@@ -35,6 +38,9 @@ struct RunContext {
   bool force = false;
   bool provenance = true;
   bool measure = true;
+  // kDeferred: temp + rename without fsync; the runner syncs the file system
+  // once before writing the manifest (--sync run). kFsync: every file (--sync file).
+  Durability durability = Durability::kDeferred;
 };
 
 struct ClipOutcome {
@@ -68,7 +74,7 @@ class ClipLabeller {
   std::string file_, text_;
   json::Document doc_;
   dataset::AnnoFrame frame_;
-  std::string buf_;
+  std::string buf_, body_;
 };
 
 // Messages with DATA_ROOT stripped from paths (outputs must not depend on where the data is mounted).

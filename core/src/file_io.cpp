@@ -51,6 +51,20 @@ void read_file_into(const std::filesystem::path& path, std::string& out, std::ui
 }
 
 void write_file_atomic(const std::filesystem::path& path, std::string_view data) {
+  write_file_atomic(path, data, Durability::kFsync);
+}
+
+void sync_filesystem(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(ExitCode::kIoErr, path.string(), "", std::string("cannot open: ") + std::strerror(errno));
+  const int rc = ::syncfs(fd);
+  const int e = errno;
+  ::close(fd);
+  if (rc != 0) throw Error(ExitCode::kIoErr, path.string(), "", std::string("syncfs failed: ") + std::strerror(e));
+}
+
+void write_file_atomic(const std::filesystem::path& path, std::string_view data, Durability durability) {
+  const bool sync = durability == Durability::kFsync;
   const std::string name = path.string();
   std::filesystem::path dir = path.parent_path();
   if (dir.empty()) dir = ".";
@@ -74,7 +88,7 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view data)
     }
     put += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  if ((sync && ::fsync(fd) != 0) || ::close(fd) != 0) {
     int e = errno;
     ::unlink(tmp.c_str());
     throw Error(ExitCode::kIoErr, name, "", std::string("fsync/close failed: ") + std::strerror(e));
@@ -84,6 +98,7 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view data)
     ::unlink(tmp.c_str());
     throw Error(ExitCode::kIoErr, name, "", std::string("rename failed: ") + std::strerror(e));
   }
+  if (!sync) return;
   int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd >= 0) {
     ::fsync(dfd);

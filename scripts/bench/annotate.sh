@@ -34,7 +34,7 @@ command -v taskset >/dev/null || { PIN2=""; PIN1=""; }
 
 if [ -z "${DATA:-}" ]; then
   DATA="$TMP/data"
-  if "$DMOE" synth --help >/dev/null 2>&1; then
+  if "$DMOE" --help 2>/dev/null | grep -qE "^  synth "; then
     echo "data: dmoe synth --preset small --seed 1" >&2
     "$DMOE" synth --out "$DATA" --preset small --seed 1 >/dev/null
   else
@@ -68,7 +68,7 @@ echo "frames: $NFR in $(find "$DATA" -name anno -type d | wc -l) clips; host: $(
 $PIN2 "$DMOE" annotate "$DATA" --out "$TMP/labels" --workers 2 --no-progress --force --profile "$TMP/prof.json" >/dev/null
 $PIN2 "$DMOE" annotate "$DATA" --out "$TMP/labels" --workers 2 --no-progress --force --profile "$TMP/prof2.json" >/dev/null
 $PIN1 "$PY" scripts/bench/annotate_py.py "$DATA" "$TMP/py" >"$TMP/py.json"
-ONE=$(find "$DATA" -path '*/anno/*.json.gz' | head -n 1)
+ONE=$(find "$DATA" -path '*/anno/*.json.gz' -print -quit)
 DMOE_BENCH_ANNO_GZ="$ONE" $PIN1 "$BUILD_DIR/bench/anno_ingest_bench" --benchmark_filter='BM_AnnoReaderRead$' \
   --benchmark_min_time=0.5 --benchmark_repetitions=3 --benchmark_format=json >"$TMP/ingest.json" 2>/dev/null
 
@@ -82,7 +82,9 @@ ing_us = sorted(ing)[len(ing) // 2] / 1000.0
 fps = prof["frames_per_s"]
 s = prof["split_s"]
 tot = sum(s.values())
-print(f"dmoe annotate, 2 workers: {prof['frames']} frames in {prof['wall_s']:.2f} s = {fps:,.0f} frames/s")
+print(f"dmoe annotate, 2 workers: {prof['frames']} frames in {prof['wall_s']:.2f} s = {fps:,.0f} frames/s "
+      f"(CPU {prof['cpu_s']:.2f} s: {2 * prof['frames_per_cpu_s']:,.0f} frames/s on 2 uncontended cores; "
+      f"final sync {prof['sync_s']:.3f} s)")
 print("  split (thread seconds, share):")
 for k, v in s.items():
     print(f"    {k[:-2]:8s} {v:8.3f} s  {100 * v / tot:5.1f}%  {1e6 * v / max(1, prof['frames']):7.1f} us/frame")

@@ -234,6 +234,13 @@ TEST_F(AnnotateTest, ResumeSkipsClipsWithTheSameConfigHash) {
   const Json again = dmoe::annotate::run_annotate(options("resume"));
   EXPECT_EQ(again["clips_reused"], 4);
   EXPECT_EQ(tree(out("resume")), before);
+  // A label file cut short (e.g. lost before the final sync): that clip is relabelled.
+  const fs::path cam = out("resume") / "camera_labels/Accident_Town03_Route101_Weather23.json";
+  dmoe::write_file_atomic(cam, dmoe::read_file(cam).substr(0, 40));
+  AnnotateOptions each = options("resume");
+  each.sync_each_file = true;
+  EXPECT_EQ(dmoe::annotate::run_annotate(each)["clips_reused"], 3);
+  EXPECT_EQ(tree(out("resume")), before);
   // A different config: everything is relabelled, the manifest has the new hash.
   const fs::path cfg = out("resume_cfg.yaml");
   dmoe::write_file_atomic(cfg, "schema_version: 1\ncamera:\n  smoothing:\n    fill_gap_frames: 5\n");

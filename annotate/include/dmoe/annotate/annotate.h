@@ -45,6 +45,10 @@ struct AnnotateOptions {
   std::filesystem::path profile;  // write the timing split here (JSON)
   int progress = -1;              // -1: when stderr is a TTY, 0: never, 1: always
   int max_maps = 4;               // HD maps kept in memory at once
+  // false (--sync run, default): label files are written atomically (temp +
+  // rename) without per-file fsync and the output file system is synced once
+  // before the manifest is written; true (--sync file): every file is fsynced.
+  bool sync_each_file = false;
 };
 
 // Runs it; returns the summary printed on stdout (counts, timing, profile).

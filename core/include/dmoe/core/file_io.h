@@ -21,4 +21,13 @@ void read_file_into(const std::filesystem::path& path, std::string& out,
 // Throws Error(kCantCreate / kIoErr).
 void write_file_atomic(const std::filesystem::path& path, std::string_view data);
 
+// kDeferred: the same temp-file + rename (never half-written under the final
+// name, safe against a crashed process) but without the two fsyncs; the data
+// is durable once the caller runs sync_filesystem(). For many small outputs
+// (dmoe annotate writes ~7 files per clip; an fsync costs milliseconds).
+enum class Durability { kFsync, kDeferred };
+void write_file_atomic(const std::filesystem::path& path, std::string_view data, Durability durability);
+// syncfs(2) of the file system holding `path` (a file or folder). Throws Error(kIoErr).
+void sync_filesystem(const std::filesystem::path& path);
+
 }  // namespace dmoe
