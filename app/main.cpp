@@ -1,4 +1,5 @@
 // The one `dmoe` binary. Each module contributes its subcommands.
+#include "dmoe/annotate/cli.h"
 #include "dmoe/core/cli.h"
 #include "dmoe/dataset/cli.h"
 #include "dmoe/eval/cli.h"
@@ -7,6 +8,6 @@
 
 int main(int argc, char** argv) {
   return dmoe::cli::run_main(argc, argv,
-                             {dmoe::dataset::register_cli, dmoe::synth::register_cli, dmoe::shards::register_cli,
-                              dmoe::eval::register_cli});
+                             {dmoe::dataset::register_cli, dmoe::synth::register_cli, dmoe::annotate::register_cli,
+                              dmoe::shards::register_cli, dmoe::eval::register_cli});
 }
