@@ -186,6 +186,7 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   std::map<std::string, int> seen;
   t.simulate += since(t0);
 
+  world.prime(kStep);
   ImuSample imu;
   imu.accel = world.ego().accel;
   imu.yaw_rate = world.ego().yaw_rate;

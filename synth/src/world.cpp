@@ -79,6 +79,11 @@ int World::merge_leader_known(int id_a, int id_b) const {
   return it == merge_order_.end() ? -1 : it->second;
 }
 
+void World::prime(double dt) {
+  for (auto& a : agents_)
+    if (actor(a->actor).alive) a->plan(*this, dt);
+}
+
 void World::step(double dt) {
   for (auto& h : hooks_) h(*this);
   for (auto& a : agents_)

@@ -110,6 +110,8 @@ class World {
   // Hooks run at the start of every step (scenario triggers).
   void on_step(std::function<void(World&)> hook) { hooks_.push_back(std::move(hook)); }
   void step(double dt);
+  // Lets every agent plan once without moving (so the state at t = 0 has decisions).
+  void prime(double dt);
 
  private:
   const Town* town_;
