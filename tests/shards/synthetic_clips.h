@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
-#include <regex>
+#include <cctype>
 #include <string>
 #include <vector>
 
@@ -68,8 +68,11 @@ inline std::string synth_stem(int k) {
 
 // The real frame as nlohmann JSON (its bare NaN tokens replaced by 0.0).
 inline nlohmann::json synth_base_frame(const std::filesystem::path& real_frame) {
-  const std::string text = dmoe::read_file(real_frame);
-  return nlohmann::json::parse(std::regex_replace(text, std::regex(R"(\bNaN\b)"), "0.0"));
+  std::string text = dmoe::read_file(real_frame);
+  auto ident = [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '"'; };
+  for (std::size_t p = text.find("NaN"); p != std::string::npos; p = text.find("NaN", p + 1))
+    if ((p == 0 || !ident(text[p - 1])) && (p + 3 >= text.size() || !ident(text[p + 3]))) text.replace(p, 3, "0.0");
+  return nlohmann::json::parse(text);
 }
 
 inline void write_text(const std::filesystem::path& p, const std::string& s) {
