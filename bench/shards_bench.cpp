@@ -8,8 +8,10 @@
 //           DCT scaling + resize), against the same pipeline with a full
 //           cv::imdecode then cv::resize (target: >= 2x).
 //
-// Usage: shards_bench [--clips N] [--frames N] [--threads T] [--shard-size MB] [--dir DIR]
+// Usage: shards_bench [--clips N] [--frames N] [--threads T] [--shard-size MB] [--dir DIR] [--no-loader]
 // Prints one JSON object; scripts/bench/shards.sh wraps it.
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
 #include <chrono>
@@ -53,15 +55,23 @@ double loader_rate(const fs::path& dir, dmoe::shards::Decoder decoder, int worke
 int main(int argc, char** argv) {
   int clips = 8, frames = 150, threads = 2;
   double shard_mb = 128;
+  bool loader = true;
   fs::path dir;
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--no-loader") loader = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
+    if (a == "--no-loader") {
+      --i;
+      continue;
+    }
     if (a == "--clips") clips = std::atoi(argv[i + 1]);
     else if (a == "--frames") frames = std::atoi(argv[i + 1]);
     else if (a == "--threads") threads = std::atoi(argv[i + 1]);
     else if (a == "--dir") dir = argv[i + 1];
     else if (a == "--shard-size") shard_mb = std::atof(argv[i + 1]);
   }
+  spdlog::set_default_logger(spdlog::stderr_color_mt("shards_bench"));  // stdout carries the JSON
   torch::set_num_threads(threads);  // cpp-stack.md pitfall 3 (the loader itself runs no torch kernels)
   const bool own_dir = dir.empty();
   if (own_dir) dir = fs::temp_directory_path() / ("dmoe-shards-bench-" + std::to_string(::getpid()));
@@ -132,9 +142,12 @@ int main(int argc, char** argv) {
   const double samples = summary["samples_written"].get<double>();
 
   std::size_t n_fast = 0, n_base = 0;
-  (void)loader_rate(out, dmoe::shards::Decoder::kTurboScaled, 2, n_fast);  // warm-up
-  const double fast = loader_rate(out, dmoe::shards::Decoder::kTurboScaled, 2, n_fast);
-  const double basel = loader_rate(out, dmoe::shards::Decoder::kOpenCvFull, 2, n_base);
+  double fast = 0, basel = 0;
+  if (loader) {
+    (void)loader_rate(out, dmoe::shards::Decoder::kTurboScaled, 2, n_fast);  // warm-up
+    fast = loader_rate(out, dmoe::shards::Decoder::kTurboScaled, 2, n_fast);
+    basel = loader_rate(out, dmoe::shards::Decoder::kOpenCvFull, 2, n_base);
+  }
 
   dmoe::cli::Json j;
   j["clips"] = clips;
@@ -150,7 +163,7 @@ int main(int argc, char** argv) {
   j["build_vs_tar_sync"] = tar_sync_s / build_s;
   j["loader_224"] = {{"workers", 2}, {"samples", n_fast}, {"samples_per_s", fast}};
   j["opencv_full_decode_resize_224"] = {{"workers", 2}, {"samples", n_base}, {"samples_per_s", basel}};
-  j["loader_vs_opencv"] = fast / basel;
+  j["loader_vs_opencv"] = basel > 0 ? fast / basel : 0.0;
   std::cout << j.dump(2) << std::endl;
   if (own_dir) fs::remove_all(dir);
   return 0;
