@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <unordered_map>
 
 #include "dmoe/dataset/camera_rig.h"
 #include "dmoe/dataset/geometry.h"
@@ -207,17 +208,15 @@ struct CameraRuleEngine::State {
   double lane_lateral(double wx, double wy) const {
     const Vec2 e = to_ego(wx, wy);
     if (have_lane && map) {
-      for (const LaneHit& h : map->index().lanes_within(wx, wy, cfg.camera.lane.lane_width)) {
-        bool ours = h.segment_ptr == ego_hit.segment_ptr;
-        if (!ours)
-          for (const auto* s : map->successors(ego_hit.segment_ptr)) ours = ours || s == h.segment_ptr;
-        if (!ours)
-          for (const auto* s : map->predecessors(ego_hit.segment_ptr)) ours = ours || s == h.segment_ptr;
-        if (ours) return opposing ? -h.lateral_offset : h.lateral_offset;
-      }
+      const double reach = std::fabs(e.x()) + 2.0 * cfg.camera.lane.lane_width;
+      const auto pr = map->project_along(ego_hit.segment_ptr, ego_hit.edge, wx, wy, reach, reach);
+      if (pr && pr->distance <= 2.0 * cfg.camera.lane.lane_width) return opposing ? -pr->lateral : pr->lateral;
     }
     return e.y() + ego_lat;
   }
+
+  // Merge lanes found per junction path segment (cached across frames by the engine).
+  std::unordered_map<const dataset::LaneSegment*, std::pair<const dataset::LaneSegment*, bool>>* merge_cache = nullptr;
 };
 
 namespace {
@@ -422,47 +421,55 @@ RuleOutcome rule_merge(CameraRuleEngine::State& s, bool merge_scenario, Evidence
     if (!path) {
       why = "no_junction_near";
     } else {
-      const auto& next = s.map->successors(path);
-      const auto& prev = s.map->predecessors(path);
-      // Candidate lanes around the junction point and around the end of the path lane.
-      std::vector<LaneHit> near;
-      {
-        Stopwatch sw(s.measure, s.timing.map_s);
-        dataset::MapPoint a0 = path->points.back();
-        if (j->in_junction) {
-          a0.x = s.ego_p.x();
-          a0.y = s.ego_p.y();
-        } else if (path == j->ahead_segment) {
-          a0 = j->ahead_point;
-        } else {
-          a0 = j->behind_point;
-        }
-        near = s.map->index().lanes_within(a0.x, a0.y, o.search_radius);
-        for (LaneHit& h : s.map->index().lanes_within(path->points.back().x, path->points.back().y, o.search_radius)) {
-          bool dup = false;
-          for (const LaneHit& k : near) dup = dup || k.segment_ptr == h.segment_ptr;
-          if (!dup) near.push_back(std::move(h));
-        }
-      }
-      const double path_heading = s.opposing ? wrap_deg(s.ego_yaw) : s.ego_hit.heading_deg;
       const dataset::LaneSegment* best = nullptr;
       bool best_merges = false;
-      double best_d = std::numeric_limits<double>::infinity();
-      for (const LaneHit& h : near) {
-        const dataset::LaneSegment* seg = h.segment_ptr;
-        if (seg == path || seg == s.ego_hit.segment_ptr || seg->points.empty()) continue;
-        if (LaneIndex::heading_difference_deg(h.heading_deg, path_heading) > o.same_heading_tolerance) continue;
-        bool merges = false, diverges = false;
-        for (const auto* a : s.map->successors(seg))
-          for (const auto* b : next) merges = merges || a == b;
-        for (const auto* a : s.map->predecessors(seg))
-          for (const auto* b : prev) diverges = diverges || a == b;
-        if (!merges && !diverges) continue;
-        // The merge location: where it joins (its end) or leaves (its start).
-        const dataset::MapPoint& m = merges ? seg->points.back() : seg->points.front();
-        const Vec2 e = s.to_ego(m.x, m.y);
-        const double d = e.norm();
-        if (d < best_d) best_d = d, best = seg, best_merges = merges;
+      bool cached = false;
+      if (s.merge_cache) {
+        const auto it = s.merge_cache->find(path);
+        if (it != s.merge_cache->end()) {
+          cached = true;
+          best = it->second.first;
+          best_merges = it->second.second;
+        }
+      }
+      if (!cached) {
+        const auto& next = s.map->successors(path);
+        const auto& prev = s.map->predecessors(path);
+        // Candidate lanes around the start and the end of the path lane (a
+        // function of the map only, so the result is cached per path lane).
+        std::vector<LaneHit> near;
+        {
+          Stopwatch sw(s.measure, s.timing.map_s);
+          const dataset::MapPoint& a0 = path->points.front();
+          near = s.map->index().lanes_within(a0.x, a0.y, o.search_radius);
+          for (LaneHit& h : s.map->index().lanes_within(path->points.back().x, path->points.back().y, o.search_radius)) {
+            bool dup = false;
+            for (const LaneHit& k : near) dup = dup || k.segment_ptr == h.segment_ptr;
+            if (!dup) near.push_back(std::move(h));
+          }
+        }
+        // The path's own heading at its end (the merge happens there).
+        const auto& pp = path->points;
+        const std::size_t m0 = pp.size() >= 2 ? pp.size() - 2 : 0;
+        const double path_heading =
+            pp.size() >= 2 ? std::atan2(pp[m0 + 1].y - pp[m0].y, pp[m0 + 1].x - pp[m0].x) / kRad : s.ego_yaw;
+        double best_d = std::numeric_limits<double>::infinity();
+        for (const LaneHit& h : near) {
+          const dataset::LaneSegment* seg = h.segment_ptr;
+          if (seg == path || seg == s.ego_hit.segment_ptr || seg->points.empty()) continue;
+          if (LaneIndex::heading_difference_deg(h.heading_deg, path_heading) > o.same_heading_tolerance) continue;
+          bool merges = false, diverges = false;
+          for (const auto* a : s.map->successors(seg))
+            for (const auto* b : next) merges = merges || a == b;
+          for (const auto* a : s.map->predecessors(seg))
+            for (const auto* b : prev) diverges = diverges || a == b;
+          if (!merges && !diverges) continue;
+          // The nearest joining lane to the path's end (frame-independent, so it can be cached).
+          const dataset::MapPoint& m = merges ? seg->points.back() : seg->points.front();
+          const double d = std::hypot(m.x - pp.back().x, m.y - pp.back().y);
+          if (d < best_d) best_d = d, best = seg, best_merges = merges;
+        }
+        if (s.merge_cache) (*s.merge_cache)[path] = {best, best_merges};
       }
       if (best) {
         // Side: where the joining lane lies relative to the ego's path (its far
@@ -701,6 +708,7 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
   const auto t0 = measure_ ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
   const double map_before = timing_.map_s;
   State s(cfg_, map_, frame, timing_, measure_);
+  s.merge_cache = &merge_cache_;
   compute_ego(s);
   compute_lane(s);
   if (!s.have_lane) {

@@ -152,4 +152,62 @@ JunctionSearch MapContext::find_junction(const LaneSegment* seg, std::uint32_t e
   return out;
 }
 
+std::optional<LaneProjection> MapContext::project_along(const LaneSegment* seg, std::uint32_t edge, double qx,
+                                                      double qy, double max_behind, double max_ahead) const {
+  if (!seg || seg->points.size() < 2) return std::nullopt;
+  std::optional<LaneProjection> best;
+  auto try_edge = [&](const MapPoint& a, const MapPoint& b, double along_a, double sign) {
+    const double dx = b.x - a.x, dy = b.y - a.y;
+    const double l2 = dx * dx + dy * dy;
+    if (l2 <= 0) return;
+    const double t = std::clamp(((qx - a.x) * dx + (qy - a.y) * dy) / l2, 0.0, 1.0);
+    const double px = a.x + t * dx, py = a.y + t * dy;
+    const double ex = qx - px, ey = qy - py;
+    const double d = std::sqrt(ex * ex + ey * ey);
+    if (!best || d < best->distance) {
+      const double len = std::sqrt(l2);
+      best = LaneProjection{d, (dx * ey - dy * ex) / len, along_a + sign * t * len};
+    }
+  };
+  const std::size_t start = std::min<std::size_t>(edge, seg->points.size() - 1);
+  // Ahead.
+  {
+    const LaneSegment* s = seg;
+    std::size_t i = start;
+    double along = 0;
+    int hops = 0;
+    while (s && along <= max_ahead) {
+      for (; i + 1 < s->points.size() && along <= max_ahead; ++i) {
+        try_edge(s->points[i], s->points[i + 1], along, 1.0);
+        along += dist(s->points[i], s->points[i + 1]);
+      }
+      if (along > max_ahead) break;
+      const auto& nx = successors(s);
+      if (nx.empty() || ++hops > 64) break;
+      s = nx.front();
+      i = 0;
+    }
+  }
+  // Behind (edges walked backwards: along counts down from 0).
+  {
+    const LaneSegment* s = seg;
+    std::size_t i = start;
+    double along = 0;
+    int hops = 0;
+    while (s && along <= max_behind) {
+      for (; i >= 1 && along <= max_behind; --i) {
+        const double len = dist(s->points[i - 1], s->points[i]);
+        try_edge(s->points[i - 1], s->points[i], -(along + len), 1.0);
+        along += len;
+      }
+      if (along > max_behind) break;
+      const auto& pv = predecessors(s);
+      if (pv.empty() || ++hops > 64) break;
+      s = pv.front();
+      i = s->points.empty() ? 0 : s->points.size() - 1;
+    }
+  }
+  return best;
+}
+
 }  // namespace dmoe::rules

@@ -26,7 +26,7 @@ fi
 cmake --build "$BUILD_DIR" --target dmoe anno_ingest_bench >/dev/null
 DMOE="$BUILD_DIR/app/dmoe"
 TMP=$(mktemp -d)
-trap 'rm -rf "$TMP"' EXIT
+trap '[ -n "${KEEP:-}" ] && echo "kept $TMP" >&2 || rm -rf "$TMP"' EXIT
 CPUS="0,1"
 PIN2="taskset -c $CPUS"
 PIN1="taskset -c 0"
@@ -43,8 +43,36 @@ if [ -z "${DATA:-}" ]; then
 import copy, gzip, json, math, os, sys
 src, root, clips, frames = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 base = json.load(open(src))
-names = ["Accident_Town03_Route%d_Weather%d", "HighwayCutIn_Town06_Route%d_Weather%d",
-         "SignalizedJunctionLeftTurn_Town03_Route%d_Weather%d", "ParkingExit_Town12_Route%d_Weather%d"]
+names = ["Accident_Town03_Route%d_Weather%d", "HighwayCutIn_Town03_Route%d_Weather%d",
+         "SignalizedJunctionLeftTurn_Town03_Route%d_Weather%d", "ParkingExit_Town03_Route%d_Weather%d"]
+# A Town03 HD map around the ego's path (bench2drive-format.md §4 structure, 0.05 m
+# sampling): four lanes along the ego heading (ego lane, left and right same
+# direction, one opposing), a junction stretch 30-50 m ahead, lane markings.
+import numpy as np
+ego = base["bounding_boxes"][0]
+x0, y0, yaw = ego["location"][0], ego["location"][1], math.radians(ego["rotation"][2])
+fx, fy, rx, ry = math.cos(yaw), math.sin(yaw), -math.sin(yaw), math.cos(yaw)
+def pts(lat, s0, s1, rev=False, junction=lambda s: False, flag=True):
+    n = int(round((s1 - s0) / 0.05)); out = []
+    h = math.degrees(yaw + (math.pi if rev else 0.0))
+    for i in range(n + 1):
+        s = s0 + (s1 - s0) * i / n if not rev else s1 - (s1 - s0) * i / n
+        p = ((x0 + s * fx + lat * rx, y0 + s * fy + lat * ry, 0.0), (0.0, 0.0, h))
+        out.append(p + (bool(junction(s)),) if flag else p)
+    return out
+J = lambda s: 30.0 <= s <= 50.0
+def center(p, topo, left=(None, None), right=(None, None)):
+    return {"Points": p, "Type": "Center", "Color": "White", "Topology": topo, "TopologyType": "PassJunction",
+            "Left": left, "Right": right}
+mk = lambda lat: {"Points": pts(lat, -50, 150, flag=False), "Type": "Broken", "Color": "White", "Topology": []}
+roads = {
+    7: {-2: [center(pts(0.0, -50, 150, junction=J), [(8, -2)], (7, -1), (7, -3)), mk(-1.75), mk(1.75)],
+        -1: [center(pts(-3.5, -50, 150, junction=J), [(8, -1)], (7, 1), (7, -2))],
+        -3: [center(pts(3.5, -50, 150, junction=J), [(8, -3)], (7, -2), (None, None))],
+        1: [center(pts(-7.0, -50, 150, rev=True, junction=J), [(9, 1)], (7, -1), (None, None))]},
+}
+os.makedirs(os.path.join(root, "maps"))
+np.savez_compressed(os.path.join(root, "maps", "Town03_HD_map.npz"), arr=np.array(list(roads.items()), dtype=object))
 for c in range(clips):
     d = os.path.join(root, names[c % len(names)] % (100 + c, c % 20), "anno")
     os.makedirs(d)
@@ -55,6 +83,7 @@ for c in range(clips):
             f["bounding_boxes"][0][key][0] += 0.3 * k * math.cos(yaw)
             f["bounding_boxes"][0][key][1] += 0.3 * k * math.sin(yaw)
         f["command_near"] = [4, 4, 4, 1, 5][(k // 30) % 5]
+        f["bounding_boxes"][0]["road_id"], f["bounding_boxes"][0]["lane_id"] = 7, -2
         with gzip.open(os.path.join(d, "%05d.json.gz" % k), "wt", compresslevel=9) as fh:
             json.dump(f, fh, indent=4)
 PYEOF

@@ -45,6 +45,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "dmoe/dataset/anno_frame.h"
@@ -130,6 +132,8 @@ class CameraRuleEngine {
   bool have_own_ = false;
   std::vector<FrameResult> results_;
   EngineTiming timing_;
+  // Joining lane per junction path segment (a function of the map only).
+  std::unordered_map<const dataset::LaneSegment*, std::pair<const dataset::LaneSegment*, bool>> merge_cache_;
 };
 
 // Convenience: every frame of a clip at once.

@@ -25,6 +25,13 @@ struct JunctionSearch {
   dataset::MapPoint ahead_point, behind_point;
 };
 
+// The closest point of a lane polyline to a query point, found by walking it.
+struct LaneProjection {
+  double distance = 0;  // query to the polyline, m
+  double lateral = 0;   // + right of the lane's driving direction
+  double along = 0;     // arc length from the walk's start point (negative behind), m
+};
+
 class MapContext {
  public:
   // Takes the map (centre lines are all the rules need; marking points may be
@@ -49,6 +56,12 @@ class MapContext {
   // following the first successor / predecessor at segment ends.
   JunctionSearch find_junction(const dataset::LaneSegment* seg, std::uint32_t edge, double t, double max_ahead,
                                double max_behind) const;
+
+  // Projects (qx, qy) onto the lane through `seg` (following the first
+  // successor / predecessor) within max_behind .. max_ahead metres of arc from
+  // point `edge`. nullopt when that stretch is empty.
+  std::optional<LaneProjection> project_along(const dataset::LaneSegment* seg, std::uint32_t edge, double qx,
+                                              double qy, double max_behind, double max_ahead) const;
 
  private:
   std::unique_ptr<dataset::HdMap> map_;
