@@ -208,8 +208,10 @@ struct CameraRuleEngine::State {
   double lane_lateral(double wx, double wy) const {
     const Vec2 e = to_ego(wx, wy);
     if (have_lane && map) {
-      const double reach = std::fabs(e.x()) + 2.0 * cfg.camera.lane.lane_width;
-      const auto pr = map->project_along(ego_hit.segment_ptr, ego_hit.edge, wx, wy, reach, reach);
+      const double slack = 2.0 * cfg.camera.lane.lane_width;
+      const double ahead = std::max(0.0, opposing ? -e.x() : e.x()) + slack;
+      const double behind = std::max(0.0, opposing ? e.x() : -e.x()) + slack;
+      const auto pr = map->project_along(ego_hit.segment_ptr, ego_hit.edge, wx, wy, behind, ahead);
       if (pr && pr->distance <= 2.0 * cfg.camera.lane.lane_width) return opposing ? -pr->lateral : pr->lateral;
     }
     return e.y() + ego_lat;
