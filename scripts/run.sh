@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs, builds and runs the main job: inspects the real Bench2Drive fixtures
 # (a frame, the route file, the split) with `dmoe inspect`, synthesizes the mini
-# world (`dmoe synth --preset mini`) and inspects it.
+# world (`dmoe synth --preset mini`), inspects it and
+# annotates it (`dmoe annotate`: router labels under $OUT/labels).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -20,4 +21,6 @@ mkdir -p "$OUT"
 CLIP=$(ls -d "$OUT"/synth/*_Route*_Weather* | head -n 1)
 "$DMOE" inspect "$CLIP" >"$OUT/synth_clip.json"
 "$DMOE" inspect "$OUT/synth/maps/Town12_HD_map.npz" >"$OUT/synth_map.json"
-echo "run: summaries written to $OUT/ (frame.json, routes.json, split.json, synth*.json)" >&2
+# Router labels for the mini world (issue 4): camera views, skills, provenance, manifest.
+"$DMOE" annotate "$OUT/synth" --out "$OUT/labels" --no-progress >"$OUT/annotate.json"
+echo "run: summaries written to $OUT/ (frame.json, routes.json, split.json, synth*.json, annotate.json; labels/)" >&2

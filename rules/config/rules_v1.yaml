@@ -52,6 +52,7 @@ camera:
   # sensor yaws, not from the names).
   junction_turn:
     extend_distance: 8.0        # B2DVL JUNCTION_EXTEND_DISTANCE: this close to a junction (ahead or behind along the lane) counts as in it
+    latch_in_junction: true     # inside the junction, keep the last LEFT/RIGHT command (the near node leaves the turn before the ego does)
     use_command_far: false      # also fire on command_far (default: command_near only)
     fire_without_map: true      # no map: a LEFT/RIGHT command alone fires (CARLA assigns LEFT/RIGHT only at junctions)
 
@@ -62,7 +63,7 @@ camera:
   # front-side camera of that side.
   lane_change:
     use_command: true
-    obstacle_distance: 25.0     # B2DVL SAME_LANE_CONSIDER_RADIUS: obstacles ahead up to this far
+    obstacle_distance: 40.0     # obstacles ahead up to this far (B2DVL SAME_LANE_CONSIDER_RADIUS is 25; experts start bypassing earlier)
     corridor_half_width: 1.5    # an obstacle footprint reaching within this of the ego lane centre is "in the lane"
     obstacle_max_speed: 0.5     # vehicles slower than this are obstacles ...
     slow_base_types: [bicycle]  # ... and these base types when slower than slow_speed (HazardAtSideLane bicycles)
@@ -72,7 +73,9 @@ camera:
     queue_light_not_green: true     # a stopped dynamic vehicle while a light affecting the ego is not green is a queue
     target_lane_margin: 0.75    # near route node lateral offset beyond lane_width/2 + this -> not in the target lane
     return_clear_behind: 6.0    # B2DVL LANE_CHANGE_PARKING_EXIT_BACK_DANGER_DISTANCE: return only when the target lane is clear this far behind
-    return_clear_ahead: 10.0    # B2DVL HAZARD_STATIC_THRESHOLD: ... and this far ahead
+    return_clear_ahead: 40.0    # ... and this far ahead (an obstacle not yet passed blocks the return)
+    return_min_heading: 1.5     # on a lane, the return fires only while the ego heads at least this much towards the target lane
+    return_min_rate: 0.1        # (no map: while its offset to the route node shrinks at least this fast, m/s)
     occupy_opposing: true       # while the ego drives in an opposing lane: front-side camera of the side it moved to
 
   # Rule "merge_cut_in" (paper rule 3), only for the scenario types listed: the
@@ -86,7 +89,8 @@ camera:
                 MergerIntoSlowTrafficV2, EnterActorFlow]
     junction_ahead: 40.0
     junction_behind: 30.0
-    search_radius: 15.0         # around the junction point, for the joining lane
+    location_ahead: 60.0        # the merge location itself at most this far ahead (unless the ego is on the junction lane)
+    search_radius: 15.0         # around the start and the end of the junction lane, for the joining lane
     same_heading_tolerance: 60.0
     max_lateral: 7.5            # B2DVL HIGHWAY_MEET y window
     max_distance: 20.0          # B2DVL HIGHWAY_MEET_MAX_DISTANCE (vehicle candidates)
@@ -98,10 +102,11 @@ camera:
   # (closing speed >= min_closing_speed) when require_approaching -> the camera
   # facing it. A stopped police car (Accident scenarios) does not fire.
   emergency_vehicle:
-    max_distance: 40.0
+    max_distance: 60.0
     min_speed: 3.0
     require_approaching: true
     min_closing_speed: 0.5
+    keep_while_beside: 10.0     # still fires while it passes beside the ego (|x| below this), approaching or not
 
   # Temporal smoothing, applied in this order after the per-frame rules:
   # hold a label for hold_frames after its rule stops firing; fill NULL gaps of

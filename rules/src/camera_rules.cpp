@@ -212,13 +212,18 @@ struct CameraRuleEngine::State {
       const double ahead = std::max(0.0, opposing ? -e.x() : e.x()) + slack;
       const double behind = std::max(0.0, opposing ? e.x() : -e.x()) + slack;
       const auto pr = map->project_along(ego_hit.segment_ptr, ego_hit.edge, wx, wy, behind, ahead);
-      if (pr && pr->distance <= 2.0 * cfg.camera.lane.lane_width) return opposing ? -pr->lateral : pr->lateral;
+      if (pr && pr->overshoot < 1.0 && pr->distance <= 2.0 * cfg.camera.lane.lane_width)
+        return opposing ? -pr->lateral : pr->lateral;
     }
     return e.y() + ego_lat;
   }
 
-  // Merge lanes found per junction path segment (cached across frames by the engine).
-  std::unordered_map<const dataset::LaneSegment*, std::pair<const dataset::LaneSegment*, bool>>* merge_cache = nullptr;
+  // Engine state carried across frames.
+  CameraRuleEngine::MergeCache* merge_cache = nullptr;  // merge lanes per junction path lane
+  int* latched_turn = nullptr;                          // junction_turn latch
+  std::optional<double> prev_target_off;                // lane_change (c): previous frame's node offset
+  double dt = 0.1;                                      // seconds since that frame (10 Hz)
+  std::optional<double> target_off;                     // this frame's (for the next)
 };
 
 namespace {
@@ -339,7 +344,7 @@ RuleOutcome rule_emergency(CameraRuleEngine::State& s, Evidence& ev) {
       const Vec2 ve = s.fwd * s.ego_speed;
       const Vec2 rel(b.center.x() - s.ego_p.x(), b.center.y() - s.ego_p.y());
       const double closing = a.d > 1e-6 ? -rel.dot(va - ve) / rel.norm() : 0.0;
-      if (closing < o.min_closing_speed) continue;
+      if (closing < o.min_closing_speed && std::fabs(a.x) > o.keep_while_beside) continue;
     }
     note(4, "in_front_view");
     if (!best || a.d < best->d || (a.d == best->d && id_less(b.id, best->box->id))) best = &a;
@@ -361,9 +366,18 @@ RuleOutcome rule_turn(CameraRuleEngine::State& s, Evidence& ev) {
   const JunctionTurnOptions& o = s.cfg.camera.junction_turn;
   Command cmd = s.f.command_near;
   if (!is_turn(cmd) && o.use_command_far) cmd = s.f.command_far;
-  if (!is_turn(cmd)) return not_fired(RuleId::kJunctionTurn, "no_turn_command");
-  const int side = cmd == Command::kLeft ? -1 : 1;
+  const bool in_j = s.have_lane && s.ego_hit.is_junction;
+  int& latch = *s.latched_turn;
+  if (!in_j) latch = 0;
   const char* reason = "turn_in_junction";
+  if (!is_turn(cmd)) {
+    // The near route node leaves the turn before the ego does: inside the junction, keep the last turn.
+    if (!(o.latch_in_junction && in_j && latch != 0)) return not_fired(RuleId::kJunctionTurn, "no_turn_command");
+    cmd = latch < 0 ? Command::kLeft : Command::kRight;
+    reason = "turn_in_junction_latched";
+  }
+  const int side = cmd == Command::kLeft ? -1 : 1;
+  if (in_j) latch = side;
   if (s.have_lane) {
     std::optional<double> d;
     if (s.ego_hit.is_junction) d = 0.0;
@@ -423,15 +437,13 @@ RuleOutcome rule_merge(CameraRuleEngine::State& s, bool merge_scenario, Evidence
     if (!path) {
       why = "no_junction_near";
     } else {
-      const dataset::LaneSegment* best = nullptr;
-      bool best_merges = false;
+      CameraRuleEngine::MergeLane ml;
       bool cached = false;
       if (s.merge_cache) {
         const auto it = s.merge_cache->find(path);
         if (it != s.merge_cache->end()) {
           cached = true;
-          best = it->second.first;
-          best_merges = it->second.second;
+          ml = it->second;
         }
       }
       if (!cached) {
@@ -450,51 +462,75 @@ RuleOutcome rule_merge(CameraRuleEngine::State& s, bool merge_scenario, Evidence
             if (!dup) near.push_back(std::move(h));
           }
         }
-        // The path's own heading at its end (the merge happens there).
         const auto& pp = path->points;
-        const std::size_t m0 = pp.size() >= 2 ? pp.size() - 2 : 0;
-        const double path_heading =
-            pp.size() >= 2 ? std::atan2(pp[m0 + 1].y - pp[m0].y, pp[m0 + 1].x - pp[m0].x) / kRad : s.ego_yaw;
         double best_d = std::numeric_limits<double>::infinity();
         for (const LaneHit& h : near) {
           const dataset::LaneSegment* seg = h.segment_ptr;
-          if (seg == path || seg == s.ego_hit.segment_ptr || seg->points.empty()) continue;
-          if (LaneIndex::heading_difference_deg(h.heading_deg, path_heading) > o.same_heading_tolerance) continue;
+          if (seg == path || seg == s.ego_hit.segment_ptr || seg->points.size() < 2) continue;
           bool merges = false, diverges = false;
           for (const auto* a : s.map->successors(seg))
             for (const auto* b : next) merges = merges || a == b;
           for (const auto* a : s.map->predecessors(seg))
             for (const auto* b : prev) diverges = diverges || a == b;
           if (!merges && !diverges) continue;
-          // The nearest joining lane to the path's end (frame-independent, so it can be cached).
-          const dataset::MapPoint& m = merges ? seg->points.back() : seg->points.front();
-          const double d = std::hypot(m.x - pp.back().x, m.y - pp.back().y);
-          if (d < best_d) best_d = d, best = seg, best_merges = merges;
+          // Same direction where they meet: compare headings near the meeting end.
+          const auto& q = seg->points;
+          const std::size_t qa = merges ? q.size() - 2 : 0, pa = merges ? pp.size() - 2 : 0;
+          const double hq = std::atan2(q[qa + 1].y - q[qa].y, q[qa + 1].x - q[qa].x) / kRad;
+          const double hp = pp.size() >= 2 ? std::atan2(pp[pa + 1].y - pp[pa].y, pp[pa + 1].x - pp[pa].x) / kRad : hq;
+          if (LaneIndex::heading_difference_deg(hq, hp) > o.same_heading_tolerance) continue;
+          const dataset::MapPoint& m = merges ? q.back() : q.front();
+          const dataset::MapPoint& pm = merges ? pp.back() : pp.front();
+          const double d = std::hypot(m.x - pm.x, m.y - pm.y);
+          if (d >= best_d) continue;
+          best_d = d;
+          ml.lane = seg;
+          ml.merges = merges;
+          // Side: the joining lane relative to the path, about 10 m before (merge) /
+          // after (diverge) the meeting point.
+          auto walk = [](const std::vector<dataset::MapPoint>& v, bool from_end) {
+            double acc = 0;
+            std::size_t i = from_end ? v.size() - 1 : 0;
+            while (acc < 10.0) {
+              const std::size_t nx = from_end ? (i == 0 ? 0 : i - 1) : std::min(i + 1, v.size() - 1);
+              if (nx == i) break;
+              acc += std::hypot(v[nx].x - v[i].x, v[nx].y - v[i].y);
+              i = nx;
+            }
+            return i;
+          };
+          const std::size_t iq = walk(q, merges), ip = walk(pp, merges);
+          const std::size_t ip2 = std::min(ip + 1, pp.size() - 1), ip1 = ip2 == ip ? (ip > 0 ? ip - 1 : ip) : ip;
+          const double dx = pp[ip2].x - pp[ip1].x, dy = pp[ip2].y - pp[ip1].y;
+          const double ex = q[iq].x - pp[ip].x, ey = q[iq].y - pp[ip].y;
+          ml.side = (dx * ey - dy * ex) < 0 ? -1 : 1;
         }
-        if (s.merge_cache) (*s.merge_cache)[path] = {best, best_merges};
+        if (s.merge_cache) (*s.merge_cache)[path] = ml;
       }
-      if (best) {
-        // Side: where the joining lane lies relative to the ego's path (its far
-        // end from the merge location), so that a location straight ahead still has a side.
-        const dataset::MapPoint& m = best_merges ? best->points.back() : best->points.front();
-        const dataset::MapPoint& o_end = best_merges ? best->points.front() : best->points.back();
-        const Vec2 far = s.to_ego(o_end.x, o_end.y);
+      if (ml.lane) {
+        const dataset::MapPoint& m = ml.merges ? ml.lane->points.back() : ml.lane->points.front();
         const Vec2 loc = s.to_ego(m.x, m.y);
-        RuleOutcome r = place(m.x, m.y, best_merges ? "merge_location" : "diverge_location");
-        if (std::fabs(loc.y()) < 0.5 * w) {
-          // Location on the ego's line: the side of the joining lane decides.
-          const int side = far.y() < 0 ? -1 : 1;
-          const bool rear = loc.x() < 0;
-          const auto label = side_among(s.cams, s.ego_yaw, side, rear);
-          ev.side = side;
+        const bool rear = loc.x() < 0;
+        // Too far only when the ego is not yet on the junction lane (on it, it is merging now).
+        const bool on_path = path == s.ego_hit.segment_ptr;
+        if (!on_path && (rear ? -loc.x() > o.junction_behind : loc.x() > o.location_ahead)) {
+          why = "merge_location_too_far";
+        } else {
+          const auto label = side_among(s.cams, s.ego_yaw, ml.side, rear);
+          ev.merge_x = m.x;
+          ev.merge_y = m.y;
+          ev.x = loc.x();
+          ev.y = loc.y();
+          ev.distance = loc.norm();
+          ev.side = ml.side;
           ev.camera = rear ? "rear_side" : "front_side";
+          ev.target_lane = s.map->key_of(ml.lane);
           if (!label) return not_fired(RuleId::kMergeCutIn, "no_side_camera");
-          r = {RuleId::kMergeCutIn, true, *label, best_merges ? "merge_location" : "diverge_location"};
+          return {RuleId::kMergeCutIn, true, *label, ml.merges ? "merge_location" : "diverge_location"};
         }
-        ev.target_lane = s.map->key_of(best);
-        return r;
+      } else {
+        why = "no_joining_lane";
       }
-      why = "no_joining_lane";
     }
   }
   // 2. A converging vehicle beside the ego.
@@ -626,13 +662,25 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
   if (!reason) {
     const Vec2 node = s.to_ego(s.f.x_command_near, s.f.y_command_near);
     const double off = node.y() + s.ego_lat;
+    if (std::isfinite(off) && node.x() > -1.0) s.target_off = off;
     if (std::isfinite(off) && node.x() > -1.0 && std::fabs(off) > 0.5 * w + o.target_lane_margin) {
       const int tside = off < 0 ? -1 : 1;
       ev.x = node.x();
       ev.y = node.y();
       const double centre = tside * w;
       const Actor* block = find_obstacle(s, centre, -o.return_clear_behind, o.return_clear_ahead, false, nullptr);
-      if (!block) {
+      // Moving towards the target lane: heading relative to the lane (map), or the
+      // offset shrinking since the last frame (no map). An ego on no driving
+      // lane of the map (e.g. a parking spot) counts as moving.
+      bool moving = true;
+      if (s.have_lane) {
+        const double lane_h = s.opposing ? wrap_deg(s.ego_hit.heading_deg + 180.0) : s.ego_hit.heading_deg;
+        const double rel = wrap_deg(s.ego_yaw - lane_h);
+        moving = tside * rel >= o.return_min_heading;
+      } else if (!s.map && s.prev_target_off && s.dt > 0) {
+        moving = (std::fabs(*s.prev_target_off) - std::fabs(off)) / s.dt >= o.return_min_rate;
+      }
+      if (!block && moving) {
         side = tside;
         reason = "not_in_target_lane";
         set_dir(side);
@@ -642,12 +690,16 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
         reason = "occupying_opposing_lane";
         opposing = true;
         dir = "opposing";
-        ev.actor_id = block->box->id;
-        ev.distance = block->d;
-      } else {
+        if (block) {
+          ev.actor_id = block->box->id;
+          ev.distance = block->d;
+        }
+      } else if (block) {
         ev.actor_id = block->box->id;
         ev.distance = block->d;
         return not_fired(RuleId::kLaneChange, "target_lane_blocked");
+      } else {
+        return not_fired(RuleId::kLaneChange, "not_moving_to_target_lane");
       }
     }
   }
@@ -711,6 +763,9 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
   const double map_before = timing_.map_s;
   State s(cfg_, map_, frame, timing_, measure_);
   s.merge_cache = &merge_cache_;
+  s.latched_turn = &latched_turn_;
+  s.prev_target_off = prev_target_off_;
+  if (!results_.empty()) s.dt = 0.1 * std::max(1, r.frame - prev_index_);  // 10 Hz (bench2drive-format.md §1.3)
   compute_ego(s);
   compute_lane(s);
   if (!s.have_lane) {
@@ -763,6 +818,8 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
     }
   }
   r.label = r.raw;
+  prev_target_off_ = s.target_off;
+  prev_index_ = r.frame;
 
   // Junction membership (for provenance and the junction trigger).
   bool junction = false;
@@ -792,6 +849,9 @@ std::vector<FrameResult> CameraRuleEngine::finish() {
   std::vector<FrameResult> out;
   out.swap(results_);
   have_own_ = false;
+  latched_turn_ = 0;
+  prev_target_off_.reset();
+  merge_cache_.clear();
   return out;
 }
 

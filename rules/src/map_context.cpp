@@ -160,13 +160,14 @@ std::optional<LaneProjection> MapContext::project_along(const LaneSegment* seg, 
     const double dx = b.x - a.x, dy = b.y - a.y;
     const double l2 = dx * dx + dy * dy;
     if (l2 <= 0) return;
-    const double t = std::clamp(((qx - a.x) * dx + (qy - a.y) * dy) / l2, 0.0, 1.0);
+    const double t_raw = ((qx - a.x) * dx + (qy - a.y) * dy) / l2;
+    const double t = std::clamp(t_raw, 0.0, 1.0);
     const double px = a.x + t * dx, py = a.y + t * dy;
     const double ex = qx - px, ey = qy - py;
     const double d = std::sqrt(ex * ex + ey * ey);
     if (!best || d < best->distance) {
       const double len = std::sqrt(l2);
-      best = LaneProjection{d, (dx * ey - dy * ex) / len, along_a + sign * t * len};
+      best = LaneProjection{d, (dx * ey - dy * ex) / len, along_a + sign * t * len, std::fabs(t_raw - t) * len};
     }
   };
   const std::size_t start = std::min<std::size_t>(edge, seg->points.size() - 1);

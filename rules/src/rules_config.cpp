@@ -176,9 +176,11 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(l, p, "opposite_angle", o.lane.opposite_angle);
   }
   if (const YAML::Node j =
-          r.map(cam, "camera", "junction_turn", {"extend_distance", "use_command_far", "fire_without_map"})) {
+          r.map(cam, "camera", "junction_turn",
+                {"extend_distance", "latch_in_junction", "use_command_far", "fire_without_map"})) {
     const std::string p = "camera.junction_turn";
     r.get(j, p, "extend_distance", o.junction_turn.extend_distance);
+    r.get(j, p, "latch_in_junction", o.junction_turn.latch_in_junction);
     r.get(j, p, "use_command_far", o.junction_turn.use_command_far);
     r.get(j, p, "fire_without_map", o.junction_turn.fire_without_map);
   }
@@ -186,7 +188,8 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
                                  {"use_command", "obstacle_distance", "corridor_half_width", "obstacle_max_speed",
                                   "slow_base_types", "slow_speed", "prop_prefixes", "queue_junction_distance",
                                   "queue_light_not_green", "target_lane_margin", "return_clear_behind",
-                                  "return_clear_ahead", "occupy_opposing"})) {
+                                  "return_clear_ahead", "return_min_heading", "return_min_rate",
+                                  "occupy_opposing"})) {
     const std::string p = "camera.lane_change";
     LaneChangeOptions& x = o.lane_change;
     r.get(l, p, "use_command", x.use_command);
@@ -201,10 +204,12 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(l, p, "target_lane_margin", x.target_lane_margin);
     r.get(l, p, "return_clear_behind", x.return_clear_behind);
     r.get(l, p, "return_clear_ahead", x.return_clear_ahead);
+    r.get(l, p, "return_min_heading", x.return_min_heading);
+    r.get(l, p, "return_min_rate", x.return_min_rate);
     r.get(l, p, "occupy_opposing", x.occupy_opposing);
   }
   if (const YAML::Node m = r.map(cam, "camera", "merge_cut_in",
-                                 {"scenarios", "junction_ahead", "junction_behind", "search_radius",
+                                 {"scenarios", "junction_ahead", "junction_behind", "location_ahead", "search_radius",
                                   "same_heading_tolerance", "max_lateral", "max_distance", "min_actor_speed",
                                   "min_converge_angle"})) {
     const std::string p = "camera.merge_cut_in";
@@ -212,6 +217,7 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(m, p, "scenarios", x.scenarios);
     r.get(m, p, "junction_ahead", x.junction_ahead);
     r.get(m, p, "junction_behind", x.junction_behind);
+    r.get(m, p, "location_ahead", x.location_ahead);
     r.get(m, p, "search_radius", x.search_radius);
     r.get(m, p, "same_heading_tolerance", x.same_heading_tolerance);
     r.get(m, p, "max_lateral", x.max_lateral);
@@ -220,12 +226,14 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(m, p, "min_converge_angle", x.min_converge_angle);
   }
   if (const YAML::Node e = r.map(cam, "camera", "emergency_vehicle",
-                                 {"max_distance", "min_speed", "require_approaching", "min_closing_speed"})) {
+                                 {"max_distance", "min_speed", "require_approaching", "min_closing_speed",
+                                  "keep_while_beside"})) {
     const std::string p = "camera.emergency_vehicle";
     r.get(e, p, "max_distance", o.emergency_vehicle.max_distance);
     r.get(e, p, "min_speed", o.emergency_vehicle.min_speed);
     r.get(e, p, "require_approaching", o.emergency_vehicle.require_approaching);
     r.get(e, p, "min_closing_speed", o.emergency_vehicle.min_closing_speed);
+    r.get(e, p, "keep_while_beside", o.emergency_vehicle.keep_while_beside);
   }
   if (const YAML::Node s = r.map(cam, "camera", "smoothing", {"hold_frames", "fill_gap_frames", "min_run_frames"})) {
     r.get(s, "camera.smoothing", "hold_frames", o.smoothing.hold_frames);
@@ -414,6 +422,8 @@ void validate(RulesConfig& c) {
   k.non_negative("camera.lane_change.target_lane_margin", l.target_lane_margin);
   k.non_negative("camera.lane_change.return_clear_behind", l.return_clear_behind);
   k.non_negative("camera.lane_change.return_clear_ahead", l.return_clear_ahead);
+  k.range("camera.lane_change.return_min_heading", l.return_min_heading, 0.0, 90.0);
+  k.non_negative("camera.lane_change.return_min_rate", l.return_min_rate);
   for (std::size_t i = 0; i < l.prop_prefixes.size(); ++i)
     if (l.prop_prefixes[i].empty())
       fail(src, "camera.lane_change.prop_prefixes[" + std::to_string(i) + "]", "must not be empty");
@@ -430,6 +440,7 @@ void validate(RulesConfig& c) {
   m.scenarios.erase(std::unique(m.scenarios.begin(), m.scenarios.end()), m.scenarios.end());
   k.non_negative("camera.merge_cut_in.junction_ahead", m.junction_ahead);
   k.non_negative("camera.merge_cut_in.junction_behind", m.junction_behind);
+  k.positive("camera.merge_cut_in.location_ahead", m.location_ahead);
   k.positive("camera.merge_cut_in.search_radius", m.search_radius);
   k.range("camera.merge_cut_in.same_heading_tolerance", m.same_heading_tolerance, 0.0, 90.0);
   k.positive("camera.merge_cut_in.max_lateral", m.max_lateral);
@@ -442,6 +453,7 @@ void validate(RulesConfig& c) {
   k.positive("camera.emergency_vehicle.max_distance", o.emergency_vehicle.max_distance);
   k.non_negative("camera.emergency_vehicle.min_speed", o.emergency_vehicle.min_speed);
   k.non_negative("camera.emergency_vehicle.min_closing_speed", o.emergency_vehicle.min_closing_speed);
+  k.non_negative("camera.emergency_vehicle.keep_while_beside", o.emergency_vehicle.keep_while_beside);
 
   k.int_range("camera.smoothing.hold_frames", o.smoothing.hold_frames, 0, 1000);
   k.int_range("camera.smoothing.fill_gap_frames", o.smoothing.fill_gap_frames, 0, 1000);
@@ -496,6 +508,7 @@ cli::Json to_json(const RulesConfig& c) {
                  {"heading_tolerance", o.lane.heading_tolerance},
                  {"opposite_angle", o.lane.opposite_angle}};
   cam["junction_turn"] = {{"extend_distance", o.junction_turn.extend_distance},
+                          {"latch_in_junction", o.junction_turn.latch_in_junction},
                           {"use_command_far", o.junction_turn.use_command_far},
                           {"fire_without_map", o.junction_turn.fire_without_map}};
   const LaneChangeOptions& l = o.lane_change;
@@ -511,11 +524,14 @@ cli::Json to_json(const RulesConfig& c) {
                         {"target_lane_margin", l.target_lane_margin},
                         {"return_clear_behind", l.return_clear_behind},
                         {"return_clear_ahead", l.return_clear_ahead},
+                        {"return_min_heading", l.return_min_heading},
+                        {"return_min_rate", l.return_min_rate},
                         {"occupy_opposing", l.occupy_opposing}};
   const MergeCutInOptions& m = o.merge_cut_in;
   cam["merge_cut_in"] = {{"scenarios", strings(m.scenarios)},
                          {"junction_ahead", m.junction_ahead},
                          {"junction_behind", m.junction_behind},
+                         {"location_ahead", m.location_ahead},
                          {"search_radius", m.search_radius},
                          {"same_heading_tolerance", m.same_heading_tolerance},
                          {"max_lateral", m.max_lateral},
@@ -525,7 +541,8 @@ cli::Json to_json(const RulesConfig& c) {
   cam["emergency_vehicle"] = {{"max_distance", o.emergency_vehicle.max_distance},
                               {"min_speed", o.emergency_vehicle.min_speed},
                               {"require_approaching", o.emergency_vehicle.require_approaching},
-                              {"min_closing_speed", o.emergency_vehicle.min_closing_speed}};
+                              {"min_closing_speed", o.emergency_vehicle.min_closing_speed},
+                              {"keep_while_beside", o.emergency_vehicle.keep_while_beside}};
   cam["smoothing"] = {{"hold_frames", o.smoothing.hold_frames},
                       {"fill_gap_frames", o.smoothing.fill_gap_frames},
                       {"min_run_frames", o.smoothing.min_run_frames}};

@@ -186,7 +186,7 @@ TEST(LaneChange, ObstacleAheadInTheEgoLane) {
             CameraLabel::kFrontLeft);
   EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("4", 62, 0, 0, 6.0), two_way.get()).label, CameraLabel::kNull);
   // Too far, or in the other lane.
-  EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("9", 80, 0, 0, 0, "SM_Parked", "", true), two_way.get()).label,
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("9", 95, 0, 0, 0, "SM_Parked", "", true), two_way.get()).label,
             CameraLabel::kNull);
   EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("9", 60, -3.5, 180, 0.0), two_way.get()).label, CameraLabel::kNull);
   // Behind the ego: not ahead.
@@ -214,16 +214,22 @@ TEST(LaneChange, QueuesAreNotObstacles) {
 
 TEST(LaneChange, NotInTheTargetLaneAndTheReturn) {
   auto map = two_lane_road();
-  // Ego in the left lane, route in the right lane, right lane clear -> rear-right.
-  const auto a = one(FrameBuilder(50, 0, 0).route_node(54, 3.5), map.get());
+  // Ego in the left lane heading back right, route in the right lane, right lane clear -> rear-right.
+  const auto a = one(FrameBuilder(50, 0, 4).route_node(54, 3.5), map.get());
   EXPECT_EQ(a.label, CameraLabel::kBackRight);
   EXPECT_STREQ(a.reason, "not_in_target_lane");
-  // The obstacle still beside the ego in the target lane: passing, NULL.
-  const auto b = one(FrameBuilder(50, 0, 0).route_node(54, 3.5).vehicle("9", 49, 3.5, 0, 0, "SM", "", true), map.get());
+  // Not heading towards it (e.g. staying in the other lane): nothing.
+  const auto s0 = one(FrameBuilder(50, 0, 0).route_node(54, 3.5), map.get());
+  EXPECT_EQ(s0.label, CameraLabel::kNull);
+  EXPECT_STREQ(reason_of(s0, RuleId::kLaneChange), "not_moving_to_target_lane");
+  // The obstacle still beside the ego in the target lane, or not yet passed: passing, NULL.
+  const auto b = one(FrameBuilder(50, 0, 4).route_node(54, 3.5).vehicle("9", 49, 3.5, 0, 0, "SM", "", true), map.get());
   EXPECT_EQ(b.label, CameraLabel::kNull);
   EXPECT_STREQ(reason_of(b, RuleId::kLaneChange), "target_lane_blocked");
+  EXPECT_EQ(one(FrameBuilder(50, 0, 4).route_node(54, 3.5).vehicle("9", 75, 3.5, 0, 0, "SM", "", true), map.get()).label,
+            CameraLabel::kNull);
   // Obstacle far enough behind: the return starts.
-  EXPECT_EQ(one(FrameBuilder(50, 0, 0).route_node(54, 3.5).vehicle("9", 40, 3.5, 0, 0, "SM", "", true), map.get()).label,
+  EXPECT_EQ(one(FrameBuilder(50, 0, 4).route_node(54, 3.5).vehicle("9", 40, 3.5, 0, 0, "SM", "", true), map.get()).label,
             CameraLabel::kBackRight);
 }
 
@@ -234,10 +240,13 @@ TEST(LaneChange, OccupyingAndLeavingTheOpposingLane) {
   EXPECT_TRUE(occ.ego_opposing);
   EXPECT_EQ(occ.label, CameraLabel::kFrontLeft);
   EXPECT_STREQ(occ.reason, "occupying_opposing_lane");
-  // Own lane clear: return to the right through the front-right view.
-  const auto ret = one(FrameBuilder(50, -3.5, 0).route_node(54, 0).vehicle("9", 30, 0, 0, 0.0), map.get());
+  // Own lane clear, heading back: return to the right through the front-right view.
+  const auto ret = one(FrameBuilder(50, -3.5, 5).route_node(54, 0).vehicle("9", 30, 0, 0, 0.0), map.get());
   EXPECT_EQ(ret.label, CameraLabel::kFrontRight);
   EXPECT_STREQ(ret.reason, "not_in_target_lane");
+  // Clear but still driving straight in the opposing lane: front-left, as while passing.
+  EXPECT_EQ(one(FrameBuilder(50, -3.5, 0).route_node(54, 0).vehicle("9", 30, 0, 0, 0.0), map.get()).label,
+            CameraLabel::kFrontLeft);
 }
 
 TEST(LaneChange, NoMapUsesLaneIdsAndTheEgoFrame) {
@@ -249,12 +258,17 @@ TEST(LaneChange, NoMapUsesLaneIdsAndTheEgoFrame) {
   const auto b = one(FrameBuilder(50, 0, 0).lane_ids(7, -2).command(Command::kChangeLaneLeft), nullptr);
   EXPECT_EQ(b.label, CameraLabel::kBackLeft);
   // The lane id changes sign on the same road: the ego is in the opposing lane.
+  // Back towards the route node (its offset shrinks): the return, front-right.
   std::vector<dmoe::dataset::AnnoFrame> frames = {FrameBuilder(50, 0, 0, 8, 0).lane_ids(7, -1),
-                                                  FrameBuilder(55, -3.5, 0, 8, 1).lane_ids(7, 1).route_node(59, 0)};
+                                                  FrameBuilder(55, -3.5, 0, 8, 1).lane_ids(7, 1).route_node(59, 0),
+                                                  FrameBuilder(56, -3.3, 0, 8, 2).lane_ids(7, 1).route_node(60, 0)};
   const auto rs = dmoe::rules::label_frames(cfg(), nullptr, "AccidentTwoWays", frames);
   EXPECT_FALSE(rs[0].ego_opposing);
   EXPECT_TRUE(rs[1].ego_opposing);
-  EXPECT_EQ(rs[1].label, CameraLabel::kFrontRight);
+  EXPECT_EQ(rs[1].label, CameraLabel::kFrontLeft);
+  EXPECT_STREQ(rs[1].reason, "occupying_opposing_lane");
+  EXPECT_EQ(rs[2].label, CameraLabel::kFrontRight);
+  EXPECT_STREQ(rs[2].reason, "not_in_target_lane");
 }
 
 // ---------------------------------------------------------------- emergency vehicle
@@ -291,8 +305,12 @@ TEST(EmergencyVehicle, StoppedMovingAwayTooFarOrInFront) {
   // Passed and driving away ahead.
   const auto away = one(FrameBuilder(50, 0, 0, 8).vehicle("30", 70, 0, 0, 16, "vehicle.ford.ambulance"), map.get());
   EXPECT_STREQ(reason_of(away, RuleId::kEmergencyVehicle), "not_approaching");
+  // Still beside the ego while it passes: keeps firing.
+  const auto beside = one(FrameBuilder(50, 0, 0, 8).vehicle("30", 55, 3.5, 0, 16, "vehicle.ford.ambulance"), map.get());
+  EXPECT_EQ(beside.rule, RuleId::kEmergencyVehicle);
+  EXPECT_EQ(beside.label, CameraLabel::kFrontRight);
   // Too far.
-  const auto far = one(FrameBuilder(50, 0, 0, 8).vehicle("30", 5, 0, 0, 20, "vehicle.ford.ambulance"), map.get());
+  const auto far = one(FrameBuilder(50, 0, 0, 8).vehicle("30", -20, 0, 0, 20, "vehicle.ford.ambulance"), map.get());
   EXPECT_STREQ(reason_of(far, RuleId::kEmergencyVehicle), "too_far");
   // Oncoming straight ahead: the front camera faces it, which is never a label.
   const auto front = one(FrameBuilder(50, 0, 0, 8).vehicle("30", 80, -3.5, 180, 15, "vehicle.ford.ambulance"), map.get());

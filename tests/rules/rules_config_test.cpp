@@ -120,7 +120,7 @@ TEST(RulesConfig, CanonicalJsonHasEveryDocumentedKey) {
   EXPECT_EQ(j["schema_version"], 1);
   EXPECT_EQ(j["camera"]["lane"]["lane_width"], 3.5);
   EXPECT_EQ(j["camera"]["junction_turn"]["extend_distance"], 8.0);
-  EXPECT_EQ(j["camera"]["lane_change"]["obstacle_distance"], 25.0);
+  EXPECT_EQ(j["camera"]["lane_change"]["obstacle_distance"], 40.0);
   EXPECT_EQ(j["camera"]["merge_cut_in"]["max_distance"], 20.0);
   EXPECT_EQ(j["skills"]["fallback"]["drivemoe7"], "NORMAL");
   // Every leaf key of the shipped YAML appears in the canonical JSON (no undocumented or unhashed key).

@@ -120,6 +120,12 @@ class CameraRuleEngine {
   std::size_t size() const { return results_.size(); }
 
   struct State;  // per-frame working state (implementation detail)
+  struct MergeLane {
+    const dataset::LaneSegment* lane = nullptr;  // nullptr: none
+    bool merges = false;                         // joins (true) or leaves (false) the path
+    int side = 0;                                // -1 left, +1 right of the path
+  };
+  using MergeCache = std::unordered_map<const dataset::LaneSegment*, MergeLane>;
 
  private:
   const RulesConfig& cfg_;
@@ -132,8 +138,10 @@ class CameraRuleEngine {
   bool have_own_ = false;
   std::vector<FrameResult> results_;
   EngineTiming timing_;
-  // Joining lane per junction path segment (a function of the map only).
-  std::unordered_map<const dataset::LaneSegment*, std::pair<const dataset::LaneSegment*, bool>> merge_cache_;
+  MergeCache merge_cache_;                // joining lane per junction path lane (a function of the map only)
+  int latched_turn_ = 0;                   // junction_turn latch: -1 left, +1 right, 0 none
+  std::optional<double> prev_target_off_;  // lane_change (c): last frame's route-node offset
+  int prev_index_ = 0;
 };
 
 // Convenience: every frame of a clip at once.

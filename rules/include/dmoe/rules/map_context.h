@@ -30,6 +30,7 @@ struct LaneProjection {
   double distance = 0;  // query to the polyline, m
   double lateral = 0;   // + right of the lane's driving direction
   double along = 0;     // arc length from the walk's start point (negative behind), m
+  double overshoot = 0; // how far the query lies beyond the walked stretch's ends (0 inside), m
 };
 
 class MapContext {

@@ -41,13 +41,14 @@ struct LaneOptions {
 
 struct JunctionTurnOptions {
   double extend_distance = 8.0;  // B2DVL JUNCTION_EXTEND_DISTANCE
+  bool latch_in_junction = true;
   bool use_command_far = false;
   bool fire_without_map = true;
 };
 
 struct LaneChangeOptions {
   bool use_command = true;
-  double obstacle_distance = 25.0;  // B2DVL SAME_LANE_CONSIDER_RADIUS
+  double obstacle_distance = 40.0;
   double corridor_half_width = 1.5;
   double obstacle_max_speed = 0.5;
   std::vector<std::string> slow_base_types = {"bicycle"};
@@ -57,7 +58,9 @@ struct LaneChangeOptions {
   bool queue_light_not_green = true;
   double target_lane_margin = 0.75;
   double return_clear_behind = 6.0;  // B2DVL LANE_CHANGE_PARKING_EXIT_BACK_DANGER_DISTANCE
-  double return_clear_ahead = 10.0;  // B2DVL HAZARD_STATIC_THRESHOLD
+  double return_clear_ahead = 40.0;
+  double return_min_heading = 1.5;
+  double return_min_rate = 0.1;
   bool occupy_opposing = true;
 };
 
@@ -68,6 +71,7 @@ struct MergeCutInOptions {
                                         "EnterActorFlow"};  // canonical XML types after validation
   double junction_ahead = 40.0;
   double junction_behind = 30.0;
+  double location_ahead = 60.0;
   double search_radius = 15.0;
   double same_heading_tolerance = 60.0;
   double max_lateral = 7.5;    // B2DVL HIGHWAY_MEET y window
@@ -77,10 +81,11 @@ struct MergeCutInOptions {
 };
 
 struct EmergencyVehicleOptions {
-  double max_distance = 40.0;
+  double max_distance = 60.0;
   double min_speed = 3.0;
   bool require_approaching = true;
   double min_closing_speed = 0.5;
+  double keep_while_beside = 10.0;
 };
 
 struct SmoothingOptions {
