@@ -205,15 +205,21 @@ struct CameraRuleEngine::State {
 
   // Lateral offset of a world point from the ego lane centre (+ right of the
   // ego heading), using the lane geometry near the point when the map has it.
-  double lane_lateral(double wx, double wy) const {
+  // Lateral offset of a world point from the ego lane centre (+ right of the
+  // ego heading), using the lane geometry near the point when the map has it;
+  // `lane_heading` gets the lane direction there (ego heading convention).
+  double lane_lateral(double wx, double wy, double* lane_heading = nullptr) const {
     const Vec2 e = to_ego(wx, wy);
+    if (lane_heading) *lane_heading = ego_yaw;
     if (have_lane && map) {
       const double slack = 2.0 * cfg.camera.lane.lane_width;
       const double ahead = std::max(0.0, opposing ? -e.x() : e.x()) + slack;
       const double behind = std::max(0.0, opposing ? e.x() : -e.x()) + slack;
       const auto pr = map->project_along(ego_hit.segment_ptr, ego_hit.edge, wx, wy, behind, ahead);
-      if (pr && pr->overshoot < 1.0 && pr->distance <= 2.0 * cfg.camera.lane.lane_width)
+      if (pr && pr->overshoot < 1.0 && pr->distance <= 2.0 * cfg.camera.lane.lane_width) {
+        if (lane_heading) *lane_heading = opposing ? wrap_deg(pr->heading_deg + 180.0) : pr->heading_deg;
         return opposing ? -pr->lateral : pr->lateral;
+      }
     }
     return e.y() + ego_lat;
   }
@@ -595,12 +601,16 @@ const Actor* find_obstacle(CameraRuleEngine::State& s, double centre, double x_m
     // Cheap ego-frame prefilter, then the lane geometry near the obstacle.
     const double approx = a.y + s.ego_lat - centre;
     if (std::fabs(approx) - a.half_w > o.corridor_half_width + s.cfg.camera.lane.lane_width) continue;
-    double lat = approx;
+    double lat = approx, half_w = a.half_w;
     if (s.have_lane && s.map) {
       Stopwatch sw(s.measure, s.timing.map_s);
-      lat = s.lane_lateral(a.box->center.x(), a.box->center.y()) - centre;
+      double lane_h = s.ego_yaw;
+      lat = s.lane_lateral(a.box->center.x(), a.box->center.y(), &lane_h) - centre;
+      // The footprint across the lane at the obstacle (on a curve the ego heading differs).
+      const double ry = (finite_or(a.box->rotation.z(), 0.0) - lane_h) * kRad;
+      half_w = std::fabs(a.box->extent.y() * std::cos(ry)) + std::fabs(a.box->extent.x() * std::sin(ry));
     }
-    if (std::fabs(lat) - a.half_w > o.corridor_half_width) continue;
+    if (std::fabs(lat) - half_w > o.corridor_half_width) continue;
     if (queue_check && dynamic) {
       if (o.queue_light_not_green && light_not_green(s)) {
         if (why) *why = "queue_at_light";
@@ -658,22 +668,23 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
       ev.y = ob->y;
     }
   }
-  // (c) the near route node outside the ego lane.
+  // (c) the ego not in the route's target lane: the near route node (on the
+  // lane centre of the route) more than half a lane plus a margin beside the ego.
   if (!reason) {
     const Vec2 node = s.to_ego(s.f.x_command_near, s.f.y_command_near);
-    const double off = node.y() + s.ego_lat;
+    const double off = node.y();
     if (std::isfinite(off) && node.x() > -1.0) s.target_off = off;
     if (std::isfinite(off) && node.x() > -1.0 && std::fabs(off) > 0.5 * w + o.target_lane_margin) {
       const int tside = off < 0 ? -1 : 1;
       ev.x = node.x();
       ev.y = node.y();
-      const double centre = tside * w;
+      const double centre = off + s.ego_lat;  // the target lane centre, relative to the ego lane centre
       const Actor* block = find_obstacle(s, centre, -o.return_clear_behind, o.return_clear_ahead, false, nullptr);
       // Moving towards the target lane: heading relative to the lane (map), or the
       // offset shrinking since the last frame (no map). An ego on no driving
-      // lane of the map (e.g. a parking spot) counts as moving.
+      // lane of the map or beside its lane (e.g. a parking spot) counts as moving.
       bool moving = true;
-      if (s.have_lane) {
+      if (s.have_lane && std::fabs(s.ego_lat) <= 0.5 * w + o.target_lane_margin) {
         const double lane_h = s.opposing ? wrap_deg(s.ego_hit.heading_deg + 180.0) : s.ego_hit.heading_deg;
         const double rel = wrap_deg(s.ego_yaw - lane_h);
         moving = tside * rel >= o.return_min_heading;

@@ -167,7 +167,8 @@ std::optional<LaneProjection> MapContext::project_along(const LaneSegment* seg, 
     const double d = std::sqrt(ex * ex + ey * ey);
     if (!best || d < best->distance) {
       const double len = std::sqrt(l2);
-      best = LaneProjection{d, (dx * ey - dy * ex) / len, along_a + sign * t * len, std::fabs(t_raw - t) * len};
+      best = LaneProjection{d, (dx * ey - dy * ex) / len, along_a + sign * t * len, std::fabs(t_raw - t) * len,
+                            std::atan2(dy, dx) * 180.0 / 3.14159265358979323846};
     }
   };
   const std::size_t start = std::min<std::size_t>(edge, seg->points.size() - 1);

@@ -31,6 +31,7 @@ struct LaneProjection {
   double lateral = 0;   // + right of the lane's driving direction
   double along = 0;     // arc length from the walk's start point (negative behind), m
   double overshoot = 0; // how far the query lies beyond the walked stretch's ends (0 inside), m
+  double heading_deg = 0;  // lane direction at the projection
 };
 
 class MapContext {

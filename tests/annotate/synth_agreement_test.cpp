@@ -1,0 +1,145 @@
+// End-to-end agreement of the camera labels with the synthetic world's truth
+// sidecar (`dmoe synth --preset mini --seed 1`, synth/README.md): per scenario
+// type, reported on stdout.
+//
+// The sidecar's critical_camera is "the view of the first involved actor, or
+// by maneuver". For some maneuvers that is not what the paper's rules define
+// (drivemoe-implementation.md §2.2, and the upstream label files): a lane
+// change into a same-direction lane is a REAR-side view in the paper (the
+// sidecar says front-side), passing beside an obstacle has no rule (the
+// sidecar says front-right), returning to a same-direction lane is rear-side,
+// and emergency braking / yielding to traffic / stopping have no camera rule.
+// The 95% bar is therefore asserted on the frames whose sidecar view follows
+// the paper's definition (kPaperConsistent below); every other critical frame
+// is reported, not asserted.
+//
+// Plain lane following: sidecar maneuver lane_follow with no involved actor
+// and no actor of the clip's scenario roles within 50 m (a blocked lane ahead,
+// an approaching emergency vehicle or a merge partner is not plain driving).
+//
+// The truth files are read into memory and deleted before annotating, so the
+// engine provably labels from the Bench2Drive files alone.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "dmoe/annotate/annotate.h"
+#include "dmoe/core/file_io.h"
+#include "dmoe/dataset/anno_reader.h"
+#include "dmoe/dataset/clip.h"
+#include "dmoe/rules/label_file.h"
+#include "test_support.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+const std::set<std::string> kPaperConsistent = {
+    "turn_left_in_junction",       "turn_right_in_junction", "parking_exit",
+    "yield_emergency_from_back_left", "yield_emergency_from_back_right",
+    "lane_change_left_opposite_direction", "exit_highway",    "merge_into_highway",
+    "cut_in_from_left",            "cut_in_from_right",
+};
+
+bool names_view(const std::string& cam) { return cam != "CAM_FRONT" && cam != "NULL"; }
+
+struct Count {
+  std::size_t n = 0, ok = 0;
+  void add(bool good) { ++n, ok += good ? 1 : 0; }
+  double rate() const { return n ? static_cast<double>(ok) / static_cast<double>(n) : 1.0; }
+};
+
+TEST(SynthAgreement, CameraLabelsAgreeWithTheTruthSidecar) {
+  dmoe::test::TempDir dir;
+  const fs::path world = dir / "world", labels = dir / "labels";
+  const auto syn = dmoe::test::run_dmoe("synth --out " + world.string() +
+                                        " --preset mini --seed 1 --resolution 160x90 --progress never");
+  ASSERT_EQ(syn.exit_code, 0) << syn.err;
+
+  std::map<std::string, Json> truth;
+  for (const fs::path& clip : dmoe::dataset::discover_clips(world)) {
+    const fs::path t = clip / "synth_truth.json";
+    ASSERT_TRUE(fs::exists(t)) << t;
+    truth[clip.filename().string()] = Json::parse(dmoe::read_file(t));
+    fs::remove(t);
+  }
+  ASSERT_EQ(truth.size(), 20u);
+
+  dmoe::annotate::AnnotateOptions o;
+  o.data_root = world;
+  o.out = labels;
+  o.progress = 0;
+  const Json s = dmoe::annotate::run_annotate(o);
+  ASSERT_EQ(s["clips_labelled"], 20) << s.dump();
+
+  std::map<std::string, Count> critical, consistent, plain;
+  std::map<std::string, Count> by_maneuver;
+  Count all_consistent, all_plain, all_critical;
+  dmoe::dataset::AnnoReader reader;
+  for (const auto& [name, t] : truth) {
+    const std::string scenario = t["scenario"];
+    const auto cam = dmoe::rules::read_label_file(labels / ("camera_labels/" + name + ".json"));
+    const dmoe::dataset::Clip clip = dmoe::dataset::open_clip(world / name);
+    ASSERT_EQ(cam.size(), clip.frame_count()) << name;
+    std::set<std::string> roles;
+    for (const auto& [role, ids] : t["roles"].items())
+      for (const auto& id : ids) roles.insert(id.get<std::string>());
+    for (const Json& e : t["labels"]) {
+      const std::size_t k = e["frame"].get<std::size_t>();
+      ASSERT_LT(k, cam.size());
+      const std::string want = e["critical_camera"], got = cam[k], m = e["maneuver"];
+      if (names_view(want)) {
+        critical[scenario].add(got == want);
+        all_critical.add(got == want);
+        by_maneuver[m].add(got == want);
+        if (kPaperConsistent.count(m)) {
+          consistent[scenario].add(got == want);
+          all_consistent.add(got == want);
+        }
+      }
+      if (m == "lane_follow" && e["actors"].empty()) {
+        const dmoe::dataset::AnnoFrame f = reader.read(clip.anno_files[k]);
+        bool near = false;
+        for (const auto& b : f.boxes)
+          if (b.cls != dmoe::dataset::BoxClass::kEgoVehicle && roles.count(b.id) && b.distance <= 50.0) near = true;
+        if (!near) {
+          plain[scenario].add(got == "NULL");
+          all_plain.add(got == "NULL");
+        }
+      }
+    }
+  }
+
+  std::printf("\n%-44s %17s %17s %17s\n", "scenario type", "critical (all)", "paper-consistent", "plain -> NULL");
+  std::set<std::string> types;
+  for (const auto& [k, v] : truth) types.insert(v["scenario"].get<std::string>());
+  auto cell = [](const std::map<std::string, Count>& m, const std::string& k) {
+    const auto it = m.find(k);
+    if (it == m.end() || it->second.n == 0) return std::string("-");
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%zu/%zu %5.1f%%", it->second.ok, it->second.n, 100.0 * it->second.rate());
+    return std::string(buf);
+  };
+  for (const auto& ty : types)
+    std::printf("%-44s %17s %17s %17s\n", ty.c_str(), cell(critical, ty).c_str(), cell(consistent, ty).c_str(),
+                cell(plain, ty).c_str());
+  std::printf("%-44s %11zu/%zu %11zu/%zu %11zu/%zu\n", "ALL", all_critical.ok, all_critical.n, all_consistent.ok,
+              all_consistent.n, all_plain.ok, all_plain.n);
+  std::printf("\nper sidecar maneuver (critical frames): agreement\n");
+  for (const auto& [m, c] : by_maneuver)
+    std::printf("  %-40s %4zu/%-4zu %5.1f%%%s\n", m.c_str(), c.ok, c.n, 100.0 * c.rate(),
+                kPaperConsistent.count(m) ? "" : "   (sidecar view differs from the paper's rule; not asserted)");
+  ::testing::Test::RecordProperty("paper_consistent_agreement", std::to_string(all_consistent.rate()));
+  ::testing::Test::RecordProperty("plain_lane_following_null", std::to_string(all_plain.rate()));
+  ::testing::Test::RecordProperty("critical_agreement_all", std::to_string(all_critical.rate()));
+
+  ASSERT_GT(all_consistent.n, 300u);
+  ASSERT_GT(all_plain.n, 200u);
+  EXPECT_GE(all_consistent.rate(), 0.95);
+  EXPECT_GE(all_plain.rate(), 0.95);
+}
+
+}  // namespace
