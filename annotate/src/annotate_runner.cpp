@@ -279,6 +279,7 @@ Json run_annotate(const AnnotateOptions& opt) {
   // Throughput of `workers` cores without contention from other processes.
   prof["frames_per_cpu_s"] = total.cpu > 0 ? static_cast<double>(fresh_frames) / total.cpu : 0.0;
   prof["sync_s"] = sync_s;
+  prof["map_load_s"] = total.map_load;  // thread seconds loading HD maps (once per town), not in split_s
   Json split = {{"read_s", total.read},   {"inflate_s", total.inflate}, {"parse_s", total.parse},
                 {"map_s", total.map},     {"rules_s", total.rules},     {"write_s", total.write}};
   prof["split_s"] = split;

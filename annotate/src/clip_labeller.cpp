@@ -218,7 +218,11 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
       throw Error(ExitCode::kDataErr, clip_dir.string(), "scenario",
                   clip.name ? "unknown scenario type '" + scenario + "'" : "not a clip name: " + clip.name_error);
     std::shared_ptr<const MapEntry> map;
-    if (!town.empty()) map = ctx_.maps->get(town);
+    if (!town.empty()) {
+      const auto t_map = Clock::now();
+      map = ctx_.maps->get(town);
+      t.map_load += since(t_map);
+    }
     if (map && map->status == "error" && ctx_.strict)
       throw Error(ExitCode::kDataErr, map->file, "", "cannot load the HD map: " + map->error);
     const rules::MapContext* map_ctx = map ? map->map.get() : nullptr;

@@ -20,10 +20,11 @@ namespace dmoe::annotate {
 
 struct StageTimes {
   double read = 0, inflate = 0, parse = 0, map = 0, rules = 0, write = 0;
-  double cpu = 0;  // thread CPU time of the clip
+  double cpu = 0;       // thread CPU time of the clip
+  double map_load = 0;  // waiting for / loading the town's HD map (one-off per town)
   void add(const StageTimes& o) {
     read += o.read, inflate += o.inflate, parse += o.parse, map += o.map, rules += o.rules, write += o.write;
-    cpu += o.cpu;
+    cpu += o.cpu, map_load += o.map_load;
   }
   double total() const { return read + inflate + parse + map + rules + write; }
 };

@@ -208,9 +208,10 @@ struct CameraRuleEngine::State {
   // Lateral offset of a world point from the ego lane centre (+ right of the
   // ego heading), using the lane geometry near the point when the map has it;
   // `lane_heading` gets the lane direction there (ego heading convention).
-  double lane_lateral(double wx, double wy, double* lane_heading = nullptr) const {
+  double lane_lateral(double wx, double wy, double* lane_heading = nullptr, bool* on_lane = nullptr) const {
     const Vec2 e = to_ego(wx, wy);
     if (lane_heading) *lane_heading = ego_yaw;
+    if (on_lane) *on_lane = false;
     if (have_lane && map) {
       const double slack = 2.0 * cfg.camera.lane.lane_width;
       const double ahead = std::max(0.0, opposing ? -e.x() : e.x()) + slack;
@@ -218,6 +219,7 @@ struct CameraRuleEngine::State {
       const auto pr = map->project_along(ego_hit.segment_ptr, ego_hit.edge, wx, wy, behind, ahead);
       if (pr && pr->overshoot < 1.0 && pr->distance <= 2.0 * cfg.camera.lane.lane_width) {
         if (lane_heading) *lane_heading = opposing ? wrap_deg(pr->heading_deg + 180.0) : pr->heading_deg;
+        if (on_lane) *on_lane = true;
         return opposing ? -pr->lateral : pr->lateral;
       }
     }
@@ -226,6 +228,7 @@ struct CameraRuleEngine::State {
 
   // Engine state carried across frames.
   CameraRuleEngine::MergeCache* merge_cache = nullptr;  // merge lanes per junction path lane
+  CameraRuleEngine::PlacementCache* placements = nullptr;  // static obstacles' lane offsets
   int* latched_turn = nullptr;                          // junction_turn latch
   std::optional<double> prev_target_off;                // lane_change (c): previous frame's node offset
   double dt = 0.1;                                      // seconds since that frame (10 Hz)
@@ -604,8 +607,27 @@ const Actor* find_obstacle(CameraRuleEngine::State& s, double centre, double x_m
     double lat = approx, half_w = a.half_w;
     if (s.have_lane && s.map) {
       Stopwatch sw(s.measure, s.timing.map_s);
-      double lane_h = s.ego_yaw;
-      lat = s.lane_lateral(a.box->center.x(), a.box->center.y(), &lane_h) - centre;
+      double lane_h = s.ego_yaw, lane_lat = 0;
+      const bool fixed = a.box->is_static_vehicle() || a.box->cls == BoxClass::kTrafficSign;
+      CameraRuleEngine::Placement* pc = nullptr;
+      if (fixed && s.placements) {
+        pc = &(*s.placements)[a.box->id];
+        if (pc->seg != s.ego_hit.segment_ptr || pc->opposing != s.opposing || pc->cx != a.box->center.x() ||
+            pc->cy != a.box->center.y()) {
+          bool on_lane = false;
+          lane_lat = s.lane_lateral(a.box->center.x(), a.box->center.y(), &lane_h, &on_lane);
+          // Cache only a lane-based placement (the ego-frame fallback changes as the ego moves).
+          *pc = on_lane ? CameraRuleEngine::Placement{a.box->center.x(), a.box->center.y(), s.ego_hit.segment_ptr,
+                                                      s.opposing, lane_lat, lane_h}
+                        : CameraRuleEngine::Placement{};
+        } else {
+          lane_lat = pc->lateral;
+          lane_h = pc->heading;
+        }
+      } else {
+        lane_lat = s.lane_lateral(a.box->center.x(), a.box->center.y(), &lane_h);
+      }
+      lat = lane_lat - centre;
       // The footprint across the lane at the obstacle (on a curve the ego heading differs).
       const double ry = (finite_or(a.box->rotation.z(), 0.0) - lane_h) * kRad;
       half_w = std::fabs(a.box->extent.y() * std::cos(ry)) + std::fabs(a.box->extent.x() * std::sin(ry));
@@ -774,6 +796,7 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
   const double map_before = timing_.map_s;
   State s(cfg_, map_, frame, timing_, measure_);
   s.merge_cache = &merge_cache_;
+  s.placements = &placement_cache_;
   s.latched_turn = &latched_turn_;
   s.prev_target_off = prev_target_off_;
   if (!results_.empty()) s.dt = 0.1 * std::max(1, r.frame - prev_index_);  // 10 Hz (bench2drive-format.md §1.3)
@@ -863,6 +886,7 @@ std::vector<FrameResult> CameraRuleEngine::finish() {
   latched_turn_ = 0;
   prev_target_off_.reset();
   merge_cache_.clear();
+  placement_cache_.clear();
   return out;
 }
 

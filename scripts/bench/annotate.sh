@@ -36,7 +36,7 @@ if [ -z "${DATA:-}" ]; then
   DATA="$TMP/data"
   if "$DMOE" --help 2>/dev/null | grep -qE "^  synth "; then
     echo "data: dmoe synth --preset small --seed 1" >&2
-    "$DMOE" synth --out "$DATA" --preset small --seed 1 >/dev/null
+    "$DMOE" synth --out "$DATA" --preset small --seed 1 --resolution 160x90 --progress never >/dev/null
   else
     echo "data: stand-in ($CLIPS clips x $FRAMES frames from the real frame; dmoe synth not in this build)" >&2
     "$PY" - "$FRAME" "$DATA" "$CLIPS" "$FRAMES" <<'PYEOF'
@@ -113,7 +113,7 @@ s = prof["split_s"]
 tot = sum(s.values())
 print(f"dmoe annotate, 2 workers: {prof['frames']} frames in {prof['wall_s']:.2f} s = {fps:,.0f} frames/s "
       f"(CPU {prof['cpu_s']:.2f} s: {2 * prof['frames_per_cpu_s']:,.0f} frames/s on 2 uncontended cores; "
-      f"final sync {prof['sync_s']:.3f} s)")
+      f"final sync {prof['sync_s']:.3f} s, HD-map loading {prof['map_load_s']:.2f} thread-s)")
 print("  split (thread seconds, share):")
 for k, v in s.items():
     print(f"    {k[:-2]:8s} {v:8.3f} s  {100 * v / tot:5.1f}%  {1e6 * v / max(1, prof['frames']):7.1f} us/frame")
@@ -122,6 +122,8 @@ extra = s["map_s"] + s["rules_s"] + s["write_s"]
 print(f"python single process: {py['frames']} frames in {py['seconds']:.2f} s = {py['frames_per_s']:,.0f} frames/s")
 print(f"ingest floor (anno_ingest_bench BM_AnnoReaderRead, 1 core): {ing_us:.1f} us/frame = "
       f"{2e6 / ing_us:,.0f} frames/s on 2 cores")
+steady = prof["frames"] / max(1e-9, prof["wall_s"] - prof["sync_s"] - prof["map_load_s"] / prof["workers"])
+print(f"steady state (without the one-off HD-map loading and final sync): {steady:,.0f} frames/s")
 r_py = fps / py["frames_per_s"]
 r_extra = extra / ingest if ingest > 0 else 0
 ok = [fps >= 5000, r_py >= 5, r_extra <= 0.30]

@@ -126,6 +126,15 @@ class CameraRuleEngine {
     int side = 0;                                // -1 left, +1 right of the path
   };
   using MergeCache = std::unordered_map<const dataset::LaneSegment*, MergeLane>;
+  // Lane-relative placement of a static obstacle (parked vehicle, prop): it does
+  // not move, so it is computed once per ego lane segment.
+  struct Placement {
+    double cx = 0, cy = 0;                        // the obstacle centre it was computed for
+    const dataset::LaneSegment* seg = nullptr;    // the ego lane segment it was computed on
+    bool opposing = false;
+    double lateral = 0, heading = 0;
+  };
+  using PlacementCache = std::unordered_map<std::string, Placement>;
 
  private:
   const RulesConfig& cfg_;
@@ -139,6 +148,7 @@ class CameraRuleEngine {
   std::vector<FrameResult> results_;
   EngineTiming timing_;
   MergeCache merge_cache_;                // joining lane per junction path lane (a function of the map only)
+  PlacementCache placement_cache_;
   int latched_turn_ = 0;                   // junction_turn latch: -1 left, +1 right, 0 none
   std::optional<double> prev_target_off_;  // lane_change (c): last frame's route-node offset
   int prev_index_ = 0;
