@@ -40,8 +40,11 @@ Json scheme_list(const std::vector<rules::SkillScheme>& v) {
 
 // The manifest from the header fields and the sorted clip records: the same
 // function for a single run, a shard and a merge, so the bytes agree.
-Json build_manifest(const Json& head, std::vector<Json> records, std::vector<Json> skipped, const Json* shard) {
-  auto by_clip = [](const Json& a, const Json& b) { return a["clip"].get<std::string>() < b["clip"].get<std::string>(); };
+Json build_manifest(const Json& head, std::vector<Json> records, std::vector<Json> skipped,
+                    const Json* shard) {
+  auto by_clip = [](const Json& a, const Json& b) {
+    return a["clip"].get<std::string>() < b["clip"].get<std::string>();
+  };
   std::sort(records.begin(), records.end(), by_clip);
   std::sort(skipped.begin(), skipped.end(), by_clip);
   Json m = Json::object();
@@ -117,9 +120,11 @@ Json run_annotate(const AnnotateOptions& opt) {
                 fmt::format("must be in [0, {}), got {}", opt.num_shards, opt.shard_index));
   if (opt.workers < 0) throw Error(ExitCode::kUsage, "", "--workers", "must be >= 0");
   std::error_code ec;
-  if (!fs::is_directory(opt.data_root, ec)) throw_no_input(opt.data_root.string(), "no such data root folder");
+  if (!fs::is_directory(opt.data_root, ec))
+    throw_no_input(opt.data_root.string(), "no such data root folder");
 
-  const rules::RulesConfig cfg = opt.config.empty() ? rules::RulesConfig::defaults() : rules::load_rules_config(opt.config);
+  const rules::RulesConfig cfg =
+      opt.config.empty() ? rules::RulesConfig::defaults() : rules::load_rules_config(opt.config);
   RunContext ctx;
   ctx.config = &cfg;
   ctx.config_hash = rules::config_hash(cfg);
@@ -137,7 +142,8 @@ Json run_annotate(const AnnotateOptions& opt) {
 
   fs::path maps_dir = opt.maps;
   if (maps_dir.empty() && fs::is_directory(opt.data_root / "maps", ec)) maps_dir = opt.data_root / "maps";
-  if (!opt.maps.empty() && !fs::is_directory(opt.maps, ec)) throw_no_input(opt.maps.string(), "no such maps folder");
+  if (!opt.maps.empty() && !fs::is_directory(opt.maps, ec))
+    throw_no_input(opt.maps.string(), "no such maps folder");
   MapCache maps(maps_dir, opt.max_maps);
   ctx.maps = &maps;
 
@@ -151,15 +157,17 @@ Json run_annotate(const AnnotateOptions& opt) {
       if (shard_of(k, opt.num_shards) != opt.shard_index) continue;
       const std::string name = all[k].filename().string();
       if (!names.insert(name).second) {
-        skipped.push_back({{"clip", name},
-                           {"reason", "duplicate clip folder name: " + relative_message(all[k].string(), opt.data_root)}});
+        skipped.push_back(
+            {{"clip", name},
+             {"reason", "duplicate clip folder name: " + relative_message(all[k].string(), opt.data_root)}});
         continue;
       }
       mine.push_back(all[k]);
     }
   }
 
-  for (const char* d : {"camera_labels", "scenario_labels", "provenance"}) fs::create_directories(opt.out / d, ec);
+  for (const char* d : {"camera_labels", "scenario_labels", "provenance"})
+    fs::create_directories(opt.out / d, ec);
   for (auto s : ctx.schemes) fs::create_directories(opt.out / "skill_labels" / rules::scheme_name(s), ec);
   if (!fs::is_directory(opt.out / "provenance", ec))
     throw Error(ExitCode::kCantCreate, opt.out.string(), "", "cannot create the output folders");
@@ -169,12 +177,15 @@ Json run_annotate(const AnnotateOptions& opt) {
   std::vector<std::string> towns(mine.size());
   for (std::size_t i = 0; i < mine.size(); ++i) {
     order[i] = i;
-    if (const auto n = dataset::try_parse_clip_name(mine[i].filename().string(), dataset::ParseMode::kTolerant))
+    if (const auto n =
+            dataset::try_parse_clip_name(mine[i].filename().string(), dataset::ParseMode::kTolerant))
       towns[i] = n->town;
   }
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return towns[a] < towns[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return towns[a] < towns[b]; });
 
-  int workers = opt.workers > 0 ? opt.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int workers =
+      opt.workers > 0 ? opt.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   workers = std::max(1, std::min<int>(workers, static_cast<int>(std::max<std::size_t>(1, mine.size()))));
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   const bool progress = opt.progress < 0 ? tty : opt.progress > 0;
@@ -208,9 +219,11 @@ Json run_annotate(const AnnotateOptions& opt) {
         if (done == mine.size() || el - last_print >= (tty ? 0.2 : 10.0)) {
           last_print = el;
           const double rate = el > 0 ? static_cast<double>(done_frames) / el : 0.0;
-          const double eta = done > 0 ? el / static_cast<double>(done) * static_cast<double>(mine.size() - done) : -1;
-          std::fprintf(stderr, "%sannotate: %zu/%zu clips, %zu frames, %.0f frames/s, ETA %s%s", tty ? "\r" : "",
-                       done, mine.size(), done_frames, rate, fmt_eta(eta).c_str(), tty ? "   " : "\n");
+          const double eta =
+              done > 0 ? el / static_cast<double>(done) * static_cast<double>(mine.size() - done) : -1;
+          std::fprintf(stderr, "%sannotate: %zu/%zu clips, %zu frames, %.0f frames/s, ETA %s%s",
+                       tty ? "\r" : "", done, mine.size(), done_frames, rate, fmt_eta(eta).c_str(),
+                       tty ? "   " : "\n");
           if (tty && done == mine.size()) std::fputc('\n', stderr);
           std::fflush(stderr);
         }
@@ -280,8 +293,8 @@ Json run_annotate(const AnnotateOptions& opt) {
   prof["frames_per_cpu_s"] = total.cpu > 0 ? static_cast<double>(fresh_frames) / total.cpu : 0.0;
   prof["sync_s"] = sync_s;
   prof["map_load_s"] = total.map_load;  // thread seconds loading HD maps (once per town), not in split_s
-  Json split = {{"read_s", total.read},   {"inflate_s", total.inflate}, {"parse_s", total.parse},
-                {"map_s", total.map},     {"rules_s", total.rules},     {"write_s", total.write}};
+  Json split = {{"read_s", total.read}, {"inflate_s", total.inflate}, {"parse_s", total.parse},
+                {"map_s", total.map},   {"rules_s", total.rules},     {"write_s", total.write}};
   prof["split_s"] = split;
   Json share = Json::object();
   for (auto it = split.begin(); it != split.end(); ++it)
@@ -314,7 +327,8 @@ Json merge_manifests(const fs::path& dir) {
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string n = e.path().filename().string();
-    if (n.rfind("manifest.shard-", 0) == 0 && n.size() > 5 && n.substr(n.size() - 5) == ".json") files.push_back(e.path());
+    if (n.rfind("manifest.shard-", 0) == 0 && n.size() > 5 && n.substr(n.size() - 5) == ".json")
+      files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
   if (files.empty()) throw_no_input(dir.string(), "no manifest.shard-*.json files to merge");
@@ -346,7 +360,8 @@ Json merge_manifests(const fs::path& dir) {
         throw_data_error(f.string(), "tool_version", "differs from the other shards");
       if (h["config"]["hash"] != head["config"]["hash"])
         throw_data_error(f.string(), "config.hash", "differs from the other shards (different rules config)");
-      if (h["schemes"] != head["schemes"]) throw_data_error(f.string(), "schemes", "differs from the other shards");
+      if (h["schemes"] != head["schemes"])
+        throw_data_error(f.string(), "schemes", "differs from the other shards");
       if (c != count) throw_data_error(f.string(), "shard.count", "differs from the other shards");
     }
     if (i < 0 || i >= count || !seen.insert(i).second)
@@ -358,7 +373,8 @@ Json merge_manifests(const fs::path& dir) {
     std::string missing;
     for (int i = 0; i < count; ++i)
       if (!seen.count(i)) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
-    throw_data_error(dir.string(), "shards", fmt::format("{} of {} shards present; missing: {}", seen.size(), count, missing));
+    throw_data_error(dir.string(), "shards",
+                     fmt::format("{} of {} shards present; missing: {}", seen.size(), count, missing));
   }
   const Json manifest = build_manifest(head, records, skipped, nullptr);
   write_file_atomic(dir / "manifest.json", manifest.dump(2) + "\n");

@@ -25,7 +25,8 @@ bool env_int(const char* name, int& out) {
 }  // namespace
 
 void register_cli(CLI::App& root) {
-  auto* app = root.add_subcommand("annotate", "Label Bench2Drive clips for the DriveMoE routers (camera view + skill)");
+  auto* app = root.add_subcommand("annotate",
+                                  "Label Bench2Drive clips for the DriveMoE routers (camera view + skill)");
   auto opt = std::make_shared<AnnotateOptions>();
   auto data_root = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
@@ -44,18 +45,21 @@ void register_cli(CLI::App& root) {
   app->add_option("--out,-o", *out, "output folder LABELS");
   app->add_option("--maps", *maps, "folder of TownXX_HD_map.npz (default: DATA_ROOT/maps when present)");
   app->add_option("--config", *config, "rules config YAML (default: the built-in rules_v1)");
-  app->add_option("--schemes", *schemes,
-                  "skill schemes written under skill_labels/ (b2d5 drivemoe6 drivemoe7 scenario13 scenario44; "
-                  "default: b2d5 drivemoe6 scenario13 scenario44; 'none' for none; drivemoe7 is always in "
-                  "scenario_labels/)")
+  app->add_option(
+         "--schemes", *schemes,
+         "skill schemes written under skill_labels/ (b2d5 drivemoe6 drivemoe7 scenario13 scenario44; "
+         "default: b2d5 drivemoe6 scenario13 scenario44; 'none' for none; drivemoe7 is always in "
+         "scenario_labels/)")
       ->delimiter(',');
   app->add_option("--workers,-j", opt->workers, "parallel clips (default: all cores)");
   app->add_flag("--strict", opt->strict, "stop at the first bad clip or unknown scenario (exit 65)");
-  app->add_option("--num-shards", *num_shards, "split the clips into N shards (default: $SLURM_ARRAY_TASK_COUNT or 1)");
+  app->add_option("--num-shards", *num_shards,
+                  "split the clips into N shards (default: $SLURM_ARRAY_TASK_COUNT or 1)");
   app->add_option("--shard-index", *shard_index,
                   "label shard I of N (default: $SLURM_ARRAY_TASK_ID - $SLURM_ARRAY_TASK_MIN, or 0)");
   app->add_flag("--force", opt->force, "relabel clips whose outputs already exist with the same config hash");
-  app->add_option("--profile", *profile, "write the timing split (read/inflate/parse/map/rules/write) as JSON here");
+  app->add_option("--profile", *profile,
+                  "write the timing split (read/inflate/parse/map/rules/write) as JSON here");
   app->add_flag("--progress", *progress, "progress lines on stderr even when it is not a terminal");
   app->add_flag("--no-progress", *no_progress, "no progress output");
   app->add_flag("--no-provenance", *no_provenance, "write only the header line of provenance/<clip>.jsonl");
@@ -73,12 +77,13 @@ void register_cli(CLI::App& root) {
   merge->add_flag("--compact", *compact, "print the summary as one line of JSON");
   merge->callback([merge_dir, compact] { cli::print_json(merge_manifests(*merge_dir), !*compact); });
 
-  cli::add_examples(*app, {
-                              "dmoe annotate DATA --out LABELS",
-                              "dmoe annotate DATA --out LABELS --maps DATA/maps --config rules/config/rules_v1.yaml",
-                              "dmoe annotate DATA --out LABELS --num-shards 8 --shard-index 3 --workers 16",
-                              "dmoe annotate merge LABELS",
-                          });
+  cli::add_examples(
+      *app, {
+                "dmoe annotate DATA --out LABELS",
+                "dmoe annotate DATA --out LABELS --maps DATA/maps --config rules/config/rules_v1.yaml",
+                "dmoe annotate DATA --out LABELS --num-shards 8 --shard-index 3 --workers 16",
+                "dmoe annotate merge LABELS",
+            });
 
   app->callback([=] {
     if (merge->parsed()) return;
@@ -99,8 +104,9 @@ void register_cli(CLI::App& root) {
         if (s == "none") continue;
         const auto k = rules::scheme_from_name(s);
         if (!k)
-          throw Error(ExitCode::kUsage, "", "--schemes",
-                      "unknown scheme '" + s + "' (b2d5, drivemoe6, drivemoe7, scenario13, scenario44, none)");
+          throw Error(
+              ExitCode::kUsage, "", "--schemes",
+              "unknown scheme '" + s + "' (b2d5, drivemoe6, drivemoe7, scenario13, scenario44, none)");
         o.schemes.push_back(*k);
       }
     }

@@ -57,9 +57,10 @@ void append_escaped(std::string& out, std::string_view s) {
 // One provenance line (compact JSON, fixed number formats: byte-stable).
 void append_frame_line(std::string& out, std::size_t i, const rules::FrameResult& r, std::string_view skill) {
   auto it = std::back_inserter(out);
-  fmt::format_to(it, "{{\"i\":{},\"frame\":{},\"label\":\"{}\",\"raw\":\"{}\",\"rule\":\"{}\",\"reason\":\"{}\"", i,
-                 r.frame, rules::camera_label_name(r.label), rules::camera_label_name(r.raw), rules::rule_name(r.rule),
-                 r.reason);
+  fmt::format_to(it,
+                 "{{\"i\":{},\"frame\":{},\"label\":\"{}\",\"raw\":\"{}\",\"rule\":\"{}\",\"reason\":\"{}\"",
+                 i, r.frame, rules::camera_label_name(r.label), rules::camera_label_name(r.raw),
+                 rules::rule_name(r.rule), r.reason);
   if (*r.smoothing) fmt::format_to(it, ",\"smoothing\":\"{}\"", r.smoothing);
   out += ",\"skill\":";
   append_escaped(out, skill);
@@ -99,8 +100,10 @@ void append_frame_line(std::string& out, std::size_t i, const rules::FrameResult
     if (e.distance) sep(), fmt::format_to(it, "\"distance\":{:.2f}", *e.distance);
     if (e.x && e.y) sep(), fmt::format_to(it, "\"ego_xy\":[{:.2f},{:.2f}]", *e.x, *e.y);
     if (e.bearing) sep(), fmt::format_to(it, "\"bearing\":{:.1f}", *e.bearing);
-    if (e.target_lane) sep(), fmt::format_to(it, "\"target_lane\":[{},{}]", e.target_lane->road, e.target_lane->lane);
-    if (e.merge_x && e.merge_y) sep(), fmt::format_to(it, "\"merge_point\":[{:.2f},{:.2f}]", *e.merge_x, *e.merge_y);
+    if (e.target_lane)
+      sep(), fmt::format_to(it, "\"target_lane\":[{},{}]", e.target_lane->road, e.target_lane->lane);
+    if (e.merge_x && e.merge_y)
+      sep(), fmt::format_to(it, "\"merge_point\":[{:.2f},{:.2f}]", *e.merge_x, *e.merge_y);
     if (e.side) sep(), fmt::format_to(it, "\"side\":\"{}\"", e.side < 0 ? "left" : "right");
     if (*e.direction) sep(), fmt::format_to(it, "\"direction\":\"{}\"", e.direction);
     if (*e.camera) sep(), fmt::format_to(it, "\"camera\":\"{}\"", e.camera);
@@ -152,8 +155,8 @@ void ClipLabeller::read_frame(const fs::path& p, StageTimes& t) {
   t.inflate += std::chrono::duration<double>(t2 - t1).count();
   try {
     doc_.reparse(std::move(text_), source);
-    dataset::anno_frame_from_json(doc_.root(), source, dataset::anno_index_from_filename(p.filename().native()),
-                                  frame_);
+    dataset::anno_frame_from_json(doc_.root(), source,
+                                  dataset::anno_index_from_filename(p.filename().native()), frame_);
   } catch (...) {
     text_ = doc_.release_text();
     throw;
@@ -174,7 +177,8 @@ bool ClipLabeller::try_reuse(const std::string& name, ClipOutcome& out) const {
     return false;
   }
   if (!h.is_object() || h.value("format", "") != "dmoe-annotate-provenance" ||
-      h.value("config_hash", "") != ctx_.config_hash || h.value("tool_version", "") != std::string(version()) ||
+      h.value("config_hash", "") != ctx_.config_hash ||
+      h.value("tool_version", "") != std::string(version()) ||
       h.value("schemes", cli::Json()) != scheme_names(ctx_.schemes) || !h.contains("record"))
     return false;
   // Every output must be there with the size recorded when it was written (a
@@ -213,10 +217,12 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
     const std::string scenario = clip.name ? clip.name->scenario : std::string();
     const std::string town = clip.name ? clip.name->town : std::string();
     const auto canonical = dataset::canonical_scenario_type(scenario);
-    const char* scenario_status = !canonical ? "unknown" : (*canonical == dataset::kNoScenario ? "no_scenario" : "known");
+    const char* scenario_status =
+        !canonical ? "unknown" : (*canonical == dataset::kNoScenario ? "no_scenario" : "known");
     if (!canonical && ctx_.strict)
-      throw Error(ExitCode::kDataErr, clip_dir.string(), "scenario",
-                  clip.name ? "unknown scenario type '" + scenario + "'" : "not a clip name: " + clip.name_error);
+      throw Error(
+          ExitCode::kDataErr, clip_dir.string(), "scenario",
+          clip.name ? "unknown scenario type '" + scenario + "'" : "not a clip name: " + clip.name_error);
     std::shared_ptr<const MapEntry> map;
     if (!town.empty()) {
       const auto t_map = Clock::now();
@@ -330,11 +336,13 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
     mp["frames_on_lane"] = with_lane;
     rec["map"] = mp;
     cli::Json cc = cli::Json::object();
-    for (CameraLabel l : rules::kAllCameraLabels) cc[rules::camera_label_name(l)] = cam_counts[static_cast<std::size_t>(l)];
+    for (CameraLabel l : rules::kAllCameraLabels)
+      cc[rules::camera_label_name(l)] = cam_counts[static_cast<std::size_t>(l)];
     rec["camera"] = cc;
     cli::Json rc = cli::Json::object();
     rc["none"] = rule_counts[0];
-    for (rules::RuleId r : rules::kAllRules) rc[rules::rule_name(r)] = rule_counts[static_cast<std::size_t>(r)];
+    for (rules::RuleId r : rules::kAllRules)
+      rc[rules::rule_name(r)] = rule_counts[static_cast<std::size_t>(r)];
     rc["smoothed"] = smoothed;
     rec["rules"] = rc;
     cli::Json sc = cli::Json::object();

@@ -7,7 +7,8 @@
 
 namespace dmoe::annotate {
 
-MapCache::MapCache(std::filesystem::path dir, int max_maps) : dir_(std::move(dir)), max_maps_(std::max(1, max_maps)) {}
+MapCache::MapCache(std::filesystem::path dir, int max_maps)
+    : dir_(std::move(dir)), max_maps_(std::max(1, max_maps)) {}
 
 std::shared_ptr<const MapEntry> MapCache::load(const std::string& town) const {
   auto e = std::make_shared<MapEntry>();

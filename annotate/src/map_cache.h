@@ -15,9 +15,9 @@ namespace dmoe::annotate {
 
 struct MapEntry {
   std::string town;
-  std::string file;    // file name, e.g. "Town03_HD_map.npz"
-  std::string status;  // "loaded" | "missing" | "error" | "no_maps_dir"
-  std::string error;   // for "error"
+  std::string file;                              // file name, e.g. "Town03_HD_map.npz"
+  std::string status;                            // "loaded" | "missing" | "error" | "no_maps_dir"
+  std::string error;                             // for "error"
   std::shared_ptr<const rules::MapContext> map;  // set when loaded
 };
 

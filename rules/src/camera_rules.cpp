@@ -36,8 +36,8 @@ bool id_less(const std::string& a, const std::string& b) {
   return a < b;
 }
 
-const std::array<std::string_view, 6> kCameraNames = {"CAM_FRONT",     "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
-                                                      "CAM_BACK",      "CAM_BACK_LEFT",  "CAM_BACK_RIGHT"};
+const std::array<std::string_view, 6> kCameraNames = {"CAM_FRONT", "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
+                                                      "CAM_BACK",  "CAM_BACK_LEFT",  "CAM_BACK_RIGHT"};
 
 std::optional<CameraLabel> label_of_camera(std::string_view name) {
   if (name == "CAM_FRONT") return std::nullopt;
@@ -133,9 +133,9 @@ class Stopwatch {
 
 struct Actor {
   const BoundingBox* box;
-  double x, y, d;    // ego frame (centre), distance
-  double rel_yaw;    // actor yaw - ego yaw, deg in (-180, 180]
-  double half_w;     // lateral half-extent of the footprint in the ego frame
+  double x, y, d;  // ego frame (centre), distance
+  double rel_yaw;  // actor yaw - ego yaw, deg in (-180, 180]
+  double half_w;   // lateral half-extent of the footprint in the ego frame
 };
 
 struct Neighbour {
@@ -227,12 +227,12 @@ struct CameraRuleEngine::State {
   }
 
   // Engine state carried across frames.
-  CameraRuleEngine::MergeCache* merge_cache = nullptr;  // merge lanes per junction path lane
+  CameraRuleEngine::MergeCache* merge_cache = nullptr;     // merge lanes per junction path lane
   CameraRuleEngine::PlacementCache* placements = nullptr;  // static obstacles' lane offsets
-  int* latched_turn = nullptr;                          // junction_turn latch
-  std::optional<double> prev_target_off;                // lane_change (c): previous frame's node offset
-  double dt = 0.1;                                      // seconds since that frame (10 Hz)
-  std::optional<double> target_off;                     // this frame's (for the next)
+  int* latched_turn = nullptr;                             // junction_turn latch
+  std::optional<double> prev_target_off;                   // lane_change (c): previous frame's node offset
+  double dt = 0.1;                                         // seconds since that frame (10 Hz)
+  std::optional<double> target_off;                        // this frame's (for the next)
 };
 
 namespace {
@@ -381,7 +381,8 @@ RuleOutcome rule_turn(CameraRuleEngine::State& s, Evidence& ev) {
   const char* reason = "turn_in_junction";
   if (!is_turn(cmd)) {
     // The near route node leaves the turn before the ego does: inside the junction, keep the last turn.
-    if (!(o.latch_in_junction && in_j && latch != 0)) return not_fired(RuleId::kJunctionTurn, "no_turn_command");
+    if (!(o.latch_in_junction && in_j && latch != 0))
+      return not_fired(RuleId::kJunctionTurn, "no_turn_command");
     cmd = latch < 0 ? Command::kLeft : Command::kRight;
     reason = "turn_in_junction_latched";
   }
@@ -465,7 +466,8 @@ RuleOutcome rule_merge(CameraRuleEngine::State& s, bool merge_scenario, Evidence
           Stopwatch sw(s.measure, s.timing.map_s);
           const dataset::MapPoint& a0 = path->points.front();
           near = s.map->index().lanes_within(a0.x, a0.y, o.search_radius);
-          for (LaneHit& h : s.map->index().lanes_within(path->points.back().x, path->points.back().y, o.search_radius)) {
+          for (LaneHit& h :
+               s.map->index().lanes_within(path->points.back().x, path->points.back().y, o.search_radius)) {
             bool dup = false;
             for (const LaneHit& k : near) dup = dup || k.segment_ptr == h.segment_ptr;
             if (!dup) near.push_back(std::move(h));
@@ -486,7 +488,8 @@ RuleOutcome rule_merge(CameraRuleEngine::State& s, bool merge_scenario, Evidence
           const auto& q = seg->points;
           const std::size_t qa = merges ? q.size() - 2 : 0, pa = merges ? pp.size() - 2 : 0;
           const double hq = std::atan2(q[qa + 1].y - q[qa].y, q[qa + 1].x - q[qa].x) / kRad;
-          const double hp = pp.size() >= 2 ? std::atan2(pp[pa + 1].y - pp[pa].y, pp[pa + 1].x - pp[pa].x) / kRad : hq;
+          const double hp =
+              pp.size() >= 2 ? std::atan2(pp[pa + 1].y - pp[pa].y, pp[pa + 1].x - pp[pa].x) / kRad : hq;
           if (LaneIndex::heading_difference_deg(hq, hp) > o.same_heading_tolerance) continue;
           const dataset::MapPoint& m = merges ? q.back() : q.front();
           const dataset::MapPoint& pm = merges ? pp.back() : pp.front();
@@ -509,7 +512,8 @@ RuleOutcome rule_merge(CameraRuleEngine::State& s, bool merge_scenario, Evidence
             return i;
           };
           const std::size_t iq = walk(q, merges), ip = walk(pp, merges);
-          const std::size_t ip2 = std::min(ip + 1, pp.size() - 1), ip1 = ip2 == ip ? (ip > 0 ? ip - 1 : ip) : ip;
+          const std::size_t ip2 = std::min(ip + 1, pp.size() - 1),
+                            ip1 = ip2 == ip ? (ip > 0 ? ip - 1 : ip) : ip;
           const double dx = pp[ip2].x - pp[ip1].x, dy = pp[ip2].y - pp[ip1].y;
           const double ex = q[iq].x - pp[ip].x, ey = q[iq].y - pp[ip].y;
           ml.side = (dx * ey - dy * ex) < 0 ? -1 : 1;
@@ -593,8 +597,8 @@ bool light_not_green(const CameraRuleEngine::State& s) {
 
 // Obstacles whose footprint overlaps the corridor of the lane at lateral
 // `centre` (relative to the ego lane centre) between x_min and x_max.
-const Actor* find_obstacle(CameraRuleEngine::State& s, double centre, double x_min, double x_max, bool queue_check,
-                           const char** why) {
+const Actor* find_obstacle(CameraRuleEngine::State& s, double centre, double x_min, double x_max,
+                           bool queue_check, const char** why) {
   const LaneChangeOptions& o = s.cfg.camera.lane_change;
   const Actor* best = nullptr;
   for (const Actor& a : s.actors) {
@@ -617,9 +621,10 @@ const Actor* find_obstacle(CameraRuleEngine::State& s, double centre, double x_m
           bool on_lane = false;
           lane_lat = s.lane_lateral(a.box->center.x(), a.box->center.y(), &lane_h, &on_lane);
           // Cache only a lane-based placement (the ego-frame fallback changes as the ego moves).
-          *pc = on_lane ? CameraRuleEngine::Placement{a.box->center.x(), a.box->center.y(), s.ego_hit.segment_ptr,
-                                                      s.opposing, lane_lat, lane_h}
-                        : CameraRuleEngine::Placement{};
+          *pc = on_lane
+                    ? CameraRuleEngine::Placement{a.box->center.x(), a.box->center.y(), s.ego_hit.segment_ptr,
+                                                  s.opposing,        lane_lat,          lane_h}
+                    : CameraRuleEngine::Placement{};
         } else {
           lane_lat = pc->lateral;
           lane_h = pc->heading;
@@ -670,7 +675,8 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
   const char* why = "no_lane_change";
 
   // (a) the route's lane-change command.
-  if (o.use_command && (s.f.command_near == Command::kChangeLaneLeft || s.f.command_near == Command::kChangeLaneRight)) {
+  if (o.use_command &&
+      (s.f.command_near == Command::kChangeLaneLeft || s.f.command_near == Command::kChangeLaneRight)) {
     side = s.f.command_near == Command::kChangeLaneLeft ? -1 : 1;
     reason = "change_lane_command";
     set_dir(side);
@@ -701,7 +707,8 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
       ev.x = node.x();
       ev.y = node.y();
       const double centre = off + s.ego_lat;  // the target lane centre, relative to the ego lane centre
-      const Actor* block = find_obstacle(s, centre, -o.return_clear_behind, o.return_clear_ahead, false, nullptr);
+      const Actor* block =
+          find_obstacle(s, centre, -o.return_clear_behind, o.return_clear_ahead, false, nullptr);
       // Moving towards the target lane: heading relative to the lane (map), or the
       // offset shrinking since the last frame (no map). An ego on no driving
       // lane of the map or beside its lane (e.g. a parking spot) counts as moving.
@@ -749,13 +756,15 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
 bool hazard_ahead(const CameraRuleEngine::State& s) {
   const ActivePartOptions& a = s.cfg.skills.active_part;
   for (const Actor& x : s.actors) {
-    if (x.x <= 0 || x.x > a.hazard_distance || std::fabs(x.y) - x.half_w > a.hazard_corridor_half_width) continue;
+    if (x.x <= 0 || x.x > a.hazard_distance || std::fabs(x.y) - x.half_w > a.hazard_corridor_half_width)
+      continue;
     const BoundingBox& b = *x.box;
     if (b.cls == BoxClass::kWalker) return true;
     if (b.cls != BoxClass::kVehicle) continue;
     // A vehicle crossing or turning across the ego's path, or stopped in it.
     if (std::fabs(x.rel_yaw) >= a.hazard_crossing_angle) return true;
-    if (finite_or(b.speed, 0.0) < s.cfg.camera.lane_change.obstacle_max_speed && !b.is_static_vehicle()) return true;
+    if (finite_or(b.speed, 0.0) < s.cfg.camera.lane_change.obstacle_max_speed && !b.is_static_vehicle())
+      return true;
   }
   return false;
 }
@@ -775,8 +784,8 @@ bool traffic_control(const CameraRuleEngine::State& s) {
 
 }  // namespace
 
-CameraRuleEngine::CameraRuleEngine(const RulesConfig& config, const MapContext* map, std::string_view scenario,
-                                   bool measure_time)
+CameraRuleEngine::CameraRuleEngine(const RulesConfig& config, const MapContext* map,
+                                   std::string_view scenario, bool measure_time)
     : cfg_(config), map_(map), measure_(measure_time) {
   if (const auto c = dataset::canonical_scenario_type(scenario)) {
     const auto& list = cfg_.camera.merge_cut_in.scenarios;
@@ -799,7 +808,8 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
   s.placements = &placement_cache_;
   s.latched_turn = &latched_turn_;
   s.prev_target_off = prev_target_off_;
-  if (!results_.empty()) s.dt = 0.1 * std::max(1, r.frame - prev_index_);  // 10 Hz (bench2drive-format.md §1.3)
+  if (!results_.empty())
+    s.dt = 0.1 * std::max(1, r.frame - prev_index_);  // 10 Hz (bench2drive-format.md §1.3)
   compute_ego(s);
   compute_lane(s);
   if (!s.have_lane) {
@@ -819,7 +829,8 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
   }
   r.map = s.have_lane;
   r.rig_fallback = s.cams.fallback;
-  r.ego_lane = s.have_lane ? std::optional<dataset::LaneKey>(s.ego_hit.lane) : std::optional<dataset::LaneKey>(s.box_lane);
+  r.ego_lane = s.have_lane ? std::optional<dataset::LaneKey>(s.ego_hit.lane)
+                           : std::optional<dataset::LaneKey>(s.box_lane);
   r.ego_opposing = s.opposing;
 
   // Every enabled rule, in priority order.
@@ -828,20 +839,38 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
     const RuleId id = cfg_.camera.priority[i];
     RuleOutcome o;
     switch (id) {
-      case RuleId::kEmergencyVehicle: o = rule_emergency(s, evs[i]); break;
-      case RuleId::kJunctionTurn: o = rule_turn(s, evs[i]); break;
-      case RuleId::kMergeCutIn: o = rule_merge(s, merge_scenario_, evs[i]); break;
-      case RuleId::kLaneChange: o = rule_lane_change(s, evs[i]); break;
-      case RuleId::kNone: break;
+      case RuleId::kEmergencyVehicle:
+        o = rule_emergency(s, evs[i]);
+        break;
+      case RuleId::kJunctionTurn:
+        o = rule_turn(s, evs[i]);
+        break;
+      case RuleId::kMergeCutIn:
+        o = rule_merge(s, merge_scenario_, evs[i]);
+        break;
+      case RuleId::kLaneChange:
+        o = rule_lane_change(s, evs[i]);
+        break;
+      case RuleId::kNone:
+        break;
     }
     r.considered[r.considered_count++] = o;
     if (o.fired) {
       switch (id) {
-        case RuleId::kEmergencyVehicle: r.triggers.set(static_cast<std::size_t>(Trigger::kEmergencyVehicle)); break;
-        case RuleId::kJunctionTurn: r.triggers.set(static_cast<std::size_t>(Trigger::kJunctionTurn)); break;
-        case RuleId::kMergeCutIn: r.triggers.set(static_cast<std::size_t>(Trigger::kMergeCutIn)); break;
-        case RuleId::kLaneChange: r.triggers.set(static_cast<std::size_t>(Trigger::kLaneChange)); break;
-        case RuleId::kNone: break;
+        case RuleId::kEmergencyVehicle:
+          r.triggers.set(static_cast<std::size_t>(Trigger::kEmergencyVehicle));
+          break;
+        case RuleId::kJunctionTurn:
+          r.triggers.set(static_cast<std::size_t>(Trigger::kJunctionTurn));
+          break;
+        case RuleId::kMergeCutIn:
+          r.triggers.set(static_cast<std::size_t>(Trigger::kMergeCutIn));
+          break;
+        case RuleId::kLaneChange:
+          r.triggers.set(static_cast<std::size_t>(Trigger::kLaneChange));
+          break;
+        case RuleId::kNone:
+          break;
       }
       if (r.rule == RuleId::kNone) {
         r.rule = id;
@@ -921,7 +950,8 @@ void apply_smoothing(std::vector<FrameResult>& rs, const SmoothingOptions& o) {
       }
       std::size_t j = i;
       while (j < n && rs[j].label == CameraLabel::kNull) ++j;
-      if (i > 0 && j < n && j - i <= static_cast<std::size_t>(o.fill_gap_frames) && rs[i - 1].label == rs[j].label) {
+      if (i > 0 && j < n && j - i <= static_cast<std::size_t>(o.fill_gap_frames) &&
+          rs[i - 1].label == rs[j].label) {
         for (std::size_t k = i; k < j; ++k) {
           rs[k].label = rs[j].label;
           rs[k].smoothing = "fill_gap";
@@ -950,8 +980,8 @@ void apply_smoothing(std::vector<FrameResult>& rs, const SmoothingOptions& o) {
   }
 }
 
-std::vector<FrameResult> label_frames(const RulesConfig& config, const MapContext* map, std::string_view scenario,
-                                      const std::vector<AnnoFrame>& frames) {
+std::vector<FrameResult> label_frames(const RulesConfig& config, const MapContext* map,
+                                      std::string_view scenario, const std::vector<AnnoFrame>& frames) {
   CameraRuleEngine e(config, map, scenario);
   for (const auto& f : frames) e.add(f);
   return e.finish();

@@ -14,13 +14,27 @@ void append_string(std::string& out, std::string_view s) {
   out.push_back('"');
   for (unsigned char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\b':
+        out += "\\b";
+        break;
+      case '\f':
+        out += "\\f";
+        break;
       default:
         if (c < 0x20 || c >= 0x7f) {
           static constexpr char kHex[] = "0123456789abcdef";
@@ -88,17 +102,20 @@ std::vector<std::string> parse_label_file(std::string text, std::string_view sou
   const json::Document doc = json::Document::parse(std::move(text), source);
   const json::Value root = doc.root();
   const std::string src(source);
-  if (!root.is_object()) throw_data_error(src, "<root>", std::string("expected an object, got ") + json::type_name(root.type()));
+  if (!root.is_object())
+    throw_data_error(src, "<root>", std::string("expected an object, got ") + json::type_name(root.type()));
   std::vector<std::string> out;
   out.reserve(root.size());
   for (std::size_t i = 0; i < root.size(); ++i) {
     const std::string want = std::to_string(i);
     const std::string_view key = root.key_at(i);
     if (key != want)
-      throw_data_error(src, "key " + std::string(key), "expected key \"" + want + "\" (keys must be 0..N-1 in order)");
+      throw_data_error(src, "key " + std::string(key),
+                       "expected key \"" + want + "\" (keys must be 0..N-1 in order)");
     const json::Value v = root.value_at(i);
     if (!v.is_string())
-      throw_data_error(src, "value of " + want, std::string("expected a string, got ") + json::type_name(v.type()));
+      throw_data_error(src, "value of " + want,
+                       std::string("expected a string, got ") + json::type_name(v.type()));
     out.emplace_back(v.as_string());
   }
   return out;

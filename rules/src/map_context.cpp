@@ -18,7 +18,9 @@ double dist(const MapPoint& a, const MapPoint& b) {
   return std::sqrt(dx * dx + dy * dy);
 }
 
-bool junction_at(const LaneSegment& s, std::size_t i) { return i < s.is_junction.size() && s.is_junction[i] != 0; }
+bool junction_at(const LaneSegment& s, std::size_t i) {
+  return i < s.is_junction.size() && s.is_junction[i] != 0;
+}
 
 }  // namespace
 
@@ -74,8 +76,8 @@ dataset::LaneKey MapContext::key_of(const LaneSegment* s) const {
   return it == links_.end() ? dataset::LaneKey{} : it->second.key;
 }
 
-JunctionSearch MapContext::find_junction(const LaneSegment* seg, std::uint32_t edge, double t, double max_ahead,
-                                         double max_behind) const {
+JunctionSearch MapContext::find_junction(const LaneSegment* seg, std::uint32_t edge, double t,
+                                         double max_ahead, double max_behind) const {
   JunctionSearch out;
   if (!seg || seg->points.empty()) return out;
   const auto& P = seg->points;
@@ -153,7 +155,8 @@ JunctionSearch MapContext::find_junction(const LaneSegment* seg, std::uint32_t e
 }
 
 std::optional<LaneProjection> MapContext::project_along(const LaneSegment* seg, std::uint32_t edge, double qx,
-                                                      double qy, double max_behind, double max_ahead) const {
+                                                        double qy, double max_behind,
+                                                        double max_ahead) const {
   if (!seg || seg->points.size() < 2) return std::nullopt;
   std::optional<LaneProjection> best;
   auto try_edge = [&](const MapPoint& a, const MapPoint& b, double along_a, double sign) {
@@ -167,8 +170,8 @@ std::optional<LaneProjection> MapContext::project_along(const LaneSegment* seg, 
     const double d = std::sqrt(ex * ex + ey * ey);
     if (!best || d < best->distance) {
       const double len = std::sqrt(l2);
-      best = LaneProjection{d, (dx * ey - dy * ex) / len, along_a + sign * t * len, std::fabs(t_raw - t) * len,
-                            std::atan2(dy, dx) * 180.0 / 3.14159265358979323846};
+      best = LaneProjection{d, (dx * ey - dy * ex) / len, along_a + sign * t * len,
+                            std::fabs(t_raw - t) * len, std::atan2(dy, dx) * 180.0 / 3.14159265358979323846};
     }
   };
   const std::size_t start = std::min<std::size_t>(edge, seg->points.size() - 1);

@@ -4,12 +4,18 @@ namespace dmoe::rules {
 
 const char* camera_label_name(CameraLabel l) {
   switch (l) {
-    case CameraLabel::kNull: return "NULL";
-    case CameraLabel::kFrontLeft: return "CAM_FRONT_LEFT";
-    case CameraLabel::kFrontRight: return "CAM_FRONT_RIGHT";
-    case CameraLabel::kBack: return "CAM_BACK";
-    case CameraLabel::kBackLeft: return "CAM_BACK_LEFT";
-    case CameraLabel::kBackRight: return "CAM_BACK_RIGHT";
+    case CameraLabel::kNull:
+      return "NULL";
+    case CameraLabel::kFrontLeft:
+      return "CAM_FRONT_LEFT";
+    case CameraLabel::kFrontRight:
+      return "CAM_FRONT_RIGHT";
+    case CameraLabel::kBack:
+      return "CAM_BACK";
+    case CameraLabel::kBackLeft:
+      return "CAM_BACK_LEFT";
+    case CameraLabel::kBackRight:
+      return "CAM_BACK_RIGHT";
   }
   return "NULL";
 }
@@ -22,23 +28,33 @@ std::optional<CameraLabel> camera_label_from_name(std::string_view s) {
 
 int camera_training_id(CameraLabel l) {
   switch (l) {
-    case CameraLabel::kFrontLeft: return 0;
-    case CameraLabel::kFrontRight: return 1;
+    case CameraLabel::kFrontLeft:
+      return 0;
+    case CameraLabel::kFrontRight:
+      return 1;
     case CameraLabel::kNull:
-    case CameraLabel::kBack: return 2;
-    case CameraLabel::kBackLeft: return 3;
-    case CameraLabel::kBackRight: return 4;
+    case CameraLabel::kBack:
+      return 2;
+    case CameraLabel::kBackLeft:
+      return 3;
+    case CameraLabel::kBackRight:
+      return 4;
   }
   return 2;
 }
 
 const char* rule_name(RuleId r) {
   switch (r) {
-    case RuleId::kNone: return "none";
-    case RuleId::kEmergencyVehicle: return "emergency_vehicle";
-    case RuleId::kJunctionTurn: return "junction_turn";
-    case RuleId::kMergeCutIn: return "merge_cut_in";
-    case RuleId::kLaneChange: return "lane_change";
+    case RuleId::kNone:
+      return "none";
+    case RuleId::kEmergencyVehicle:
+      return "emergency_vehicle";
+    case RuleId::kJunctionTurn:
+      return "junction_turn";
+    case RuleId::kMergeCutIn:
+      return "merge_cut_in";
+    case RuleId::kLaneChange:
+      return "lane_change";
   }
   return "none";
 }
@@ -51,13 +67,20 @@ std::optional<RuleId> rule_from_name(std::string_view s) {
 
 const char* skill_name(Skill s) {
   switch (s) {
-    case Skill::kMerging: return "MERGING";
-    case Skill::kParkingExit: return "PARKING_EXIT";
-    case Skill::kOvertaking: return "OVERTAKING";
-    case Skill::kEmergencyBrake: return "EMERGENCY_BRAKE";
-    case Skill::kGiveway: return "GIVEWAY";
-    case Skill::kTrafficSign: return "TRAFFIC_SIGN";
-    case Skill::kNormal: return "NORMAL";
+    case Skill::kMerging:
+      return "MERGING";
+    case Skill::kParkingExit:
+      return "PARKING_EXIT";
+    case Skill::kOvertaking:
+      return "OVERTAKING";
+    case Skill::kEmergencyBrake:
+      return "EMERGENCY_BRAKE";
+    case Skill::kGiveway:
+      return "GIVEWAY";
+    case Skill::kTrafficSign:
+      return "TRAFFIC_SIGN";
+    case Skill::kNormal:
+      return "NORMAL";
   }
   return "NORMAL";
 }
@@ -76,14 +99,22 @@ std::optional<Skill> skill_from_label(std::string_view s) {
 
 const char* trigger_name(Trigger t) {
   switch (t) {
-    case Trigger::kJunctionTurn: return "junction_turn";
-    case Trigger::kMergeCutIn: return "merge_cut_in";
-    case Trigger::kLaneChange: return "lane_change";
-    case Trigger::kEmergencyVehicle: return "emergency_vehicle";
-    case Trigger::kHazardAhead: return "hazard_ahead";
-    case Trigger::kTrafficControl: return "traffic_control";
-    case Trigger::kJunction: return "junction";
-    case Trigger::kClipStart: return "clip_start";
+    case Trigger::kJunctionTurn:
+      return "junction_turn";
+    case Trigger::kMergeCutIn:
+      return "merge_cut_in";
+    case Trigger::kLaneChange:
+      return "lane_change";
+    case Trigger::kEmergencyVehicle:
+      return "emergency_vehicle";
+    case Trigger::kHazardAhead:
+      return "hazard_ahead";
+    case Trigger::kTrafficControl:
+      return "traffic_control";
+    case Trigger::kJunction:
+      return "junction";
+    case Trigger::kClipStart:
+      return "clip_start";
   }
   return "junction";
 }

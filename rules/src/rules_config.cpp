@@ -45,7 +45,8 @@ class Reader {
     return n;
   }
 
-  void expect_map(const YAML::Node& n, const std::string& path, std::initializer_list<std::string_view> allowed) {
+  void expect_map(const YAML::Node& n, const std::string& path,
+                  std::initializer_list<std::string_view> allowed) {
     if (!n.IsMap()) fail(source_, path.empty() ? "<root>" : path, "expected a mapping" + where(n));
     for (const auto& kv : n) {
       const std::string k = kv.first.as<std::string>();
@@ -101,7 +102,8 @@ class Reader {
     out = scalar(n, join(path, key));
   }
 
-  void get(const YAML::Node& parent, const std::string& path, std::string_view key, std::vector<std::string>& out) {
+  void get(const YAML::Node& parent, const std::string& path, std::string_view key,
+           std::vector<std::string>& out) {
     const YAML::Node n = child(parent, path, key);
     if (!n) return;
     out = list(n, join(path, key));
@@ -148,7 +150,8 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
       const auto id = rule_from_name(names[i]);
       if (!id)
         fail(r.source(), "camera.priority[" + std::to_string(i) + "]",
-             "unknown rule '" + names[i] + "'; expected emergency_vehicle, junction_turn, merge_cut_in, lane_change");
+             "unknown rule '" + names[i] +
+                 "'; expected emergency_vehicle, junction_turn, merge_cut_in, lane_change");
       o.priority.push_back(*id);
     }
   }
@@ -184,12 +187,12 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(j, p, "use_command_far", o.junction_turn.use_command_far);
     r.get(j, p, "fire_without_map", o.junction_turn.fire_without_map);
   }
-  if (const YAML::Node l = r.map(cam, "camera", "lane_change",
-                                 {"use_command", "obstacle_distance", "corridor_half_width", "obstacle_max_speed",
-                                  "slow_base_types", "slow_speed", "prop_prefixes", "queue_junction_distance",
-                                  "queue_light_not_green", "target_lane_margin", "return_clear_behind",
-                                  "return_clear_ahead", "return_min_heading", "return_min_rate",
-                                  "occupy_opposing"})) {
+  if (const YAML::Node l =
+          r.map(cam, "camera", "lane_change",
+                {"use_command", "obstacle_distance", "corridor_half_width", "obstacle_max_speed",
+                 "slow_base_types", "slow_speed", "prop_prefixes", "queue_junction_distance",
+                 "queue_light_not_green", "target_lane_margin", "return_clear_behind", "return_clear_ahead",
+                 "return_min_heading", "return_min_rate", "occupy_opposing"})) {
     const std::string p = "camera.lane_change";
     LaneChangeOptions& x = o.lane_change;
     r.get(l, p, "use_command", x.use_command);
@@ -209,9 +212,9 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(l, p, "occupy_opposing", x.occupy_opposing);
   }
   if (const YAML::Node m = r.map(cam, "camera", "merge_cut_in",
-                                 {"scenarios", "junction_ahead", "junction_behind", "location_ahead", "search_radius",
-                                  "same_heading_tolerance", "max_lateral", "max_distance", "min_actor_speed",
-                                  "min_converge_angle"})) {
+                                 {"scenarios", "junction_ahead", "junction_behind", "location_ahead",
+                                  "search_radius", "same_heading_tolerance", "max_lateral", "max_distance",
+                                  "min_actor_speed", "min_converge_angle"})) {
     const std::string p = "camera.merge_cut_in";
     MergeCutInOptions& x = o.merge_cut_in;
     r.get(m, p, "scenarios", x.scenarios);
@@ -225,9 +228,9 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(m, p, "min_actor_speed", x.min_actor_speed);
     r.get(m, p, "min_converge_angle", x.min_converge_angle);
   }
-  if (const YAML::Node e = r.map(cam, "camera", "emergency_vehicle",
-                                 {"max_distance", "min_speed", "require_approaching", "min_closing_speed",
-                                  "keep_while_beside"})) {
+  if (const YAML::Node e = r.map(
+          cam, "camera", "emergency_vehicle",
+          {"max_distance", "min_speed", "require_approaching", "min_closing_speed", "keep_while_beside"})) {
     const std::string p = "camera.emergency_vehicle";
     r.get(e, p, "max_distance", o.emergency_vehicle.max_distance);
     r.get(e, p, "min_speed", o.emergency_vehicle.min_speed);
@@ -235,7 +238,8 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(e, p, "min_closing_speed", o.emergency_vehicle.min_closing_speed);
     r.get(e, p, "keep_while_beside", o.emergency_vehicle.keep_while_beside);
   }
-  if (const YAML::Node s = r.map(cam, "camera", "smoothing", {"hold_frames", "fill_gap_frames", "min_run_frames"})) {
+  if (const YAML::Node s =
+          r.map(cam, "camera", "smoothing", {"hold_frames", "fill_gap_frames", "min_run_frames"})) {
     r.get(s, "camera.smoothing", "hold_frames", o.smoothing.hold_frames);
     r.get(s, "camera.smoothing", "fill_gap_frames", o.smoothing.fill_gap_frames);
     r.get(s, "camera.smoothing", "min_run_frames", o.smoothing.min_run_frames);
@@ -245,10 +249,10 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
 void parse_skills(Reader& r, const YAML::Node& root, RulesConfig& c) {
   const YAML::Node sk = r.map(root, "", "skills", {"active_part", "fallback"});
   if (!sk) return;
-  if (const YAML::Node a = r.map(sk, "skills", "active_part",
-                                 {"pre_frames", "post_frames", "no_trigger", "hazard_distance",
-                                  "hazard_corridor_half_width", "hazard_crossing_angle", "traffic_control_distance",
-                                  "triggers"})) {
+  if (const YAML::Node a =
+          r.map(sk, "skills", "active_part",
+                {"pre_frames", "post_frames", "no_trigger", "hazard_distance", "hazard_corridor_half_width",
+                 "hazard_crossing_angle", "traffic_control_distance", "triggers"})) {
     const std::string p = "skills.active_part";
     ActivePartOptions& x = c.skills.active_part;
     r.get(a, p, "pre_frames", x.pre_frames);
@@ -309,11 +313,13 @@ struct Check {
     if (!(v >= 0)) fail(source, key, "must be >= 0, got " + fmt(v));
   }
   void range(const std::string& key, double v, double lo, double hi) const {
-    if (!(v >= lo && v <= hi)) fail(source, key, "must be in [" + fmt(lo) + ", " + fmt(hi) + "], got " + fmt(v));
+    if (!(v >= lo && v <= hi))
+      fail(source, key, "must be in [" + fmt(lo) + ", " + fmt(hi) + "], got " + fmt(v));
   }
   void int_range(const std::string& key, int v, int lo, int hi) const {
     if (v < lo || v > hi)
-      fail(source, key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
+      fail(source, key,
+           "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
   }
   static std::string fmt(double v) {
     char buf[32];
@@ -353,7 +359,8 @@ RulesConfig parse_rules_config(std::string_view yaml_text, const std::string& so
          "not valid YAML: " + e.msg);
   }
   Reader r(source);
-  if (!root || root.IsNull()) fail(source, "schema_version", "the config is empty; schema_version is required");
+  if (!root || root.IsNull())
+    fail(source, "schema_version", "the config is empty; schema_version is required");
   r.expect_map(root, "", {"schema_version", "name", "camera", "skills"});
   RulesConfig c;
   c.source = source;
@@ -378,7 +385,8 @@ RulesConfig load_rules_config(const std::filesystem::path& path) {
 void validate(RulesConfig& c) {
   const std::string& src = c.source;
   const Check k{src};
-  if (c.schema_version != kRulesSchemaVersion) fail(src, "schema_version", "must be " + std::to_string(kRulesSchemaVersion));
+  if (c.schema_version != kRulesSchemaVersion)
+    fail(src, "schema_version", "must be " + std::to_string(kRulesSchemaVersion));
   if (c.name.empty()) fail(src, "name", "must not be empty");
 
   CameraRulesOptions& o = c.camera;
@@ -393,8 +401,8 @@ void validate(RulesConfig& c) {
   }
   k.non_negative("camera.facing.tie_epsilon", o.facing.tie_epsilon);
   {
-    static const std::set<std::string> kCams = {"CAM_FRONT",     "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
-                                                "CAM_BACK",      "CAM_BACK_LEFT",  "CAM_BACK_RIGHT"};
+    static const std::set<std::string> kCams = {"CAM_FRONT", "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
+                                                "CAM_BACK",  "CAM_BACK_LEFT",  "CAM_BACK_RIGHT"};
     std::set<std::string> seen;
     for (std::size_t i = 0; i < o.facing.tie_order.size(); ++i) {
       const std::string& n = o.facing.tie_order[i];
@@ -472,14 +480,16 @@ void validate(RulesConfig& c) {
     if (s == Skill::kNormal && !t.empty()) fail(src, key, "NORMAL has no active part; leave it out");
     std::set<Trigger> seen;
     for (Trigger x : t)
-      if (!seen.insert(x).second) fail(src, key, std::string("trigger '") + trigger_name(x) + "' is listed twice");
+      if (!seen.insert(x).second)
+        fail(src, key, std::string("trigger '") + trigger_name(x) + "' is listed twice");
   }
 
   SkillFallback& f = c.skills.fallback;
   for (std::size_t i = 0; i < f.b2d5.size(); ++i)
     if (!dataset::ability_from_name(f.b2d5[i]))
       fail(src, "skills.fallback.b2d5[" + std::to_string(i) + "]",
-           "not an ability: '" + f.b2d5[i] + "' (Overtaking, Merging, Emergency_Brake, Give_Way, Traffic_Signs)");
+           "not an ability: '" + f.b2d5[i] +
+               "' (Overtaking, Merging, Emergency_Brake, Give_Way, Traffic_Signs)");
   if (!scheme_class_id(SkillScheme::kDriveMoE6, f.drivemoe6))
     fail(src, "skills.fallback.drivemoe6", "not a drivemoe6 class: '" + f.drivemoe6 + "'");
   if (!scheme_class_id(SkillScheme::kDriveMoE7, f.drivemoe7))
@@ -528,16 +538,12 @@ cli::Json to_json(const RulesConfig& c) {
                         {"return_min_rate", l.return_min_rate},
                         {"occupy_opposing", l.occupy_opposing}};
   const MergeCutInOptions& m = o.merge_cut_in;
-  cam["merge_cut_in"] = {{"scenarios", strings(m.scenarios)},
-                         {"junction_ahead", m.junction_ahead},
-                         {"junction_behind", m.junction_behind},
-                         {"location_ahead", m.location_ahead},
-                         {"search_radius", m.search_radius},
-                         {"same_heading_tolerance", m.same_heading_tolerance},
-                         {"max_lateral", m.max_lateral},
-                         {"max_distance", m.max_distance},
-                         {"min_actor_speed", m.min_actor_speed},
-                         {"min_converge_angle", m.min_converge_angle}};
+  cam["merge_cut_in"] = {
+      {"scenarios", strings(m.scenarios)},    {"junction_ahead", m.junction_ahead},
+      {"junction_behind", m.junction_behind}, {"location_ahead", m.location_ahead},
+      {"search_radius", m.search_radius},     {"same_heading_tolerance", m.same_heading_tolerance},
+      {"max_lateral", m.max_lateral},         {"max_distance", m.max_distance},
+      {"min_actor_speed", m.min_actor_speed}, {"min_converge_angle", m.min_converge_angle}};
   cam["emergency_vehicle"] = {{"max_distance", o.emergency_vehicle.max_distance},
                               {"min_speed", o.emergency_vehicle.min_speed},
                               {"require_approaching", o.emergency_vehicle.require_approaching},

@@ -21,13 +21,14 @@ constexpr std::array<Row, 6> kDriveMoE6 = {{
     {Skill::kMerging,
      {"CrossingBicycleFlow", "EnterActorFlow", "HighwayExit", "InterurbanActorFlow", "HighwayCutIn",
       "InterurbanAdvancedActorFlow", "MergerIntoSlowTraffic", "MergerIntoSlowTrafficV2",
-      "NonSignalizedJunctionLeftTurn", "NonSignalizedJunctionRightTurn", "NonSignalizedJunctionLeftTurnEnterFlow",
-      "LaneChange", "SignalizedJunctionLeftTurn", "SignalizedJunctionRightTurn",
-      "SignalizedJunctionLeftTurnEnterFlow"}},
+      "NonSignalizedJunctionLeftTurn", "NonSignalizedJunctionRightTurn",
+      "NonSignalizedJunctionLeftTurnEnterFlow", "LaneChange", "SignalizedJunctionLeftTurn",
+      "SignalizedJunctionRightTurn", "SignalizedJunctionLeftTurnEnterFlow"}},
     {Skill::kParkingExit, {"ParkingExit"}},
     {Skill::kOvertaking,
-     {"Accident", "AccidentTwoWays", "ConstructionObstacle", "ConstructionObstacleTwoWays", "HazardAtSideLane",
-      "HazardAtSideLaneTwoWays", "ParkedObstacle", "ParkedObstacleTwoWays", "VehicleOpensDoorTwoWays"}},
+     {"Accident", "AccidentTwoWays", "ConstructionObstacle", "ConstructionObstacleTwoWays",
+      "HazardAtSideLane", "HazardAtSideLaneTwoWays", "ParkedObstacle", "ParkedObstacleTwoWays",
+      "VehicleOpensDoorTwoWays"}},
     {Skill::kEmergencyBrake,
      {"BlockedIntersection", "DynamicObjectCrossing", "HardBreakRoute", "OppositeVehicleTakingPriority",
       "OppositeVehicleRunningRedLight", "ParkingCutIn", "PedestrianCrossing", "ParkingCrossingPedestrian",
@@ -57,13 +58,14 @@ constexpr std::array<Own, 8> kScenario13Own = {{
     {"OppositeVehicleRunningRedLight", 12},
 }};
 
-constexpr std::array<SchemeClass, 5> kB2d5Classes = {{{0, "Overtaking"},
-                                                       {1, "Merging"},
-                                                       {2, "Emergency_Brake"},
-                                                       {3, "Give_Way"},
-                                                       {4, "Traffic_Signs"}}};
-constexpr std::array<SchemeClass, 6> kDriveMoE6Classes = {
-    {{0, "MERGING"}, {1, "PARKING_EXIT"}, {2, "OVERTAKING"}, {3, "EMERGENCY_BRAKE"}, {4, "GIVEWAY"}, {5, "TRAFFIC_SIGN"}}};
+constexpr std::array<SchemeClass, 5> kB2d5Classes = {
+    {{0, "Overtaking"}, {1, "Merging"}, {2, "Emergency_Brake"}, {3, "Give_Way"}, {4, "Traffic_Signs"}}};
+constexpr std::array<SchemeClass, 6> kDriveMoE6Classes = {{{0, "MERGING"},
+                                                           {1, "PARKING_EXIT"},
+                                                           {2, "OVERTAKING"},
+                                                           {3, "EMERGENCY_BRAKE"},
+                                                           {4, "GIVEWAY"},
+                                                           {5, "TRAFFIC_SIGN"}}};
 constexpr std::array<SchemeClass, 7> kDriveMoE7Classes = {{{0, "MERGING"},
                                                            {1, "PARKING_EXIT"},
                                                            {2, "OVERTAKING"},
@@ -111,7 +113,9 @@ Tables build_tables() {
     for (std::string_view n : r.names) {
       if (n.empty()) continue;
       const auto c = dataset::canonical_scenario_type(n);
-      if (!c) throw Error(ExitCode::kSoftware, "", "skill tables", "unknown name in the 6-expert table: " + std::string(n));
+      if (!c)
+        throw Error(ExitCode::kSoftware, "", "skill tables",
+                    "unknown name in the 6-expert table: " + std::string(n));
       const std::size_t i = type_index(*c);
       if (seen[i]) throw Error(ExitCode::kSoftware, "", "skill tables", "listed twice: " + std::string(n));
       seen[i] = true;
@@ -120,9 +124,13 @@ Tables build_tables() {
       t.rows[i].scenario13 = static_cast<int>(r.skill);
     }
   for (std::size_t i = 0; i < seen.size(); ++i)
-    if (!seen[i]) throw Error(ExitCode::kSoftware, "", "skill tables", "not in the 6-expert table: " + std::string(types[i].name));
-  for (std::string_view n : kGivewayIn7) t.rows[type_index(*dataset::canonical_scenario_type(n))].drivemoe7 = Skill::kGiveway;
-  for (const Own& o : kScenario13Own) t.rows[type_index(*dataset::canonical_scenario_type(o.name))].scenario13 = o.id;
+    if (!seen[i])
+      throw Error(ExitCode::kSoftware, "", "skill tables",
+                  "not in the 6-expert table: " + std::string(types[i].name));
+  for (std::string_view n : kGivewayIn7)
+    t.rows[type_index(*dataset::canonical_scenario_type(n))].drivemoe7 = Skill::kGiveway;
+  for (const Own& o : kScenario13Own)
+    t.rows[type_index(*dataset::canonical_scenario_type(o.name))].scenario13 = o.id;
   return t;
 }
 
@@ -135,11 +143,16 @@ const Tables& tables() {
 
 const char* scheme_name(SkillScheme s) {
   switch (s) {
-    case SkillScheme::kB2d5: return "b2d5";
-    case SkillScheme::kDriveMoE6: return "drivemoe6";
-    case SkillScheme::kDriveMoE7: return "drivemoe7";
-    case SkillScheme::kScenario13: return "scenario13";
-    case SkillScheme::kScenario44: return "scenario44";
+    case SkillScheme::kB2d5:
+      return "b2d5";
+    case SkillScheme::kDriveMoE6:
+      return "drivemoe6";
+    case SkillScheme::kDriveMoE7:
+      return "drivemoe7";
+    case SkillScheme::kScenario13:
+      return "scenario13";
+    case SkillScheme::kScenario44:
+      return "scenario44";
   }
   return "?";
 }
@@ -155,11 +168,16 @@ bool scheme_per_frame(SkillScheme s) { return s == SkillScheme::kDriveMoE7; }
 
 std::span<const SchemeClass> scheme_classes(SkillScheme s) {
   switch (s) {
-    case SkillScheme::kB2d5: return kB2d5Classes;
-    case SkillScheme::kDriveMoE6: return kDriveMoE6Classes;
-    case SkillScheme::kDriveMoE7: return kDriveMoE7Classes;
-    case SkillScheme::kScenario13: return kScenario13Classes;
-    case SkillScheme::kScenario44: return tables().classes44;
+    case SkillScheme::kB2d5:
+      return kB2d5Classes;
+    case SkillScheme::kDriveMoE6:
+      return kDriveMoE6Classes;
+    case SkillScheme::kDriveMoE7:
+      return kDriveMoE7Classes;
+    case SkillScheme::kScenario13:
+      return kScenario13Classes;
+    case SkillScheme::kScenario44:
+      return tables().classes44;
   }
   return {};
 }
@@ -184,10 +202,14 @@ std::vector<std::string> scheme_labels(SkillScheme s, const ScenarioSkills& k) {
         if (k.abilities & dataset::ability_bit(a)) out.emplace_back(dataset::ability_name(a));
       return out;
     }
-    case SkillScheme::kDriveMoE6: return {skill_name(k.drivemoe6)};
-    case SkillScheme::kDriveMoE7: return {skill_name(k.drivemoe7)};
-    case SkillScheme::kScenario13: return {std::string(kScenario13Classes[static_cast<std::size_t>(k.scenario13)].name)};
-    case SkillScheme::kScenario44: return {std::string(k.canonical)};
+    case SkillScheme::kDriveMoE6:
+      return {skill_name(k.drivemoe6)};
+    case SkillScheme::kDriveMoE7:
+      return {skill_name(k.drivemoe7)};
+    case SkillScheme::kScenario13:
+      return {std::string(kScenario13Classes[static_cast<std::size_t>(k.scenario13)].name)};
+    case SkillScheme::kScenario44:
+      return {std::string(k.canonical)};
   }
   return {};
 }
@@ -212,7 +234,9 @@ ActivePart find_active_part(Skill cls, const std::vector<TriggerSet>& triggers, 
   if (found) {
     p.any = true;
     p.how = "triggers";
-    p.first = p.first > static_cast<std::size_t>(o.pre_frames) ? p.first - static_cast<std::size_t>(o.pre_frames) : 0;
+    p.first = p.first > static_cast<std::size_t>(o.pre_frames)
+                  ? p.first - static_cast<std::size_t>(o.pre_frames)
+                  : 0;
     p.last = std::min(n - 1, p.last + static_cast<std::size_t>(o.post_frames));
   } else if (o.no_trigger_whole_clip && cls != Skill::kNormal) {
     p.any = true;

@@ -55,10 +55,12 @@ class AnnotateTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new dmoe::test::TempDir();
-    const auto r = dmoe::test::run_python(kMakeData, dmoe::test::real_frame_json().string() + " " + data().string());
+    const auto r =
+        dmoe::test::run_python(kMakeData, dmoe::test::real_frame_json().string() + " " + data().string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     // Town03 map (the synthetic two-way road of the dataset tests).
-    const std::string map_script = std::string(dmoe::dataset::testmaps::kMapLib) + "\nsave(sys.argv[1], town())\n";
+    const std::string map_script =
+        std::string(dmoe::dataset::testmaps::kMapLib) + "\nsave(sys.argv[1], town())\n";
     const auto m = dmoe::test::run_python(map_script, (data() / "maps/Town03_HD_map.npz").string());
     ASSERT_EQ(m.exit_code, 0) << m.err;
   }
@@ -103,29 +105,35 @@ TEST_F(AnnotateTest, LabelsGoodClipsAndRecordsTheCorruptOne) {
   const auto cam = dmoe::rules::read_label_file(o / "camera_labels/Accident_Town03_Route101_Weather23.json");
   ASSERT_EQ(cam.size(), 10u);
   for (const auto& l : cam) EXPECT_TRUE(dmoe::rules::camera_label_from_name(l).has_value()) << l;
-  const auto sc = dmoe::rules::read_label_file(o / "scenario_labels/ParkingExit_Town12_Route1305_Weather18.json");
+  const auto sc =
+      dmoe::rules::read_label_file(o / "scenario_labels/ParkingExit_Town12_Route1305_Weather18.json");
   ASSERT_EQ(sc.size(), 8u);
   for (const auto& l : sc) EXPECT_TRUE(l == "PARKING_EXIT" || l == "NORMAL") << l;
   EXPECT_EQ(sc.front(), "PARKING_EXIT");  // clip_start opens its active part
   // The lane-change command frames of the ParkingExit clip (no map for Town12): rear-left.
-  const auto pcam = dmoe::rules::read_label_file(o / "camera_labels/ParkingExit_Town12_Route1305_Weather18.json");
+  const auto pcam =
+      dmoe::rules::read_label_file(o / "camera_labels/ParkingExit_Town12_Route1305_Weather18.json");
   EXPECT_EQ(pcam[3], "CAM_BACK_LEFT");
   EXPECT_EQ(pcam[6], "CAM_BACK_LEFT");
   EXPECT_EQ(pcam[0], "NULL");
   // Skill schemes.
-  const auto d6 = dmoe::rules::read_label_file(o / "skill_labels/drivemoe6/Accident_Town03_Route101_Weather23.json");
+  const auto d6 =
+      dmoe::rules::read_label_file(o / "skill_labels/drivemoe6/Accident_Town03_Route101_Weather23.json");
   EXPECT_EQ(d6, std::vector<std::string>(10, "OVERTAKING"));
-  const auto s44 = dmoe::rules::read_label_file(o / "skill_labels/scenario44/SignalizedJunctionLeftTurn_Town05_Route232_Weather23.json");
+  const auto s44 = dmoe::rules::read_label_file(
+      o / "skill_labels/scenario44/SignalizedJunctionLeftTurn_Town05_Route232_Weather23.json");
   EXPECT_EQ(s44, std::vector<std::string>(7, "SignalizedJunctionLeftTurn"));
-  const Json b2d5 = Json::parse(dmoe::read_file(o / "skill_labels/b2d5/SignalizedJunctionLeftTurn_Town05_Route232_Weather23.json"));
+  const Json b2d5 = Json::parse(
+      dmoe::read_file(o / "skill_labels/b2d5/SignalizedJunctionLeftTurn_Town05_Route232_Weather23.json"));
   EXPECT_EQ(b2d5["0"], Json::array({"Merging", "Traffic_Signs"}));
   EXPECT_EQ(b2d5.size(), 7u);
   EXPECT_FALSE(fs::exists(o / "skill_labels/drivemoe7"));  // drivemoe7 lives in scenario_labels/
   // Unknown scenario: the fallbacks.
   EXPECT_EQ(dmoe::rules::read_label_file(o / "scenario_labels/NotAScenario_Town03_Route7_Weather2.json"),
             std::vector<std::string>(5, "NORMAL"));
-  EXPECT_EQ(dmoe::rules::read_label_file(o / "skill_labels/scenario44/NotAScenario_Town03_Route7_Weather2.json"),
-            std::vector<std::string>(5, "UNKNOWN"));
+  EXPECT_EQ(
+      dmoe::rules::read_label_file(o / "skill_labels/scenario44/NotAScenario_Town03_Route7_Weather2.json"),
+      std::vector<std::string>(5, "UNKNOWN"));
   // The corrupt clip: nothing written, recorded with its reason.
   EXPECT_FALSE(fs::exists(o / "camera_labels/Accident_Town03_Route102_Weather1.json"));
   const Json m = manifest(o);
@@ -187,9 +195,9 @@ TEST_F(AnnotateTest, StrictStopsWithExit65) {
 
 TEST_F(AnnotateTest, UnknownScenarioIsAnErrorInStrictMode) {
   dmoe::test::TempDir d;
-  const auto r = dmoe::test::run_python(
-      "import shutil,sys; shutil.copytree(sys.argv[1], sys.argv[2])",
-      (data() / "NotAScenario_Town03_Route7_Weather2").string() + " " + (d.path() / "NotAScenario_Town03_Route7_Weather2").string());
+  const auto r = dmoe::test::run_python("import shutil,sys; shutil.copytree(sys.argv[1], sys.argv[2])",
+                                        (data() / "NotAScenario_Town03_Route7_Weather2").string() + " " +
+                                            (d.path() / "NotAScenario_Town03_Route7_Weather2").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   AnnotateOptions o;
   o.data_root = d.path();
@@ -201,7 +209,8 @@ TEST_F(AnnotateTest, UnknownScenarioIsAnErrorInStrictMode) {
     FAIL();
   } catch (const dmoe::Error& e) {
     EXPECT_EQ(e.code(), dmoe::ExitCode::kDataErr);
-    EXPECT_NE(std::string(e.what()).find("unknown scenario type 'NotAScenario'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unknown scenario type 'NotAScenario'"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -257,9 +266,9 @@ TEST_F(AnnotateTest, ResumeSkipsClipsWithTheSameConfigHash) {
 
 TEST_F(AnnotateTest, ShardDefaultsFromSlurmAndMergeErrors) {
   const fs::path o = out("slurm");
-  const auto r = dmoe::test::run_command("SLURM_ARRAY_TASK_COUNT=3 SLURM_ARRAY_TASK_ID=7 SLURM_ARRAY_TASK_MIN=6 " +
-                                         std::string(DMOE_BINARY) + " annotate " + data().string() + " --out " +
-                                         o.string() + " --no-progress --compact");
+  const auto r = dmoe::test::run_command(
+      "SLURM_ARRAY_TASK_COUNT=3 SLURM_ARRAY_TASK_ID=7 SLURM_ARRAY_TASK_MIN=6 " + std::string(DMOE_BINARY) +
+      " annotate " + data().string() + " --out " + o.string() + " --no-progress --compact");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::exists(o / "manifest.shard-00001-of-00003.json"));
   const Json s = Json::parse(r.out);
@@ -273,29 +282,34 @@ TEST_F(AnnotateTest, ShardDefaultsFromSlurmAndMergeErrors) {
 
 TEST_F(AnnotateTest, BadOptionsAreUsageErrors) {
   EXPECT_EQ(dmoe::test::run_dmoe("annotate " + data().string()).exit_code, 64);  // no --out
-  EXPECT_EQ(dmoe::test::run_dmoe("annotate " + data().string() + " --out " + out("x").string() + " --schemes b2d6").exit_code, 64);
+  EXPECT_EQ(
+      dmoe::test::run_dmoe("annotate " + data().string() + " --out " + out("x").string() + " --schemes b2d6")
+          .exit_code,
+      64);
   EXPECT_EQ(dmoe::test::run_dmoe("annotate " + data().string() + " --out " + out("x").string() +
                                  " --num-shards 2 --shard-index 2")
                 .exit_code,
             64);
   EXPECT_EQ(dmoe::test::run_dmoe("annotate /nonexistent/data --out " + out("x").string()).exit_code, 66);
   dmoe::write_file_atomic(out("bad.yaml"), "schema_version: 1\ncamera:\n  lane:\n    lane_width: -2\n");
-  const auto r = dmoe::test::run_dmoe("annotate " + data().string() + " --out " + out("x").string() + " --config " +
-                                      out("bad.yaml").string());
+  const auto r = dmoe::test::run_dmoe("annotate " + data().string() + " --out " + out("x").string() +
+                                      " --config " + out("bad.yaml").string());
   EXPECT_EQ(r.exit_code, 78);
   EXPECT_NE(r.err.find("camera.lane.lane_width"), std::string::npos) << r.err;
 }
 
 TEST_F(AnnotateTest, SchemesOptionAndProfile) {
   const fs::path prof = out("profile.json");
-  const auto r = dmoe::test::run_dmoe("annotate " + data().string() + " --out " + out("schemes").string() +
-                                      " --schemes drivemoe7,scenario13 --no-progress --profile " + prof.string());
+  const auto r =
+      dmoe::test::run_dmoe("annotate " + data().string() + " --out " + out("schemes").string() +
+                           " --schemes drivemoe7,scenario13 --no-progress --profile " + prof.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::exists(out("schemes") / "skill_labels/drivemoe7/Accident_Town03_Route101_Weather23.json"));
   EXPECT_TRUE(fs::exists(out("schemes") / "skill_labels/scenario13/Accident_Town03_Route101_Weather23.json"));
   EXPECT_FALSE(fs::exists(out("schemes") / "skill_labels/b2d5"));
-  EXPECT_EQ(dmoe::read_file(out("schemes") / "skill_labels/drivemoe7/Accident_Town03_Route101_Weather23.json"),
-            dmoe::read_file(out("schemes") / "scenario_labels/Accident_Town03_Route101_Weather23.json"));
+  EXPECT_EQ(
+      dmoe::read_file(out("schemes") / "skill_labels/drivemoe7/Accident_Town03_Route101_Weather23.json"),
+      dmoe::read_file(out("schemes") / "scenario_labels/Accident_Town03_Route101_Weather23.json"));
   const Json p = Json::parse(dmoe::read_file(prof));
   for (const char* k : {"read_s", "inflate_s", "parse_s", "map_s", "rules_s", "write_s"})
     EXPECT_TRUE(p["split_s"].contains(k)) << k;

@@ -38,10 +38,16 @@ namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
 const std::set<std::string> kPaperConsistent = {
-    "turn_left_in_junction",       "turn_right_in_junction", "parking_exit",
-    "yield_emergency_from_back_left", "yield_emergency_from_back_right",
-    "lane_change_left_opposite_direction", "exit_highway",    "merge_into_highway",
-    "cut_in_from_left",            "cut_in_from_right",
+    "turn_left_in_junction",
+    "turn_right_in_junction",
+    "parking_exit",
+    "yield_emergency_from_back_left",
+    "yield_emergency_from_back_right",
+    "lane_change_left_opposite_direction",
+    "exit_highway",
+    "merge_into_highway",
+    "cut_in_from_left",
+    "cut_in_from_right",
 };
 
 bool names_view(const std::string& cam) { return cam != "CAM_FRONT" && cam != "NULL"; }
@@ -104,7 +110,8 @@ TEST(SynthAgreement, CameraLabelsAgreeWithTheTruthSidecar) {
         const dmoe::dataset::AnnoFrame f = reader.read(clip.anno_files[k]);
         bool near = false;
         for (const auto& b : f.boxes)
-          if (b.cls != dmoe::dataset::BoxClass::kEgoVehicle && roles.count(b.id) && b.distance <= 50.0) near = true;
+          if (b.cls != dmoe::dataset::BoxClass::kEgoVehicle && roles.count(b.id) && b.distance <= 50.0)
+            near = true;
         if (!near) {
           plain[scenario].add(got == "NULL");
           all_plain.add(got == "NULL");
@@ -113,7 +120,8 @@ TEST(SynthAgreement, CameraLabelsAgreeWithTheTruthSidecar) {
     }
   }
 
-  std::printf("\n%-44s %17s %17s %17s\n", "scenario type", "critical (all)", "paper-consistent", "plain -> NULL");
+  std::printf("\n%-44s %17s %17s %17s\n", "scenario type", "critical (all)", "paper-consistent",
+              "plain -> NULL");
   std::set<std::string> types;
   for (const auto& [k, v] : truth) types.insert(v["scenario"].get<std::string>());
   auto cell = [](const std::map<std::string, Count>& m, const std::string& k) {
@@ -124,14 +132,15 @@ TEST(SynthAgreement, CameraLabelsAgreeWithTheTruthSidecar) {
     return std::string(buf);
   };
   for (const auto& ty : types)
-    std::printf("%-44s %17s %17s %17s\n", ty.c_str(), cell(critical, ty).c_str(), cell(consistent, ty).c_str(),
-                cell(plain, ty).c_str());
-  std::printf("%-44s %11zu/%zu %11zu/%zu %11zu/%zu\n", "ALL", all_critical.ok, all_critical.n, all_consistent.ok,
-              all_consistent.n, all_plain.ok, all_plain.n);
+    std::printf("%-44s %17s %17s %17s\n", ty.c_str(), cell(critical, ty).c_str(),
+                cell(consistent, ty).c_str(), cell(plain, ty).c_str());
+  std::printf("%-44s %11zu/%zu %11zu/%zu %11zu/%zu\n", "ALL", all_critical.ok, all_critical.n,
+              all_consistent.ok, all_consistent.n, all_plain.ok, all_plain.n);
   std::printf("\nper sidecar maneuver (critical frames): agreement\n");
   for (const auto& [m, c] : by_maneuver)
-    std::printf("  %-40s %4zu/%-4zu %5.1f%%%s\n", m.c_str(), c.ok, c.n, 100.0 * c.rate(),
-                kPaperConsistent.count(m) ? "" : "   (sidecar view differs from the paper's rule; not asserted)");
+    std::printf(
+        "  %-40s %4zu/%-4zu %5.1f%%%s\n", m.c_str(), c.ok, c.n, 100.0 * c.rate(),
+        kPaperConsistent.count(m) ? "" : "   (sidecar view differs from the paper's rule; not asserted)");
   ::testing::Test::RecordProperty("paper_consistent_agreement", std::to_string(all_consistent.rate()));
   ::testing::Test::RecordProperty("plain_lane_following_null", std::to_string(all_plain.rate()));
   ::testing::Test::RecordProperty("critical_agreement_all", std::to_string(all_critical.rate()));

@@ -20,7 +20,8 @@ TEST(FileIoDeferred, WritesAtomicallyWithoutFsyncAndSyncsLater) {
   dmoe::sync_filesystem(d.path());
   // No temp files left behind.
   int n = 0;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(d.path())) n += e.is_regular_file() ? 1 : 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(d.path()))
+    n += e.is_regular_file() ? 1 : 0;
   EXPECT_EQ(n, 1);
   EXPECT_THROW(dmoe::sync_filesystem(d / "missing"), dmoe::Error);
 }

@@ -39,7 +39,8 @@ TEST(Sha256, IncrementalEqualsOneShotAcrossBlockBoundaries) {
 }
 
 TEST(Sha256, MatchesPythonHashlib) {
-  const auto r = dmoe::test::run_python("import hashlib,sys; print(hashlib.sha256(b'dmoe rules\\n' * 77).hexdigest())");
+  const auto r =
+      dmoe::test::run_python("import hashlib,sys; print(hashlib.sha256(b'dmoe rules\\n' * 77).hexdigest())");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::string text;
   for (int i = 0; i < 77; ++i) text += "dmoe rules\n";

@@ -21,8 +21,8 @@ const RulesConfig& cfg() {
   return c;
 }
 
-FrameResult one(const dmoe::dataset::AnnoFrame& f, const dmoe::rules::MapContext* map, const std::string& scenario = "Accident",
-                const RulesConfig& c = cfg()) {
+FrameResult one(const dmoe::dataset::AnnoFrame& f, const dmoe::rules::MapContext* map,
+                const std::string& scenario = "Accident", const RulesConfig& c = cfg()) {
   auto rs = dmoe::rules::label_frames(c, map, scenario, {f});
   return rs.at(0);
 }
@@ -79,7 +79,8 @@ TEST(CameraGeometry, TiesGoToTheTieOrder) {
   const double a = -82.5 * M_PI / 180.0;
   const Vec3 p(30 * std::cos(a), 30 * std::sin(a), 1.6);
   EXPECT_EQ(dmoe::rules::camera_facing(f, p, c.camera.facing).label, CameraLabel::kFrontLeft);
-  c.camera.facing.tie_order = {"CAM_BACK_LEFT", "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT", "CAM_BACK_RIGHT", "CAM_BACK", "CAM_FRONT"};
+  c.camera.facing.tie_order = {"CAM_BACK_LEFT",  "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
+                               "CAM_BACK_RIGHT", "CAM_BACK",       "CAM_FRONT"};
   EXPECT_EQ(dmoe::rules::camera_facing(f, p, c.camera.facing).label, CameraLabel::kBackLeft);
 }
 
@@ -87,7 +88,8 @@ TEST(CameraGeometry, TiesGoToTheTieOrder) {
 
 TEST(CameraRules, PlainLaneFollowingIsNull) {
   auto map = two_way_road();
-  const auto r = one(FrameBuilder(50, 0, 0).vehicle("7", 80, 0, 0, 8.0).vehicle("8", 60, -3.5, 180, 8.0), map.get());
+  const auto r =
+      one(FrameBuilder(50, 0, 0).vehicle("7", 80, 0, 0, 8.0).vehicle("8", 60, -3.5, 180, 8.0), map.get());
   EXPECT_EQ(r.label, CameraLabel::kNull);
   EXPECT_EQ(r.rule, RuleId::kNone);
   EXPECT_TRUE(r.map);
@@ -169,8 +171,10 @@ TEST(LaneChange, IntoTheOpposingLaneIsFrontSide) {
 TEST(LaneChange, ObstacleAheadInTheEgoLane) {
   auto two_lane = two_lane_road();
   auto two_way = two_way_road();
-  // A static (parked) vehicle 15 m ahead in the right lane of a one-way road: pass on the left, same direction.
-  const auto a = one(FrameBuilder(50, 3.5, 0).vehicle("9", 65, 3.5, 0, 0, "SM_Parked", "", true), two_lane.get());
+  // A static (parked) vehicle 15 m ahead in the right lane of a one-way road: pass on the left, same
+  // direction.
+  const auto a =
+      one(FrameBuilder(50, 3.5, 0).vehicle("9", 65, 3.5, 0, 0, "SM_Parked", "", true), two_lane.get());
   EXPECT_EQ(a.label, CameraLabel::kBackLeft);
   EXPECT_STREQ(a.reason, "obstacle_ahead");
   EXPECT_EQ(a.evidence.actor_id, "9");
@@ -182,13 +186,16 @@ TEST(LaneChange, ObstacleAheadInTheEgoLane) {
   EXPECT_EQ(c.label, CameraLabel::kFrontLeft);
   EXPECT_STREQ(c.evidence.direction, "opposing");
   // A slow bicycle at the side of the lane is an obstacle, a moving car is not.
-  EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("4", 62, 1.2, 0, 2.5, "vehicle.bh.crossbike", "bicycle"), two_way.get()).label,
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("4", 62, 1.2, 0, 2.5, "vehicle.bh.crossbike", "bicycle"),
+                two_way.get())
+                .label,
             CameraLabel::kFrontLeft);
   EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("4", 62, 0, 0, 6.0), two_way.get()).label, CameraLabel::kNull);
   // Too far, or in the other lane.
   EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("9", 95, 0, 0, 0, "SM_Parked", "", true), two_way.get()).label,
             CameraLabel::kNull);
-  EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("9", 60, -3.5, 180, 0.0), two_way.get()).label, CameraLabel::kNull);
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("9", 60, -3.5, 180, 0.0), two_way.get()).label,
+            CameraLabel::kNull);
   // Behind the ego: not ahead.
   EXPECT_EQ(one(FrameBuilder(50, 0, 0).prop("5", 45, 0), two_way.get()).label, CameraLabel::kNull);
 }
@@ -201,12 +208,15 @@ TEST(LaneChange, QueuesAreNotObstacles) {
   EXPECT_STREQ(reason_of(q, RuleId::kLaneChange), "queue_at_junction");
   // Far from the junction but a red light affects the ego.
   auto road = two_way_road();
-  const auto r = one(FrameBuilder(50, 0, 0).vehicle("9", 60, 0, 0, 0.0).light("3", 90, 2, TrafficLightState::kRed, true),
-                     road.get());
+  const auto r =
+      one(FrameBuilder(50, 0, 0).vehicle("9", 60, 0, 0, 0.0).light("3", 90, 2, TrafficLightState::kRed, true),
+          road.get());
   EXPECT_EQ(r.label, CameraLabel::kNull);
   EXPECT_STREQ(reason_of(r, RuleId::kLaneChange), "queue_at_light");
   // Green light: an obstacle again.
-  EXPECT_EQ(one(FrameBuilder(50, 0, 0).vehicle("9", 60, 0, 0, 0.0).light("3", 90, 2, TrafficLightState::kGreen, true),
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0)
+                    .vehicle("9", 60, 0, 0, 0.0)
+                    .light("3", 90, 2, TrafficLightState::kGreen, true),
                 road.get())
                 .label,
             CameraLabel::kFrontLeft);
@@ -223,14 +233,19 @@ TEST(LaneChange, NotInTheTargetLaneAndTheReturn) {
   EXPECT_EQ(s0.label, CameraLabel::kNull);
   EXPECT_STREQ(reason_of(s0, RuleId::kLaneChange), "not_moving_to_target_lane");
   // The obstacle still beside the ego in the target lane, or not yet passed: passing, NULL.
-  const auto b = one(FrameBuilder(50, 0, 4).route_node(54, 3.5).vehicle("9", 49, 3.5, 0, 0, "SM", "", true), map.get());
+  const auto b =
+      one(FrameBuilder(50, 0, 4).route_node(54, 3.5).vehicle("9", 49, 3.5, 0, 0, "SM", "", true), map.get());
   EXPECT_EQ(b.label, CameraLabel::kNull);
   EXPECT_STREQ(reason_of(b, RuleId::kLaneChange), "target_lane_blocked");
-  EXPECT_EQ(one(FrameBuilder(50, 0, 4).route_node(54, 3.5).vehicle("9", 75, 3.5, 0, 0, "SM", "", true), map.get()).label,
-            CameraLabel::kNull);
+  EXPECT_EQ(
+      one(FrameBuilder(50, 0, 4).route_node(54, 3.5).vehicle("9", 75, 3.5, 0, 0, "SM", "", true), map.get())
+          .label,
+      CameraLabel::kNull);
   // Obstacle far enough behind: the return starts.
-  EXPECT_EQ(one(FrameBuilder(50, 0, 4).route_node(54, 3.5).vehicle("9", 40, 3.5, 0, 0, "SM", "", true), map.get()).label,
-            CameraLabel::kBackRight);
+  EXPECT_EQ(
+      one(FrameBuilder(50, 0, 4).route_node(54, 3.5).vehicle("9", 40, 3.5, 0, 0, "SM", "", true), map.get())
+          .label,
+      CameraLabel::kBackRight);
 }
 
 TEST(LaneChange, OccupyingAndLeavingTheOpposingLane) {
@@ -259,9 +274,10 @@ TEST(LaneChange, NoMapUsesLaneIdsAndTheEgoFrame) {
   EXPECT_EQ(b.label, CameraLabel::kBackLeft);
   // The lane id changes sign on the same road: the ego is in the opposing lane.
   // Back towards the route node (its offset shrinks): the return, front-right.
-  std::vector<dmoe::dataset::AnnoFrame> frames = {FrameBuilder(50, 0, 0, 8, 0).lane_ids(7, -1),
-                                                  FrameBuilder(55, -3.5, 0, 8, 1).lane_ids(7, 1).route_node(59, 0),
-                                                  FrameBuilder(56, -3.3, 0, 8, 2).lane_ids(7, 1).route_node(60, 0)};
+  std::vector<dmoe::dataset::AnnoFrame> frames = {
+      FrameBuilder(50, 0, 0, 8, 0).lane_ids(7, -1),
+      FrameBuilder(55, -3.5, 0, 8, 1).lane_ids(7, 1).route_node(59, 0),
+      FrameBuilder(56, -3.3, 0, 8, 2).lane_ids(7, 1).route_node(60, 0)};
   const auto rs = dmoe::rules::label_frames(cfg(), nullptr, "AccidentTwoWays", frames);
   EXPECT_FALSE(rs[0].ego_opposing);
   EXPECT_TRUE(rs[1].ego_opposing);
@@ -276,48 +292,59 @@ TEST(LaneChange, NoMapUsesLaneIdsAndTheEgoFrame) {
 TEST(EmergencyVehicle, TheCameraFacingAnApproachingOne) {
   auto map = two_lane_road();
   // Ambulance 15 m behind-left, faster than the ego, same heading: approaching.
-  const auto a = one(FrameBuilder(50, 3.5, 0, 8).vehicle("30", 36, -1.5, 0, 16, "vehicle.ford.ambulance", "van"),
-                     map.get(), "YieldToEmergencyVehicle");
+  const auto a =
+      one(FrameBuilder(50, 3.5, 0, 8).vehicle("30", 36, -1.5, 0, 16, "vehicle.ford.ambulance", "van"),
+          map.get(), "YieldToEmergencyVehicle");
   EXPECT_EQ(a.rule, RuleId::kEmergencyVehicle);
   EXPECT_EQ(a.label, CameraLabel::kBack);  // most central in the wide back view
   EXPECT_EQ(a.evidence.actor_id, "30");
   // Beside-left, about to pass.
-  EXPECT_EQ(one(FrameBuilder(50, 3.5, 0, 8).vehicle("30", 47, -1.5, 0, 16, "vehicle.ford.ambulance", "van"), map.get())
+  EXPECT_EQ(one(FrameBuilder(50, 3.5, 0, 8).vehicle("30", 47, -1.5, 0, 16, "vehicle.ford.ambulance", "van"),
+                map.get())
                 .label,
             CameraLabel::kBackLeft);
   // Beside-right.
-  EXPECT_EQ(one(FrameBuilder(50, 0, 0, 8).vehicle("30", 47.5, 3.5, 0, 16, "vehicle.dodge.charger_police_2020"), map.get())
-                .label,
-            CameraLabel::kBackRight);
+  EXPECT_EQ(
+      one(FrameBuilder(50, 0, 0, 8).vehicle("30", 47.5, 3.5, 0, 16, "vehicle.dodge.charger_police_2020"),
+          map.get())
+          .label,
+      CameraLabel::kBackRight);
   // Crossing ahead-right in a junction, heading across the ego's path.
-  EXPECT_EQ(one(FrameBuilder(50, 0, 0, 2).vehicle("30", 58, 12, -90, 12, "vehicle.carlamotors.firetruck", "truck"),
-                map.get())
-                .label,
-            CameraLabel::kFrontRight);
+  EXPECT_EQ(
+      one(FrameBuilder(50, 0, 0, 2).vehicle("30", 58, 12, -90, 12, "vehicle.carlamotors.firetruck", "truck"),
+          map.get())
+          .label,
+      CameraLabel::kFrontRight);
 }
 
 TEST(EmergencyVehicle, StoppedMovingAwayTooFarOrInFront) {
   auto map = two_way_road();
   // The stopped police car of an Accident scenario.
-  const auto s = one(FrameBuilder(50, 0, 0).vehicle("30", 40, 3, 0, 0.0, "vehicle.dodge.charger_police_2020"), map.get());
+  const auto s = one(FrameBuilder(50, 0, 0).vehicle("30", 40, 3, 0, 0.0, "vehicle.dodge.charger_police_2020"),
+                     map.get());
   EXPECT_NE(s.rule, RuleId::kEmergencyVehicle);
   EXPECT_STREQ(reason_of(s, RuleId::kEmergencyVehicle), "too_slow");
   // Passed and driving away ahead.
-  const auto away = one(FrameBuilder(50, 0, 0, 8).vehicle("30", 70, 0, 0, 16, "vehicle.ford.ambulance"), map.get());
+  const auto away =
+      one(FrameBuilder(50, 0, 0, 8).vehicle("30", 70, 0, 0, 16, "vehicle.ford.ambulance"), map.get());
   EXPECT_STREQ(reason_of(away, RuleId::kEmergencyVehicle), "not_approaching");
   // Still beside the ego while it passes: keeps firing.
-  const auto beside = one(FrameBuilder(50, 0, 0, 8).vehicle("30", 55, 3.5, 0, 16, "vehicle.ford.ambulance"), map.get());
+  const auto beside =
+      one(FrameBuilder(50, 0, 0, 8).vehicle("30", 55, 3.5, 0, 16, "vehicle.ford.ambulance"), map.get());
   EXPECT_EQ(beside.rule, RuleId::kEmergencyVehicle);
   EXPECT_EQ(beside.label, CameraLabel::kFrontRight);
   // Too far.
-  const auto far = one(FrameBuilder(50, 0, 0, 8).vehicle("30", -20, 0, 0, 20, "vehicle.ford.ambulance"), map.get());
+  const auto far =
+      one(FrameBuilder(50, 0, 0, 8).vehicle("30", -20, 0, 0, 20, "vehicle.ford.ambulance"), map.get());
   EXPECT_STREQ(reason_of(far, RuleId::kEmergencyVehicle), "too_far");
   // Oncoming straight ahead: the front camera faces it, which is never a label.
-  const auto front = one(FrameBuilder(50, 0, 0, 8).vehicle("30", 80, -3.5, 180, 15, "vehicle.ford.ambulance"), map.get());
+  const auto front =
+      one(FrameBuilder(50, 0, 0, 8).vehicle("30", 80, -3.5, 180, 15, "vehicle.ford.ambulance"), map.get());
   EXPECT_EQ(front.label, CameraLabel::kNull);
   EXPECT_STREQ(reason_of(front, RuleId::kEmergencyVehicle), "in_front_view");
   // Not an emergency type.
-  const auto car = one(FrameBuilder(50, 0, 0, 8).vehicle("30", 40, 3, 0, 16, "vehicle.tesla.model3"), map.get());
+  const auto car =
+      one(FrameBuilder(50, 0, 0, 8).vehicle("30", 40, 3, 0, 16, "vehicle.tesla.model3"), map.get());
   EXPECT_STREQ(reason_of(car, RuleId::kEmergencyVehicle), "no_emergency_vehicle");
 }
 
@@ -357,7 +384,8 @@ TEST(MergeCutIn, EgoOnTheRampSeesTheMainLineOnItsLeft) {
   const double yaw = std::atan2(0 - 6, 130 - 100) * 180 / M_PI;
   const auto r = one(FrameBuilder(110, 4, yaw, 12), map.get(), "MergerIntoSlowTraffic");
   EXPECT_EQ(r.rule, RuleId::kMergeCutIn);
-  EXPECT_TRUE(r.label == CameraLabel::kFrontLeft || r.label == CameraLabel::kBackLeft) << dmoe::rules::camera_label_name(r.label);
+  EXPECT_TRUE(r.label == CameraLabel::kFrontLeft || r.label == CameraLabel::kBackLeft)
+      << dmoe::rules::camera_label_name(r.label);
   EXPECT_EQ(r.evidence.side, -1);
 }
 
@@ -368,7 +396,8 @@ TEST(MergeCutIn, NoMapUsesAConvergingVehicle) {
   EXPECT_STREQ(r.reason, "converging_vehicle");
   EXPECT_EQ(r.evidence.actor_id, "40");
   // Parallel traffic does not converge.
-  EXPECT_EQ(one(FrameBuilder(50, 0, 0, 15).vehicle("40", 62, 5, 0, 13), nullptr, "HighwayCutIn").label, CameraLabel::kNull);
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0, 15).vehicle("40", 62, 5, 0, 13), nullptr, "HighwayCutIn").label,
+            CameraLabel::kNull);
   // Behind-left, converging: rear-left.
   EXPECT_EQ(one(FrameBuilder(50, 0, 0, 15).vehicle("41", 42, -4, 10, 16), nullptr, "HighwayCutIn").label,
             CameraLabel::kBackLeft);
@@ -425,7 +454,8 @@ TEST(CameraRules, ActivePartTriggers) {
   EXPECT_TRUE(w.triggers.test(static_cast<std::size_t>(Trigger::kHazardAhead)));
   EXPECT_TRUE(w.triggers.test(static_cast<std::size_t>(Trigger::kClipStart)));
   const auto follow = one(FrameBuilder(50, 0, 0).vehicle("61", 60, 0, 0, 8), map.get());
-  EXPECT_FALSE(follow.triggers.test(static_cast<std::size_t>(Trigger::kHazardAhead)));  // a lead car is no hazard
+  EXPECT_FALSE(
+      follow.triggers.test(static_cast<std::size_t>(Trigger::kHazardAhead)));  // a lead car is no hazard
   const auto cross = one(FrameBuilder(50, 0, 0).vehicle("61", 60, 0, 90, 8), map.get());
   EXPECT_TRUE(cross.triggers.test(static_cast<std::size_t>(Trigger::kHazardAhead)));
   const auto tl = one(FrameBuilder(50, 0, 0).light("3", 70, 2, TrafficLightState::kRed, true), map.get());

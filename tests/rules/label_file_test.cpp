@@ -31,7 +31,8 @@ TEST(LabelFile, UpstreamFilesRoundTripByteExactly) {
     const std::string text = dmoe::read_file(p);
     const std::vector<std::string> labels = dmoe::rules::read_label_file(p);
     ASSERT_FALSE(labels.empty()) << p;
-    for (const auto& l : labels) ASSERT_TRUE(dmoe::rules::camera_label_from_name(l).has_value()) << p << " " << l;
+    for (const auto& l : labels)
+      ASSERT_TRUE(dmoe::rules::camera_label_from_name(l).has_value()) << p << " " << l;
     std::vector<std::string_view> views(labels.begin(), labels.end());
     EXPECT_EQ(dmoe::rules::format_label_file(views), text) << p.filename();
     frames += labels.size();
@@ -50,7 +51,8 @@ b = {"0": ["Merging", "Traffic_Signs"], "1": [], "2": ["Overtaking"]}
 open(sys.argv[1] + "/a.json", "w").write(json.dumps(a, indent=4))
 open(sys.argv[1] + "/b.json", "w").write(json.dumps(b, indent=4))
 open(sys.argv[1] + "/c.json", "w").write(json.dumps({}, indent=4))
-)PY", dir.path().string());
+)PY",
+                                        dir.path().string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(dmoe::rules::format_label_file(v), dmoe::read_file(dir / "a.json"));
   EXPECT_EQ(dmoe::rules::format_multi_label_file(m), dmoe::read_file(dir / "b.json"));

@@ -41,7 +41,8 @@ class FrameBuilder {
     ego.lane_id = 0;
     f_.boxes.push_back(ego);
     const dataset::Mat4 ego_to_world = dataset::carla_transform(ego.location, ego.rotation);
-    for (const auto& m : dataset::bench2drive_cameras()) f_.sensors.push_back(dataset::make_camera_sensor(m, ego_to_world));
+    for (const auto& m : dataset::bench2drive_cameras())
+      f_.sensors.push_back(dataset::make_camera_sensor(m, ego_to_world));
     // Route nodes straight ahead in the ego lane by default.
     const double r = yaw_deg * M_PI / 180.0;
     f_.x_command_near = x + 4.0 * std::cos(r);
@@ -86,7 +87,8 @@ class FrameBuilder {
     f_.boxes.push_back(b);
     return *this;
   }
-  FrameBuilder& prop(const std::string& id, double x, double y, const std::string& type = "static.prop.constructioncone") {
+  FrameBuilder& prop(const std::string& id, double x, double y,
+                     const std::string& type = "static.prop.constructioncone") {
     BoundingBox b;
     b.cls = BoxClass::kTrafficSign;
     b.id = id;
@@ -134,7 +136,8 @@ struct Pt {
   bool junction = false;
 };
 
-inline std::vector<Pt> line(double x0, double y0, double x1, double y1, bool junction = false, double step = 0.5) {
+inline std::vector<Pt> line(double x0, double y0, double x1, double y1, bool junction = false,
+                            double step = 0.5) {
   const int n = std::max(1, static_cast<int>(std::round(std::hypot(x1 - x0, y1 - y0) / step)));
   std::vector<Pt> v;
   for (int i = 0; i <= n; ++i) {
@@ -184,7 +187,8 @@ class MapBuilder {
       s.is_junction.push_back(pts[i].junction ? 1 : 0);
     }
     s.topology = std::move(next);
-    s.topology_type = pts.front().junction ? dataset::TopologyType::kJunction : dataset::TopologyType::kNormal;
+    s.topology_type =
+        pts.front().junction ? dataset::TopologyType::kJunction : dataset::TopologyType::kNormal;
     l.segments.push_back(std::move(s));
     rd->lanes.push_back(std::move(l));
     return *this;

@@ -43,7 +43,8 @@ TEST(RulesConfig, ShippedFileEqualsBuiltInDefaults) {
 
 TEST(RulesConfig, HashIgnoresCommentsOrderAndSpelling) {
   const std::string a = "schema_version: 1\ncamera:\n  lane:\n    lane_width: 3.5\n    max_distance: 2.5\n";
-  const std::string b = "# a comment\ncamera:\n  lane: {max_distance: 2.50, lane_width: 35e-1}\nschema_version: 1\n";
+  const std::string b =
+      "# a comment\ncamera:\n  lane: {max_distance: 2.50, lane_width: 35e-1}\nschema_version: 1\n";
   EXPECT_EQ(dmoe::rules::config_hash(dmoe::rules::parse_rules_config(a, "a")),
             dmoe::rules::config_hash(dmoe::rules::parse_rules_config(b, "b")));
   const std::string c = "schema_version: 1\ncamera:\n  lane:\n    max_distance: 2.6\n";
@@ -52,7 +53,8 @@ TEST(RulesConfig, HashIgnoresCommentsOrderAndSpelling) {
 }
 
 TEST(RulesConfig, PriorityAndDisabledRules) {
-  const auto c = dmoe::rules::parse_rules_config("schema_version: 1\ncamera:\n  priority: [lane_change, junction_turn]\n", "t");
+  const auto c = dmoe::rules::parse_rules_config(
+      "schema_version: 1\ncamera:\n  priority: [lane_change, junction_turn]\n", "t");
   EXPECT_EQ(c.rule_rank(dmoe::rules::RuleId::kLaneChange), 0);
   EXPECT_EQ(c.rule_rank(dmoe::rules::RuleId::kJunctionTurn), 1);
   EXPECT_FALSE(c.rule_enabled(dmoe::rules::RuleId::kEmergencyVehicle));
@@ -62,37 +64,53 @@ TEST(RulesConfig, PriorityAndDisabledRules) {
 }
 
 TEST(RulesConfig, MergeScenarioAliasesAreCanonicalized) {
-  const auto c =
-      dmoe::rules::parse_rules_config("schema_version: 1\ncamera:\n  merge_cut_in:\n    scenarios: [LaneChange, MergeIntoSlowTraffic]\n", "t");
-  EXPECT_EQ(c.camera.merge_cut_in.scenarios, (std::vector<std::string>{"MergerIntoSlowTraffic", "SequentialLaneChange"}));
+  const auto c = dmoe::rules::parse_rules_config(
+      "schema_version: 1\ncamera:\n  merge_cut_in:\n    scenarios: [LaneChange, MergeIntoSlowTraffic]\n",
+      "t");
+  EXPECT_EQ(c.camera.merge_cut_in.scenarios,
+            (std::vector<std::string>{"MergerIntoSlowTraffic", "SequentialLaneChange"}));
 }
 
 TEST(RulesConfig, ErrorsNameTheFileAndTheKey) {
   expect_config_error("camera: {}\n", "schema_version", "required");
   expect_config_error("", "schema_version");
   expect_config_error("schema_version: 2\n", "schema_version", "unsupported");
-  expect_config_error("schema_version: 1\ncamera:\n  lane:\n    lane_wdith: 3\n", "camera.lane.lane_wdith", "unknown key");
-  expect_config_error("schema_version: 1\ncamera:\n  lane:\n    lane_width: wide\n", "camera.lane.lane_width", "number");
-  expect_config_error("schema_version: 1\ncamera:\n  lane:\n    lane_width: -1\n", "camera.lane.lane_width", "> 0");
-  expect_config_error("schema_version: 1\ncamera:\n  lane:\n    lane_width: .nan\n", "camera.lane.lane_width");
-  expect_config_error("schema_version: 1\ncamera:\n  lane:\n    opposite_angle: 45\n", "camera.lane.opposite_angle");
-  expect_config_error("schema_version: 1\ncamera:\n  priority: [lane_change, lane_change]\n", "camera.priority[1]", "twice");
-  expect_config_error("schema_version: 1\ncamera:\n  priority: [look_around]\n", "camera.priority[0]", "unknown rule");
+  expect_config_error("schema_version: 1\ncamera:\n  lane:\n    lane_wdith: 3\n", "camera.lane.lane_wdith",
+                      "unknown key");
+  expect_config_error("schema_version: 1\ncamera:\n  lane:\n    lane_width: wide\n", "camera.lane.lane_width",
+                      "number");
+  expect_config_error("schema_version: 1\ncamera:\n  lane:\n    lane_width: -1\n", "camera.lane.lane_width",
+                      "> 0");
+  expect_config_error("schema_version: 1\ncamera:\n  lane:\n    lane_width: .nan\n",
+                      "camera.lane.lane_width");
+  expect_config_error("schema_version: 1\ncamera:\n  lane:\n    opposite_angle: 45\n",
+                      "camera.lane.opposite_angle");
+  expect_config_error("schema_version: 1\ncamera:\n  priority: [lane_change, lane_change]\n",
+                      "camera.priority[1]", "twice");
+  expect_config_error("schema_version: 1\ncamera:\n  priority: [look_around]\n", "camera.priority[0]",
+                      "unknown rule");
   expect_config_error("schema_version: 1\ncamera:\n  facing:\n    score: best\n", "camera.facing.score");
-  expect_config_error("schema_version: 1\ncamera:\n  facing:\n    tie_order: [CAM_BACK]\n", "camera.facing.tie_order", "all six");
+  expect_config_error("schema_version: 1\ncamera:\n  facing:\n    tie_order: [CAM_BACK]\n",
+                      "camera.facing.tie_order", "all six");
   expect_config_error("schema_version: 1\ncamera:\n  junction_turn:\n    use_command_far: maybe\n",
                       "camera.junction_turn.use_command_far", "true or false");
-  expect_config_error("schema_version: 1\ncamera:\n  smoothing:\n    min_run_frames: 0\n", "camera.smoothing.min_run_frames");
-  expect_config_error("schema_version: 1\ncamera:\n  smoothing:\n    hold_frames: 1.5\n", "camera.smoothing.hold_frames", "integer");
+  expect_config_error("schema_version: 1\ncamera:\n  smoothing:\n    min_run_frames: 0\n",
+                      "camera.smoothing.min_run_frames");
+  expect_config_error("schema_version: 1\ncamera:\n  smoothing:\n    hold_frames: 1.5\n",
+                      "camera.smoothing.hold_frames", "integer");
   expect_config_error("schema_version: 1\ncamera:\n  merge_cut_in:\n    scenarios: [Nope]\n",
                       "camera.merge_cut_in.scenarios[0]", "unknown scenario");
   expect_config_error("schema_version: 1\ncamera:\n  lane: [1, 2]\n", "camera.lane", "mapping");
-  expect_config_error("schema_version: 1\nskills:\n  active_part:\n    triggers:\n      MERGING: [telepathy]\n",
-                      "skills.active_part.triggers.MERGING[0]", "unknown trigger");
-  expect_config_error("schema_version: 1\nskills:\n  fallback:\n    drivemoe6: NORMAL\n", "skills.fallback.drivemoe6");
-  expect_config_error("schema_version: 1\nskills:\n  fallback:\n    b2d5: [Flying]\n", "skills.fallback.b2d5[0]");
+  expect_config_error(
+      "schema_version: 1\nskills:\n  active_part:\n    triggers:\n      MERGING: [telepathy]\n",
+      "skills.active_part.triggers.MERGING[0]", "unknown trigger");
+  expect_config_error("schema_version: 1\nskills:\n  fallback:\n    drivemoe6: NORMAL\n",
+                      "skills.fallback.drivemoe6");
+  expect_config_error("schema_version: 1\nskills:\n  fallback:\n    b2d5: [Flying]\n",
+                      "skills.fallback.b2d5[0]");
   expect_config_error("schema_version: 1\nextra: 1\n", "extra", "unknown key");
-  expect_config_error("schema_version: 1\ncamera:\n  lane:\n    lane_width:\n", "camera.lane.lane_width", "no value");
+  expect_config_error("schema_version: 1\ncamera:\n  lane:\n    lane_width:\n", "camera.lane.lane_width",
+                      "no value");
 }
 
 TEST(RulesConfig, BadYamlSyntaxNamesTheLine) {
@@ -132,7 +150,8 @@ def leaves(x, p=''):
         for k, v in x.items(): yield from leaves(v, p + '.' + str(k) if p else str(k))
     else: yield p
 print('\n'.join(sorted(leaves(d))))
-)PY", shipped().string());
+)PY",
+                                        shipped().string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::istringstream in(r.out);
   std::string key;

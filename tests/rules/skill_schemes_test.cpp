@@ -15,11 +15,11 @@ namespace {
 using dmoe::rules::SkillScheme;
 
 struct Expect {
-  const char* type;       // XML type
-  const char* b2d5;       // abilities, '|'-joined in ability order
-  const char* dm6;        // drivemoe6 class
-  const char* dm7;        // drivemoe7 class of the active part
-  int s13;                // scenario13 id
+  const char* type;  // XML type
+  const char* b2d5;  // abilities, '|'-joined in ability order
+  const char* dm6;   // drivemoe6 class
+  const char* dm7;   // drivemoe7 class of the active part
+  int s13;           // scenario13 id
 };
 
 // O = Overtaking, M = Merging, E = Emergency_Brake, G = Give_Way, T = Traffic_Signs.
@@ -46,8 +46,10 @@ const std::vector<Expect> kTable = {
     {"NonSignalizedJunctionLeftTurn", "Merging|Traffic_Signs", "MERGING", "MERGING", 11},
     {"NonSignalizedJunctionLeftTurnEnterFlow", "Merging|Traffic_Signs", "MERGING", "MERGING", 0},
     {"NonSignalizedJunctionRightTurn", "Merging|Traffic_Signs", "MERGING", "MERGING", 11},
-    {"OppositeVehicleRunningRedLight", "Emergency_Brake|Traffic_Signs", "EMERGENCY_BRAKE", "EMERGENCY_BRAKE", 12},
-    {"OppositeVehicleTakingPriority", "Emergency_Brake|Traffic_Signs", "EMERGENCY_BRAKE", "EMERGENCY_BRAKE", 10},
+    {"OppositeVehicleRunningRedLight", "Emergency_Brake|Traffic_Signs", "EMERGENCY_BRAKE", "EMERGENCY_BRAKE",
+     12},
+    {"OppositeVehicleTakingPriority", "Emergency_Brake|Traffic_Signs", "EMERGENCY_BRAKE", "EMERGENCY_BRAKE",
+     10},
     {"ParkedObstacle", "Overtaking", "OVERTAKING", "OVERTAKING", 2},
     {"ParkedObstacleTwoWays", "Overtaking", "OVERTAKING", "OVERTAKING", 2},
     {"ParkingCrossingPedestrian", "Emergency_Brake", "EMERGENCY_BRAKE", "EMERGENCY_BRAKE", 3},
@@ -66,7 +68,8 @@ const std::vector<Expect> kTable = {
     {"VanillaSignalizedTurnEncounterRedLight", "Traffic_Signs", "TRAFFIC_SIGN", "TRAFFIC_SIGN", 5},
     {"VehicleOpensDoorTwoWays", "Overtaking", "OVERTAKING", "OVERTAKING", 2},
     {"VehicleTurningRoute", "Emergency_Brake|Traffic_Signs", "EMERGENCY_BRAKE", "EMERGENCY_BRAKE", 8},
-    {"VehicleTurningRoutePedestrian", "Emergency_Brake|Traffic_Signs", "EMERGENCY_BRAKE", "EMERGENCY_BRAKE", 9},
+    {"VehicleTurningRoutePedestrian", "Emergency_Brake|Traffic_Signs", "EMERGENCY_BRAKE", "EMERGENCY_BRAKE",
+     9},
     {"YieldToEmergencyVehicle", "Give_Way", "GIVEWAY", "GIVEWAY", 4},
 };
 
@@ -135,7 +138,8 @@ TEST(SkillSchemes, AliasesAndOldTyposAreAccepted) {
 }
 
 TEST(SkillSchemes, SchemeNamesRoundTrip) {
-  for (auto s : dmoe::rules::kAllSchemes) EXPECT_EQ(dmoe::rules::scheme_from_name(dmoe::rules::scheme_name(s)), s);
+  for (auto s : dmoe::rules::kAllSchemes)
+    EXPECT_EQ(dmoe::rules::scheme_from_name(dmoe::rules::scheme_name(s)), s);
   EXPECT_FALSE(dmoe::rules::scheme_from_name("drivemoe8").has_value());
   EXPECT_TRUE(dmoe::rules::scheme_multi_label(SkillScheme::kB2d5));
   EXPECT_TRUE(dmoe::rules::scheme_per_frame(SkillScheme::kDriveMoE7));
@@ -149,7 +153,9 @@ TEST(SkillSchemes, ReleasedStringsMapLikeGetScenarioId) {
   EXPECT_EQ(dmoe::rules::skill_from_label("TRAFFIC_LIGHT"), Skill::kTrafficSign);
   EXPECT_EQ(dmoe::rules::skill_from_label("NORMAL"), Skill::kNormal);
   EXPECT_FALSE(dmoe::rules::skill_from_label("normal").has_value());
-  for (auto s : dmoe::rules::kAllSkills) EXPECT_EQ(static_cast<int>(s), *dmoe::rules::scheme_class_id(SkillScheme::kDriveMoE7, dmoe::rules::skill_name(s)));
+  for (auto s : dmoe::rules::kAllSkills)
+    EXPECT_EQ(static_cast<int>(s),
+              *dmoe::rules::scheme_class_id(SkillScheme::kDriveMoE7, dmoe::rules::skill_name(s)));
 }
 
 TEST(ActivePart, SpanOfTriggersWidenedAndClipped) {

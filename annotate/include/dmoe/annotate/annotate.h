@@ -35,7 +35,8 @@ struct AnnotateOptions {
   std::filesystem::path config;  // empty: the built-in rules_v1
   // Schemes written under skill_labels/ (drivemoe7 always goes to scenario_labels/).
   std::vector<rules::SkillScheme> schemes = {rules::SkillScheme::kB2d5, rules::SkillScheme::kDriveMoE6,
-                                             rules::SkillScheme::kScenario13, rules::SkillScheme::kScenario44};
+                                             rules::SkillScheme::kScenario13,
+                                             rules::SkillScheme::kScenario44};
   int workers = 0;  // 0: hardware concurrency
   bool strict = false;
   int num_shards = 1;
@@ -63,6 +64,8 @@ cli::Json run_annotate(const AnnotateOptions& options);
 cli::Json merge_manifests(const std::filesystem::path& labels_dir);
 
 // The shard of clip k of the sorted clip list.
-inline int shard_of(std::size_t k, int num_shards) { return static_cast<int>(k % static_cast<std::size_t>(num_shards)); }
+inline int shard_of(std::size_t k, int num_shards) {
+  return static_cast<int>(k % static_cast<std::size_t>(num_shards));
+}
 
 }  // namespace dmoe::annotate

@@ -68,31 +68,31 @@ struct RuleOutcome {
 
 // What the fired rule looked at. Fields not used by that rule stay unset.
 struct Evidence {
-  std::string actor_id;               // EV, obstacle or merging vehicle
-  std::optional<double> distance;     // to the actor / merge location / junction, m
-  std::optional<double> x, y;         // the faced point in the ego frame (x fwd, y right), m
-  std::optional<double> bearing;      // of the faced point in the chosen camera, deg
+  std::string actor_id;            // EV, obstacle or merging vehicle
+  std::optional<double> distance;  // to the actor / merge location / junction, m
+  std::optional<double> x, y;      // the faced point in the ego frame (x fwd, y right), m
+  std::optional<double> bearing;   // of the faced point in the chosen camera, deg
   std::optional<dataset::LaneKey> target_lane;
   std::optional<double> merge_x, merge_y;  // merge location, world
-  int side = 0;                       // -1 left, +1 right
-  const char* direction = "";         // "same" | "opposing" | "unknown"
-  const char* camera = "";            // "facing" | "front_side" | "rear_side"
+  int side = 0;                            // -1 left, +1 right
+  const char* direction = "";              // "same" | "opposing" | "unknown"
+  const char* camera = "";                 // "facing" | "front_side" | "rear_side"
 };
 
 struct FrameResult {
-  int frame = -1;  // anno frame index
+  int frame = -1;                          // anno frame index
   CameraLabel raw = CameraLabel::kNull;    // first firing rule's label
   CameraLabel label = CameraLabel::kNull;  // after smoothing
   RuleId rule = RuleId::kNone;             // rule of `raw`
   const char* reason = "none";
-  const char* smoothing = "";              // "", "hold", "fill_gap", "min_run"
+  const char* smoothing = "";               // "", "hold", "fill_gap", "min_run"
   std::array<RuleOutcome, 4> considered{};  // every enabled rule, in priority order
   std::uint8_t considered_count = 0;
   Evidence evidence;
   TriggerSet triggers;  // active-part detectors that fired on this frame
   // Lane context.
-  bool map = false;                     // a map was used for this frame
-  bool rig_fallback = false;            // no camera sensors: nominal rig used
+  bool map = false;           // a map was used for this frame
+  bool rig_fallback = false;  // no camera sensors: nominal rig used
   std::optional<dataset::LaneKey> ego_lane;
   bool in_junction = false;
   bool ego_opposing = false;
@@ -129,8 +129,8 @@ class CameraRuleEngine {
   // Lane-relative placement of a static obstacle (parked vehicle, prop): it does
   // not move, so it is computed once per ego lane segment.
   struct Placement {
-    double cx = 0, cy = 0;                        // the obstacle centre it was computed for
-    const dataset::LaneSegment* seg = nullptr;    // the ego lane segment it was computed on
+    double cx = 0, cy = 0;                      // the obstacle centre it was computed for
+    const dataset::LaneSegment* seg = nullptr;  // the ego lane segment it was computed on
     bool opposing = false;
     double lateral = 0, heading = 0;
   };
@@ -147,7 +147,7 @@ class CameraRuleEngine {
   bool have_own_ = false;
   std::vector<FrameResult> results_;
   EngineTiming timing_;
-  MergeCache merge_cache_;                // joining lane per junction path lane (a function of the map only)
+  MergeCache merge_cache_;  // joining lane per junction path lane (a function of the map only)
   PlacementCache placement_cache_;
   int latched_turn_ = 0;                   // junction_turn latch: -1 left, +1 right, 0 none
   std::optional<double> prev_target_off_;  // lane_change (c): last frame's route-node offset
@@ -155,7 +155,8 @@ class CameraRuleEngine {
 };
 
 // Convenience: every frame of a clip at once.
-std::vector<FrameResult> label_frames(const RulesConfig& config, const MapContext* map, std::string_view scenario,
+std::vector<FrameResult> label_frames(const RulesConfig& config, const MapContext* map,
+                                      std::string_view scenario,
                                       const std::vector<dataset::AnnoFrame>& frames);
 
 // The smoothing alone (camera.smoothing), on results whose `raw` is set.
@@ -163,9 +164,9 @@ void apply_smoothing(std::vector<FrameResult>& results, const SmoothingOptions& 
 
 // --- the camera geometry used by the rules (exposed for tests) ---
 struct FacingResult {
-  std::string_view camera;                 // sensor name of the winner ("CAM_FRONT" possible)
-  std::optional<CameraLabel> label;        // nullopt when the winner is CAM_FRONT
-  double bearing = 0;                      // in the winner, deg
+  std::string_view camera;           // sensor name of the winner ("CAM_FRONT" possible)
+  std::optional<CameraLabel> label;  // nullopt when the winner is CAM_FRONT
+  double bearing = 0;                // in the winner, deg
   double score = 0;
 };
 // The camera facing a world point, from the frame's camera sensors.

@@ -17,20 +17,20 @@ namespace dmoe::rules {
 
 // Where a walk along the lane found the junction.
 struct JunctionSearch {
-  bool in_junction = false;        // the start point itself is a junction point
-  std::optional<double> ahead;     // arc length to the first junction point ahead
-  std::optional<double> behind;    // arc length back to the last junction point behind
-  const dataset::LaneSegment* ahead_segment = nullptr;   // segment holding that point
+  bool in_junction = false;                             // the start point itself is a junction point
+  std::optional<double> ahead;                          // arc length to the first junction point ahead
+  std::optional<double> behind;                         // arc length back to the last junction point behind
+  const dataset::LaneSegment* ahead_segment = nullptr;  // segment holding that point
   const dataset::LaneSegment* behind_segment = nullptr;
   dataset::MapPoint ahead_point, behind_point;
 };
 
 // The closest point of a lane polyline to a query point, found by walking it.
 struct LaneProjection {
-  double distance = 0;  // query to the polyline, m
-  double lateral = 0;   // + right of the lane's driving direction
-  double along = 0;     // arc length from the walk's start point (negative behind), m
-  double overshoot = 0; // how far the query lies beyond the walked stretch's ends (0 inside), m
+  double distance = 0;     // query to the polyline, m
+  double lateral = 0;      // + right of the lane's driving direction
+  double along = 0;        // arc length from the walk's start point (negative behind), m
+  double overshoot = 0;    // how far the query lies beyond the walked stretch's ends (0 inside), m
   double heading_deg = 0;  // lane direction at the projection
 };
 
@@ -56,8 +56,8 @@ class MapContext {
   // Walks from a point of a segment (edge index and position on it, as in
   // LaneHit) forward up to max_ahead and backward up to max_behind metres,
   // following the first successor / predecessor at segment ends.
-  JunctionSearch find_junction(const dataset::LaneSegment* seg, std::uint32_t edge, double t, double max_ahead,
-                               double max_behind) const;
+  JunctionSearch find_junction(const dataset::LaneSegment* seg, std::uint32_t edge, double t,
+                               double max_ahead, double max_behind) const;
 
   // Projects (qx, qy) onto the lane through `seg` (following the first
   // successor / predecessor) within max_behind .. max_ahead metres of arc from

@@ -14,9 +14,9 @@ namespace dmoe::rules {
 // One label per frame (drivemoe-implementation.md §2.1). The strings are the
 // upstream file values; NULL = no critical view (trains as the back view).
 enum class CameraLabel : std::uint8_t { kNull, kFrontLeft, kFrontRight, kBack, kBackLeft, kBackRight };
-inline constexpr std::array<CameraLabel, 6> kAllCameraLabels = {CameraLabel::kNull,     CameraLabel::kFrontLeft,
-                                                                CameraLabel::kFrontRight, CameraLabel::kBack,
-                                                                CameraLabel::kBackLeft, CameraLabel::kBackRight};
+inline constexpr std::array<CameraLabel, 6> kAllCameraLabels = {
+    CameraLabel::kNull, CameraLabel::kFrontLeft, CameraLabel::kFrontRight,
+    CameraLabel::kBack, CameraLabel::kBackLeft,  CameraLabel::kBackRight};
 const char* camera_label_name(CameraLabel l);  // "NULL", "CAM_FRONT_LEFT", ...
 std::optional<CameraLabel> camera_label_from_name(std::string_view s);
 // Upstream get_cam_id (§2.1): FL 0, FR 1, BACK 2 (NULL too), BL 3, BR 4.
@@ -26,7 +26,8 @@ int camera_training_id(CameraLabel l);
 enum class RuleId : std::uint8_t { kNone, kEmergencyVehicle, kJunctionTurn, kMergeCutIn, kLaneChange };
 inline constexpr std::array<RuleId, 4> kAllRules = {RuleId::kEmergencyVehicle, RuleId::kJunctionTurn,
                                                     RuleId::kMergeCutIn, RuleId::kLaneChange};
-const char* rule_name(RuleId r);  // "none", "emergency_vehicle", "junction_turn", "merge_cut_in", "lane_change"
+const char* rule_name(
+    RuleId r);  // "none", "emergency_vehicle", "junction_turn", "merge_cut_in", "lane_change"
 std::optional<RuleId> rule_from_name(std::string_view s);
 
 // The seven released per-frame skill classes with their upstream ids
@@ -40,9 +41,9 @@ enum class Skill : std::uint8_t {
   kTrafficSign = 5,
   kNormal = 6,
 };
-inline constexpr std::array<Skill, 7> kAllSkills = {Skill::kMerging,  Skill::kParkingExit, Skill::kOvertaking,
-                                                    Skill::kEmergencyBrake, Skill::kGiveway, Skill::kTrafficSign,
-                                                    Skill::kNormal};
+inline constexpr std::array<Skill, 7> kAllSkills = {
+    Skill::kMerging, Skill::kParkingExit, Skill::kOvertaking, Skill::kEmergencyBrake,
+    Skill::kGiveway, Skill::kTrafficSign, Skill::kNormal};
 const char* skill_name(Skill s);  // "MERGING", "PARKING_EXIT", ..., "NORMAL"
 // Accepts every string of the §3.1 table (MERGING_HIGHWAY, GIVEWAY_HIGHWAY,
 // TRAFFIC_LIGHT -> TRAFFIC_SIGN as get_scenario_id does, ...).

@@ -116,13 +116,14 @@ struct ActivePartOptions {
   double traffic_control_distance = 30.0;
   // Triggers per class, indexed by Skill (NORMAL has none).
   std::array<std::vector<Trigger>, 7> triggers = {{
-      {Trigger::kJunctionTurn, Trigger::kMergeCutIn, Trigger::kLaneChange},                              // MERGING
-      {Trigger::kClipStart, Trigger::kLaneChange},                                                       // PARKING_EXIT
-      {Trigger::kLaneChange},                                                                            // OVERTAKING
-      {Trigger::kHazardAhead, Trigger::kEmergencyVehicle},                                               // EMERGENCY_BRAKE
-      {Trigger::kEmergencyVehicle, Trigger::kHazardAhead, Trigger::kJunctionTurn, Trigger::kLaneChange},  // GIVEWAY
-      {Trigger::kTrafficControl, Trigger::kJunction},                                                    // TRAFFIC_SIGN
-      {},                                                                                                // NORMAL
+      {Trigger::kJunctionTurn, Trigger::kMergeCutIn, Trigger::kLaneChange},  // MERGING
+      {Trigger::kClipStart, Trigger::kLaneChange},                           // PARKING_EXIT
+      {Trigger::kLaneChange},                                                // OVERTAKING
+      {Trigger::kHazardAhead, Trigger::kEmergencyVehicle},                   // EMERGENCY_BRAKE
+      {Trigger::kEmergencyVehicle, Trigger::kHazardAhead, Trigger::kJunctionTurn,
+       Trigger::kLaneChange},                          // GIVEWAY
+      {Trigger::kTrafficControl, Trigger::kJunction},  // TRAFFIC_SIGN
+      {},                                              // NORMAL
   }};
 };
 

@@ -73,13 +73,14 @@ std::vector<std::string> scheme_labels(SkillScheme s, const ScenarioSkills& k);
 // widened by pre_frames / post_frames and clipped to the clip. A clip where no
 // trigger fires gets the whole clip (no_trigger: whole_clip) or nothing (none).
 struct ActivePart {
-  bool any = false;        // some frame is active
-  std::size_t first = 0;   // positions in the clip's frame list, inclusive
+  bool any = false;       // some frame is active
+  std::size_t first = 0;  // positions in the clip's frame list, inclusive
   std::size_t last = 0;
-  const char* how = "";    // "triggers" | "whole_clip" | "none"
+  const char* how = "";            // "triggers" | "whole_clip" | "none"
   std::size_t trigger_frames = 0;  // frames on which a trigger fired
 };
-ActivePart find_active_part(Skill cls, const std::vector<TriggerSet>& triggers, const ActivePartOptions& options);
+ActivePart find_active_part(Skill cls, const std::vector<TriggerSet>& triggers,
+                            const ActivePartOptions& options);
 // `cls` on the active part, NORMAL elsewhere (one entry per frame).
 std::vector<Skill> drivemoe7_frames(Skill cls, const ActivePart& part, std::size_t frames);
 
