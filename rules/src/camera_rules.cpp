@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <unordered_map>
 
 #include "dmoe/dataset/camera_rig.h"
 #include "dmoe/dataset/geometry.h"
@@ -35,8 +36,8 @@ bool id_less(const std::string& a, const std::string& b) {
   return a < b;
 }
 
-const std::array<std::string_view, 6> kCameraNames = {"CAM_FRONT",     "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
-                                                      "CAM_BACK",      "CAM_BACK_LEFT",  "CAM_BACK_RIGHT"};
+const std::array<std::string_view, 6> kCameraNames = {"CAM_FRONT", "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
+                                                      "CAM_BACK",  "CAM_BACK_LEFT",  "CAM_BACK_RIGHT"};
 
 std::optional<CameraLabel> label_of_camera(std::string_view name) {
   if (name == "CAM_FRONT") return std::nullopt;
@@ -132,9 +133,9 @@ class Stopwatch {
 
 struct Actor {
   const BoundingBox* box;
-  double x, y, d;    // ego frame (centre), distance
-  double rel_yaw;    // actor yaw - ego yaw, deg in (-180, 180]
-  double half_w;     // lateral half-extent of the footprint in the ego frame
+  double x, y, d;  // ego frame (centre), distance
+  double rel_yaw;  // actor yaw - ego yaw, deg in (-180, 180]
+  double half_w;   // lateral half-extent of the footprint in the ego frame
 };
 
 struct Neighbour {
@@ -204,20 +205,34 @@ struct CameraRuleEngine::State {
 
   // Lateral offset of a world point from the ego lane centre (+ right of the
   // ego heading), using the lane geometry near the point when the map has it.
-  double lane_lateral(double wx, double wy) const {
+  // Lateral offset of a world point from the ego lane centre (+ right of the
+  // ego heading), using the lane geometry near the point when the map has it;
+  // `lane_heading` gets the lane direction there (ego heading convention).
+  double lane_lateral(double wx, double wy, double* lane_heading = nullptr, bool* on_lane = nullptr) const {
     const Vec2 e = to_ego(wx, wy);
+    if (lane_heading) *lane_heading = ego_yaw;
+    if (on_lane) *on_lane = false;
     if (have_lane && map) {
-      for (const LaneHit& h : map->index().lanes_within(wx, wy, cfg.camera.lane.lane_width)) {
-        bool ours = h.segment_ptr == ego_hit.segment_ptr;
-        if (!ours)
-          for (const auto* s : map->successors(ego_hit.segment_ptr)) ours = ours || s == h.segment_ptr;
-        if (!ours)
-          for (const auto* s : map->predecessors(ego_hit.segment_ptr)) ours = ours || s == h.segment_ptr;
-        if (ours) return opposing ? -h.lateral_offset : h.lateral_offset;
+      const double slack = 2.0 * cfg.camera.lane.lane_width;
+      const double ahead = std::max(0.0, opposing ? -e.x() : e.x()) + slack;
+      const double behind = std::max(0.0, opposing ? e.x() : -e.x()) + slack;
+      const auto pr = map->project_along(ego_hit.segment_ptr, ego_hit.edge, wx, wy, behind, ahead);
+      if (pr && pr->overshoot < 1.0 && pr->distance <= 2.0 * cfg.camera.lane.lane_width) {
+        if (lane_heading) *lane_heading = opposing ? wrap_deg(pr->heading_deg + 180.0) : pr->heading_deg;
+        if (on_lane) *on_lane = true;
+        return opposing ? -pr->lateral : pr->lateral;
       }
     }
     return e.y() + ego_lat;
   }
+
+  // Engine state carried across frames.
+  CameraRuleEngine::MergeCache* merge_cache = nullptr;     // merge lanes per junction path lane
+  CameraRuleEngine::PlacementCache* placements = nullptr;  // static obstacles' lane offsets
+  int* latched_turn = nullptr;                             // junction_turn latch
+  std::optional<double> prev_target_off;                   // lane_change (c): previous frame's node offset
+  double dt = 0.1;                                         // seconds since that frame (10 Hz)
+  std::optional<double> target_off;                        // this frame's (for the next)
 };
 
 namespace {
@@ -338,7 +353,7 @@ RuleOutcome rule_emergency(CameraRuleEngine::State& s, Evidence& ev) {
       const Vec2 ve = s.fwd * s.ego_speed;
       const Vec2 rel(b.center.x() - s.ego_p.x(), b.center.y() - s.ego_p.y());
       const double closing = a.d > 1e-6 ? -rel.dot(va - ve) / rel.norm() : 0.0;
-      if (closing < o.min_closing_speed) continue;
+      if (closing < o.min_closing_speed && std::fabs(a.x) > o.keep_while_beside) continue;
     }
     note(4, "in_front_view");
     if (!best || a.d < best->d || (a.d == best->d && id_less(b.id, best->box->id))) best = &a;
@@ -360,9 +375,19 @@ RuleOutcome rule_turn(CameraRuleEngine::State& s, Evidence& ev) {
   const JunctionTurnOptions& o = s.cfg.camera.junction_turn;
   Command cmd = s.f.command_near;
   if (!is_turn(cmd) && o.use_command_far) cmd = s.f.command_far;
-  if (!is_turn(cmd)) return not_fired(RuleId::kJunctionTurn, "no_turn_command");
-  const int side = cmd == Command::kLeft ? -1 : 1;
+  const bool in_j = s.have_lane && s.ego_hit.is_junction;
+  int& latch = *s.latched_turn;
+  if (!in_j) latch = 0;
   const char* reason = "turn_in_junction";
+  if (!is_turn(cmd)) {
+    // The near route node leaves the turn before the ego does: inside the junction, keep the last turn.
+    if (!(o.latch_in_junction && in_j && latch != 0))
+      return not_fired(RuleId::kJunctionTurn, "no_turn_command");
+    cmd = latch < 0 ? Command::kLeft : Command::kRight;
+    reason = "turn_in_junction_latched";
+  }
+  const int side = cmd == Command::kLeft ? -1 : 1;
+  if (in_j) latch = side;
   if (s.have_lane) {
     std::optional<double> d;
     if (s.ego_hit.is_junction) d = 0.0;
@@ -422,70 +447,103 @@ RuleOutcome rule_merge(CameraRuleEngine::State& s, bool merge_scenario, Evidence
     if (!path) {
       why = "no_junction_near";
     } else {
-      const auto& next = s.map->successors(path);
-      const auto& prev = s.map->predecessors(path);
-      // Candidate lanes around the junction point and around the end of the path lane.
-      std::vector<LaneHit> near;
-      {
-        Stopwatch sw(s.measure, s.timing.map_s);
-        dataset::MapPoint a0 = path->points.back();
-        if (j->in_junction) {
-          a0.x = s.ego_p.x();
-          a0.y = s.ego_p.y();
-        } else if (path == j->ahead_segment) {
-          a0 = j->ahead_point;
-        } else {
-          a0 = j->behind_point;
-        }
-        near = s.map->index().lanes_within(a0.x, a0.y, o.search_radius);
-        for (LaneHit& h : s.map->index().lanes_within(path->points.back().x, path->points.back().y, o.search_radius)) {
-          bool dup = false;
-          for (const LaneHit& k : near) dup = dup || k.segment_ptr == h.segment_ptr;
-          if (!dup) near.push_back(std::move(h));
+      CameraRuleEngine::MergeLane ml;
+      bool cached = false;
+      if (s.merge_cache) {
+        const auto it = s.merge_cache->find(path);
+        if (it != s.merge_cache->end()) {
+          cached = true;
+          ml = it->second;
         }
       }
-      const double path_heading = s.opposing ? wrap_deg(s.ego_yaw) : s.ego_hit.heading_deg;
-      const dataset::LaneSegment* best = nullptr;
-      bool best_merges = false;
-      double best_d = std::numeric_limits<double>::infinity();
-      for (const LaneHit& h : near) {
-        const dataset::LaneSegment* seg = h.segment_ptr;
-        if (seg == path || seg == s.ego_hit.segment_ptr || seg->points.empty()) continue;
-        if (LaneIndex::heading_difference_deg(h.heading_deg, path_heading) > o.same_heading_tolerance) continue;
-        bool merges = false, diverges = false;
-        for (const auto* a : s.map->successors(seg))
-          for (const auto* b : next) merges = merges || a == b;
-        for (const auto* a : s.map->predecessors(seg))
-          for (const auto* b : prev) diverges = diverges || a == b;
-        if (!merges && !diverges) continue;
-        // The merge location: where it joins (its end) or leaves (its start).
-        const dataset::MapPoint& m = merges ? seg->points.back() : seg->points.front();
-        const Vec2 e = s.to_ego(m.x, m.y);
-        const double d = e.norm();
-        if (d < best_d) best_d = d, best = seg, best_merges = merges;
+      if (!cached) {
+        const auto& next = s.map->successors(path);
+        const auto& prev = s.map->predecessors(path);
+        // Candidate lanes around the start and the end of the path lane (a
+        // function of the map only, so the result is cached per path lane).
+        std::vector<LaneHit> near;
+        {
+          Stopwatch sw(s.measure, s.timing.map_s);
+          const dataset::MapPoint& a0 = path->points.front();
+          near = s.map->index().lanes_within(a0.x, a0.y, o.search_radius);
+          for (LaneHit& h :
+               s.map->index().lanes_within(path->points.back().x, path->points.back().y, o.search_radius)) {
+            bool dup = false;
+            for (const LaneHit& k : near) dup = dup || k.segment_ptr == h.segment_ptr;
+            if (!dup) near.push_back(std::move(h));
+          }
+        }
+        const auto& pp = path->points;
+        double best_d = std::numeric_limits<double>::infinity();
+        for (const LaneHit& h : near) {
+          const dataset::LaneSegment* seg = h.segment_ptr;
+          if (seg == path || seg == s.ego_hit.segment_ptr || seg->points.size() < 2) continue;
+          bool merges = false, diverges = false;
+          for (const auto* a : s.map->successors(seg))
+            for (const auto* b : next) merges = merges || a == b;
+          for (const auto* a : s.map->predecessors(seg))
+            for (const auto* b : prev) diverges = diverges || a == b;
+          if (!merges && !diverges) continue;
+          // Same direction where they meet: compare headings near the meeting end.
+          const auto& q = seg->points;
+          const std::size_t qa = merges ? q.size() - 2 : 0, pa = merges ? pp.size() - 2 : 0;
+          const double hq = std::atan2(q[qa + 1].y - q[qa].y, q[qa + 1].x - q[qa].x) / kRad;
+          const double hp =
+              pp.size() >= 2 ? std::atan2(pp[pa + 1].y - pp[pa].y, pp[pa + 1].x - pp[pa].x) / kRad : hq;
+          if (LaneIndex::heading_difference_deg(hq, hp) > o.same_heading_tolerance) continue;
+          const dataset::MapPoint& m = merges ? q.back() : q.front();
+          const dataset::MapPoint& pm = merges ? pp.back() : pp.front();
+          const double d = std::hypot(m.x - pm.x, m.y - pm.y);
+          if (d >= best_d) continue;
+          best_d = d;
+          ml.lane = seg;
+          ml.merges = merges;
+          // Side: the joining lane relative to the path, about 10 m before (merge) /
+          // after (diverge) the meeting point.
+          auto walk = [](const std::vector<dataset::MapPoint>& v, bool from_end) {
+            double acc = 0;
+            std::size_t i = from_end ? v.size() - 1 : 0;
+            while (acc < 10.0) {
+              const std::size_t nx = from_end ? (i == 0 ? 0 : i - 1) : std::min(i + 1, v.size() - 1);
+              if (nx == i) break;
+              acc += std::hypot(v[nx].x - v[i].x, v[nx].y - v[i].y);
+              i = nx;
+            }
+            return i;
+          };
+          const std::size_t iq = walk(q, merges), ip = walk(pp, merges);
+          const std::size_t ip2 = std::min(ip + 1, pp.size() - 1),
+                            ip1 = ip2 == ip ? (ip > 0 ? ip - 1 : ip) : ip;
+          const double dx = pp[ip2].x - pp[ip1].x, dy = pp[ip2].y - pp[ip1].y;
+          const double ex = q[iq].x - pp[ip].x, ey = q[iq].y - pp[ip].y;
+          ml.side = (dx * ey - dy * ex) < 0 ? -1 : 1;
+        }
+        if (s.merge_cache) (*s.merge_cache)[path] = ml;
       }
-      if (best) {
-        // Side: where the joining lane lies relative to the ego's path (its far
-        // end from the merge location), so that a location straight ahead still has a side.
-        const dataset::MapPoint& m = best_merges ? best->points.back() : best->points.front();
-        const dataset::MapPoint& o_end = best_merges ? best->points.front() : best->points.back();
-        const Vec2 far = s.to_ego(o_end.x, o_end.y);
+      if (ml.lane) {
+        const dataset::MapPoint& m = ml.merges ? ml.lane->points.back() : ml.lane->points.front();
         const Vec2 loc = s.to_ego(m.x, m.y);
-        RuleOutcome r = place(m.x, m.y, best_merges ? "merge_location" : "diverge_location");
-        if (std::fabs(loc.y()) < 0.5 * w) {
-          // Location on the ego's line: the side of the joining lane decides.
-          const int side = far.y() < 0 ? -1 : 1;
-          const bool rear = loc.x() < 0;
-          const auto label = side_among(s.cams, s.ego_yaw, side, rear);
-          ev.side = side;
+        const bool rear = loc.x() < 0;
+        // Too far only when the ego is not yet on the junction lane (on it, it is merging now).
+        const bool on_path = path == s.ego_hit.segment_ptr;
+        if (!on_path && (rear ? -loc.x() > o.junction_behind : loc.x() > o.location_ahead)) {
+          why = "merge_location_too_far";
+        } else {
+          const auto label = side_among(s.cams, s.ego_yaw, ml.side, rear);
+          ev.merge_x = m.x;
+          ev.merge_y = m.y;
+          ev.x = loc.x();
+          ev.y = loc.y();
+          ev.distance = loc.norm();
+          ev.side = ml.side;
           ev.camera = rear ? "rear_side" : "front_side";
+          ev.target_lane = s.map->key_of(ml.lane);
           if (!label) return not_fired(RuleId::kMergeCutIn, "no_side_camera");
-          r = {RuleId::kMergeCutIn, true, *label, best_merges ? "merge_location" : "diverge_location"};
+          return {RuleId::kMergeCutIn, true, *label, ml.merges ? "merge_location" : "diverge_location"};
         }
-        ev.target_lane = s.map->key_of(best);
-        return r;
+      } else {
+        why = "no_joining_lane";
       }
-      why = "no_joining_lane";
     }
   }
   // 2. A converging vehicle beside the ego.
@@ -539,8 +597,8 @@ bool light_not_green(const CameraRuleEngine::State& s) {
 
 // Obstacles whose footprint overlaps the corridor of the lane at lateral
 // `centre` (relative to the ego lane centre) between x_min and x_max.
-const Actor* find_obstacle(CameraRuleEngine::State& s, double centre, double x_min, double x_max, bool queue_check,
-                           const char** why) {
+const Actor* find_obstacle(CameraRuleEngine::State& s, double centre, double x_min, double x_max,
+                           bool queue_check, const char** why) {
   const LaneChangeOptions& o = s.cfg.camera.lane_change;
   const Actor* best = nullptr;
   for (const Actor& a : s.actors) {
@@ -550,12 +608,36 @@ const Actor* find_obstacle(CameraRuleEngine::State& s, double centre, double x_m
     // Cheap ego-frame prefilter, then the lane geometry near the obstacle.
     const double approx = a.y + s.ego_lat - centre;
     if (std::fabs(approx) - a.half_w > o.corridor_half_width + s.cfg.camera.lane.lane_width) continue;
-    double lat = approx;
+    double lat = approx, half_w = a.half_w;
     if (s.have_lane && s.map) {
       Stopwatch sw(s.measure, s.timing.map_s);
-      lat = s.lane_lateral(a.box->center.x(), a.box->center.y()) - centre;
+      double lane_h = s.ego_yaw, lane_lat = 0;
+      const bool fixed = a.box->is_static_vehicle() || a.box->cls == BoxClass::kTrafficSign;
+      CameraRuleEngine::Placement* pc = nullptr;
+      if (fixed && s.placements) {
+        pc = &(*s.placements)[a.box->id];
+        if (pc->seg != s.ego_hit.segment_ptr || pc->opposing != s.opposing || pc->cx != a.box->center.x() ||
+            pc->cy != a.box->center.y()) {
+          bool on_lane = false;
+          lane_lat = s.lane_lateral(a.box->center.x(), a.box->center.y(), &lane_h, &on_lane);
+          // Cache only a lane-based placement (the ego-frame fallback changes as the ego moves).
+          *pc = on_lane
+                    ? CameraRuleEngine::Placement{a.box->center.x(), a.box->center.y(), s.ego_hit.segment_ptr,
+                                                  s.opposing,        lane_lat,          lane_h}
+                    : CameraRuleEngine::Placement{};
+        } else {
+          lane_lat = pc->lateral;
+          lane_h = pc->heading;
+        }
+      } else {
+        lane_lat = s.lane_lateral(a.box->center.x(), a.box->center.y(), &lane_h);
+      }
+      lat = lane_lat - centre;
+      // The footprint across the lane at the obstacle (on a curve the ego heading differs).
+      const double ry = (finite_or(a.box->rotation.z(), 0.0) - lane_h) * kRad;
+      half_w = std::fabs(a.box->extent.y() * std::cos(ry)) + std::fabs(a.box->extent.x() * std::sin(ry));
     }
-    if (std::fabs(lat) - a.half_w > o.corridor_half_width) continue;
+    if (std::fabs(lat) - half_w > o.corridor_half_width) continue;
     if (queue_check && dynamic) {
       if (o.queue_light_not_green && light_not_green(s)) {
         if (why) *why = "queue_at_light";
@@ -593,7 +675,8 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
   const char* why = "no_lane_change";
 
   // (a) the route's lane-change command.
-  if (o.use_command && (s.f.command_near == Command::kChangeLaneLeft || s.f.command_near == Command::kChangeLaneRight)) {
+  if (o.use_command &&
+      (s.f.command_near == Command::kChangeLaneLeft || s.f.command_near == Command::kChangeLaneRight)) {
     side = s.f.command_near == Command::kChangeLaneLeft ? -1 : 1;
     reason = "change_lane_command";
     set_dir(side);
@@ -613,17 +696,31 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
       ev.y = ob->y;
     }
   }
-  // (c) the near route node outside the ego lane.
+  // (c) the ego not in the route's target lane: the near route node (on the
+  // lane centre of the route) more than half a lane plus a margin beside the ego.
   if (!reason) {
     const Vec2 node = s.to_ego(s.f.x_command_near, s.f.y_command_near);
-    const double off = node.y() + s.ego_lat;
+    const double off = node.y();
+    if (std::isfinite(off) && node.x() > -1.0) s.target_off = off;
     if (std::isfinite(off) && node.x() > -1.0 && std::fabs(off) > 0.5 * w + o.target_lane_margin) {
       const int tside = off < 0 ? -1 : 1;
       ev.x = node.x();
       ev.y = node.y();
-      const double centre = tside * w;
-      const Actor* block = find_obstacle(s, centre, -o.return_clear_behind, o.return_clear_ahead, false, nullptr);
-      if (!block) {
+      const double centre = off + s.ego_lat;  // the target lane centre, relative to the ego lane centre
+      const Actor* block =
+          find_obstacle(s, centre, -o.return_clear_behind, o.return_clear_ahead, false, nullptr);
+      // Moving towards the target lane: heading relative to the lane (map), or the
+      // offset shrinking since the last frame (no map). An ego on no driving
+      // lane of the map or beside its lane (e.g. a parking spot) counts as moving.
+      bool moving = true;
+      if (s.have_lane && std::fabs(s.ego_lat) <= 0.5 * w + o.target_lane_margin) {
+        const double lane_h = s.opposing ? wrap_deg(s.ego_hit.heading_deg + 180.0) : s.ego_hit.heading_deg;
+        const double rel = wrap_deg(s.ego_yaw - lane_h);
+        moving = tside * rel >= o.return_min_heading;
+      } else if (!s.map && s.prev_target_off && s.dt > 0) {
+        moving = (std::fabs(*s.prev_target_off) - std::fabs(off)) / s.dt >= o.return_min_rate;
+      }
+      if (!block && moving) {
         side = tside;
         reason = "not_in_target_lane";
         set_dir(side);
@@ -633,12 +730,16 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
         reason = "occupying_opposing_lane";
         opposing = true;
         dir = "opposing";
-        ev.actor_id = block->box->id;
-        ev.distance = block->d;
-      } else {
+        if (block) {
+          ev.actor_id = block->box->id;
+          ev.distance = block->d;
+        }
+      } else if (block) {
         ev.actor_id = block->box->id;
         ev.distance = block->d;
         return not_fired(RuleId::kLaneChange, "target_lane_blocked");
+      } else {
+        return not_fired(RuleId::kLaneChange, "not_moving_to_target_lane");
       }
     }
   }
@@ -655,13 +756,15 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
 bool hazard_ahead(const CameraRuleEngine::State& s) {
   const ActivePartOptions& a = s.cfg.skills.active_part;
   for (const Actor& x : s.actors) {
-    if (x.x <= 0 || x.x > a.hazard_distance || std::fabs(x.y) - x.half_w > a.hazard_corridor_half_width) continue;
+    if (x.x <= 0 || x.x > a.hazard_distance || std::fabs(x.y) - x.half_w > a.hazard_corridor_half_width)
+      continue;
     const BoundingBox& b = *x.box;
     if (b.cls == BoxClass::kWalker) return true;
     if (b.cls != BoxClass::kVehicle) continue;
     // A vehicle crossing or turning across the ego's path, or stopped in it.
     if (std::fabs(x.rel_yaw) >= a.hazard_crossing_angle) return true;
-    if (finite_or(b.speed, 0.0) < s.cfg.camera.lane_change.obstacle_max_speed && !b.is_static_vehicle()) return true;
+    if (finite_or(b.speed, 0.0) < s.cfg.camera.lane_change.obstacle_max_speed && !b.is_static_vehicle())
+      return true;
   }
   return false;
 }
@@ -681,8 +784,8 @@ bool traffic_control(const CameraRuleEngine::State& s) {
 
 }  // namespace
 
-CameraRuleEngine::CameraRuleEngine(const RulesConfig& config, const MapContext* map, std::string_view scenario,
-                                   bool measure_time)
+CameraRuleEngine::CameraRuleEngine(const RulesConfig& config, const MapContext* map,
+                                   std::string_view scenario, bool measure_time)
     : cfg_(config), map_(map), measure_(measure_time) {
   if (const auto c = dataset::canonical_scenario_type(scenario)) {
     const auto& list = cfg_.camera.merge_cut_in.scenarios;
@@ -701,6 +804,12 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
   const auto t0 = measure_ ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
   const double map_before = timing_.map_s;
   State s(cfg_, map_, frame, timing_, measure_);
+  s.merge_cache = &merge_cache_;
+  s.placements = &placement_cache_;
+  s.latched_turn = &latched_turn_;
+  s.prev_target_off = prev_target_off_;
+  if (!results_.empty())
+    s.dt = 0.1 * std::max(1, r.frame - prev_index_);  // 10 Hz (bench2drive-format.md §1.3)
   compute_ego(s);
   compute_lane(s);
   if (!s.have_lane) {
@@ -720,7 +829,8 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
   }
   r.map = s.have_lane;
   r.rig_fallback = s.cams.fallback;
-  r.ego_lane = s.have_lane ? std::optional<dataset::LaneKey>(s.ego_hit.lane) : std::optional<dataset::LaneKey>(s.box_lane);
+  r.ego_lane = s.have_lane ? std::optional<dataset::LaneKey>(s.ego_hit.lane)
+                           : std::optional<dataset::LaneKey>(s.box_lane);
   r.ego_opposing = s.opposing;
 
   // Every enabled rule, in priority order.
@@ -729,20 +839,38 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
     const RuleId id = cfg_.camera.priority[i];
     RuleOutcome o;
     switch (id) {
-      case RuleId::kEmergencyVehicle: o = rule_emergency(s, evs[i]); break;
-      case RuleId::kJunctionTurn: o = rule_turn(s, evs[i]); break;
-      case RuleId::kMergeCutIn: o = rule_merge(s, merge_scenario_, evs[i]); break;
-      case RuleId::kLaneChange: o = rule_lane_change(s, evs[i]); break;
-      case RuleId::kNone: break;
+      case RuleId::kEmergencyVehicle:
+        o = rule_emergency(s, evs[i]);
+        break;
+      case RuleId::kJunctionTurn:
+        o = rule_turn(s, evs[i]);
+        break;
+      case RuleId::kMergeCutIn:
+        o = rule_merge(s, merge_scenario_, evs[i]);
+        break;
+      case RuleId::kLaneChange:
+        o = rule_lane_change(s, evs[i]);
+        break;
+      case RuleId::kNone:
+        break;
     }
     r.considered[r.considered_count++] = o;
     if (o.fired) {
       switch (id) {
-        case RuleId::kEmergencyVehicle: r.triggers.set(static_cast<std::size_t>(Trigger::kEmergencyVehicle)); break;
-        case RuleId::kJunctionTurn: r.triggers.set(static_cast<std::size_t>(Trigger::kJunctionTurn)); break;
-        case RuleId::kMergeCutIn: r.triggers.set(static_cast<std::size_t>(Trigger::kMergeCutIn)); break;
-        case RuleId::kLaneChange: r.triggers.set(static_cast<std::size_t>(Trigger::kLaneChange)); break;
-        case RuleId::kNone: break;
+        case RuleId::kEmergencyVehicle:
+          r.triggers.set(static_cast<std::size_t>(Trigger::kEmergencyVehicle));
+          break;
+        case RuleId::kJunctionTurn:
+          r.triggers.set(static_cast<std::size_t>(Trigger::kJunctionTurn));
+          break;
+        case RuleId::kMergeCutIn:
+          r.triggers.set(static_cast<std::size_t>(Trigger::kMergeCutIn));
+          break;
+        case RuleId::kLaneChange:
+          r.triggers.set(static_cast<std::size_t>(Trigger::kLaneChange));
+          break;
+        case RuleId::kNone:
+          break;
       }
       if (r.rule == RuleId::kNone) {
         r.rule = id;
@@ -753,6 +881,8 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
     }
   }
   r.label = r.raw;
+  prev_target_off_ = s.target_off;
+  prev_index_ = r.frame;
 
   // Junction membership (for provenance and the junction trigger).
   bool junction = false;
@@ -782,6 +912,10 @@ std::vector<FrameResult> CameraRuleEngine::finish() {
   std::vector<FrameResult> out;
   out.swap(results_);
   have_own_ = false;
+  latched_turn_ = 0;
+  prev_target_off_.reset();
+  merge_cache_.clear();
+  placement_cache_.clear();
   return out;
 }
 
@@ -816,7 +950,8 @@ void apply_smoothing(std::vector<FrameResult>& rs, const SmoothingOptions& o) {
       }
       std::size_t j = i;
       while (j < n && rs[j].label == CameraLabel::kNull) ++j;
-      if (i > 0 && j < n && j - i <= static_cast<std::size_t>(o.fill_gap_frames) && rs[i - 1].label == rs[j].label) {
+      if (i > 0 && j < n && j - i <= static_cast<std::size_t>(o.fill_gap_frames) &&
+          rs[i - 1].label == rs[j].label) {
         for (std::size_t k = i; k < j; ++k) {
           rs[k].label = rs[j].label;
           rs[k].smoothing = "fill_gap";
@@ -845,8 +980,8 @@ void apply_smoothing(std::vector<FrameResult>& rs, const SmoothingOptions& o) {
   }
 }
 
-std::vector<FrameResult> label_frames(const RulesConfig& config, const MapContext* map, std::string_view scenario,
-                                      const std::vector<AnnoFrame>& frames) {
+std::vector<FrameResult> label_frames(const RulesConfig& config, const MapContext* map,
+                                      std::string_view scenario, const std::vector<AnnoFrame>& frames) {
   CameraRuleEngine e(config, map, scenario);
   for (const auto& f : frames) e.add(f);
   return e.finish();
