@@ -90,11 +90,22 @@ std::string frame_name(int i) {
   return buf;
 }
 
-// The camera a scenario designer would look at: the one that sees the first
-// involved actor best, else by maneuver.
+// The critical view of the frame as DriveMoE's camera rules define it
+// (drivemoe-implementation.md §2.2, with the segment patterns of the released
+// labels in §2.3), decided from what the world knows (the maneuver the expert
+// is executing, the true actors), never from the Bench2Drive files:
+//  1. turning in a junction: the front-side camera toward the exit;
+//  2. a lane change into a same-direction lane: the rear-side camera of that
+//     side; occupying the opposing lane (going out, passing, coming back): the
+//     front-side camera of that side (AccidentTwoWays: FL while out, FR back);
+//     passing beside an obstacle in a same-direction lane is no lane change
+//     (NULL, the gap between BL and BR in the released Accident labels);
+//  3. merging / exiting / a cut-in: the side camera facing the merge point;
+//  4. an emergency vehicle: the camera that sees it best;
+//  5. anything else (following, stopping, braking, yielding): NULL.
 std::string critical_camera(const World& w, const Activity& act, const std::vector<dataset::Sensor>& sensors) {
   auto by_actor = [&](const Vec3& p) -> std::string {
-    std::string best = "CAM_FRONT";
+    std::string best = "NULL";
     double best_score = 1e9;
     for (int c = 0; c < dataset::kNumCameras; ++c) {
       const dataset::Sensor& s = sensors[static_cast<std::size_t>(c)];
@@ -105,29 +116,25 @@ std::string critical_camera(const World& w, const Activity& act, const std::vect
         best = s.name;
       }
     }
-    return best;
+    return best == "CAM_FRONT" ? "NULL" : best;  // the front view is always an input, never the pick
   };
   const std::string& m = act.maneuver;
-  const bool by_maneuver = m.rfind("lane_change", 0) == 0 || m == "return_right" || m == "pass_obstacle" ||
-                           m.find("in_junction") != std::string::npos || m == "merge_into_highway" ||
-                           m == "exit_highway" || m == "parking_exit";
-  for (int idx : act.actors) {
-    if (by_maneuver) break;
-    if (idx <= 0 || idx >= static_cast<int>(w.actors().size())) continue;
-    const Actor& a = w.actor(idx);
-    if (!a.alive) continue;
-    return by_actor(Vec3(a.pos.x(), a.pos.y(), a.z + a.bbx_loc.z()));
-  }
-  if (m == "lane_change_left_same_direction" || m == "lane_change_left_opposite_direction" ||
-      m == "turn_left_in_junction" || m == "merge_into_highway" || m == "cut_in_from_left")
+  if (m == "turn_left_in_junction" || m == "merge_into_highway" || m == "cut_in_from_left" ||
+      m == "lane_change_left_opposite_direction" || (m == "pass_obstacle" && act.opposite_lane))
     return "CAM_FRONT_LEFT";
-  if (m == "pass_obstacle") return "CAM_FRONT_RIGHT";  // the obstacle beside, on the right
-  if (m == "lane_change_right_same_direction" || m == "return_right" || m == "turn_right_in_junction" ||
-      m == "exit_highway" || m == "cut_in_from_right")
+  if (m == "turn_right_in_junction" || m == "exit_highway" || m == "cut_in_from_right" ||
+      (m == "return_right" && act.opposite_lane))
     return "CAM_FRONT_RIGHT";
-  if (m == "yield_emergency_from_back_left" || m == "parking_exit") return "CAM_BACK_LEFT";
-  if (m == "yield_emergency_from_back_right") return "CAM_BACK_RIGHT";
-  return "CAM_FRONT";
+  if (m == "lane_change_left_same_direction" || m == "parking_exit") return "CAM_BACK_LEFT";
+  if (m == "lane_change_right_same_direction" || m == "return_right") return "CAM_BACK_RIGHT";
+  if (m == "yield_emergency_from_back_left" || m == "yield_emergency_from_back_right") {
+    for (int idx : act.actors) {
+      if (idx <= 0 || idx >= static_cast<int>(w.actors().size())) continue;
+      const Actor& a = w.actor(idx);
+      if (a.alive) return by_actor(Vec3(a.pos.x(), a.pos.y(), a.z + a.bbx_loc.z()));
+    }
+  }
+  return "NULL";
 }
 
 }  // namespace
@@ -219,6 +226,7 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
     for (int s : act.signs) ids.push_back(std::to_string(anno.sign_id(s)));
     tf["actors"] = ids;
     tf["critical_camera"] = critical_camera(world, act, f.sensors);
+    tf["opposite_lane"] = act.opposite_lane;
     truth_frames.push_back(std::move(tf));
     ++seen[act.maneuver];
     if (ego_collides(f)) ++res.collision_frames;

@@ -249,12 +249,15 @@ void ExpertDriver::label(const World& w, double a_cmd) {
     act.maneuver = ot_kind_ == LaneRel::kOpposite ? "lane_change_left_opposite_direction"
                                                   : "lane_change_left_same_direction";
     act.actors = ot_obstacles_;
+    act.opposite_lane = ot_kind_ == LaneRel::kOpposite;
   } else if (ot_phase_ == Phase::kPass) {
     act.maneuver = "pass_obstacle";
     act.actors = ot_obstacles_;
+    act.opposite_lane = ot_kind_ == LaneRel::kOpposite;
   } else if (ot_phase_ == Phase::kBack) {
     act.maneuver = "return_right";
     act.actors = ot_obstacles_;
+    act.opposite_lane = ot_kind_ == LaneRel::kOpposite;
   } else if (change_dir_ != 0 && s_ < change_end_) {
     act.maneuver = change_dir_ < 0 ? "lane_change_left_same_direction" : "lane_change_right_same_direction";
   } else if (binding_.kind == HazardKind::kRedLight && stopping) {

@@ -371,7 +371,7 @@ TEST_F(SynthWorld, RouteCommandsAndTargets) {
 
 TEST_F(SynthWorld, EachScenarioShowsItsIntendedManeuverInTheTruth) {
   EXPECT_TRUE((*summary_)["intended_ok"].get<bool>()) << (*summary_)["intended_failed"].dump();
-  static const std::set<std::string> kCameras = {"CAM_FRONT", "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
+  static const std::set<std::string> kCameras = {"NULL", "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
                                                  "CAM_BACK",  "CAM_BACK_LEFT",  "CAM_BACK_RIGHT"};
   for (const auto& c : clips_) {
     const auto t = truth(c);

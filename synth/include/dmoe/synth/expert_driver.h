@@ -37,6 +37,7 @@ struct Activity {
   std::vector<int> actors;  // actor indices involved
   std::vector<int> lights;  // traffic-light indices (Town::lights) involved
   std::vector<int> signs;   // sign indices (Town::signs) involved
+  bool opposite_lane = false;  // the maneuver occupies the opposing lane (two-way overtakes)
 };
 
 class ExpertDriver : public Agent {
