@@ -1,7 +1,6 @@
 // The six-camera renderer behind the clip writer: SceneRenderer (synth/
-// scene_renderer.h) when it is part of the build, else a flat-colour
-// placeholder (sky above, ground below the horizon) so the rest of the
-// pipeline runs; both give JPEG bytes at the requested quality.
+// scene_renderer.h) with the stage timing the synth summary reports; JPEG
+// bytes at the requested quality.
 #pragma once
 
 #include <memory>
@@ -22,7 +21,6 @@ class CameraRenderer {
   // JPEG of one camera; adds the seconds spent rendering / encoding.
   std::string render_jpeg(const DynamicScene& scene, const dataset::Sensor& camera, double& render_s,
                           double& encode_s) const;
-  static bool is_placeholder();
 
  private:
   struct Impl;

@@ -615,18 +615,19 @@ std::string SceneRenderer::encode_jpeg(const cv::Mat& bgr) const {
     }
   };
   thread_local Compressor tj;  // one handle per thread: encode_jpeg stays thread-safe
+  // A per-thread output buffer of the worst-case size, reused: a fresh 4 MB
+  // string per 1600x900 view costs ~1,000 page faults and a zero fill each time.
+  thread_local std::vector<unsigned char> scratch;
   if (tj.h) {
     cv::Mat src = bgr.isContinuous() ? bgr : bgr.clone();
-    std::string out;
-    out.resize(tjBufSize(src.cols, src.rows, TJSAMP_420));
-    auto* buf = reinterpret_cast<unsigned char*>(out.data());
-    unsigned long size = out.size();
+    const unsigned long cap = tjBufSize(src.cols, src.rows, TJSAMP_420);
+    if (scratch.size() < cap) scratch.resize(cap);
+    unsigned char* buf = scratch.data();
+    unsigned long size = cap;
     // 4:2:0 and the accurate integer DCT, as OpenCV's libjpeg writer (cv2.imwrite in Bench2Drive).
     if (tjCompress2(tj.h, src.data, src.cols, static_cast<int>(src.step), src.rows, TJPF_BGR, &buf, &size,
-                    TJSAMP_420, opt_.jpeg_quality, TJFLAG_NOREALLOC) == 0) {
-      out.resize(size);
-      return out;
-    }
+                    TJSAMP_420, opt_.jpeg_quality, TJFLAG_NOREALLOC) == 0)
+      return std::string(reinterpret_cast<const char*>(buf), size);
   }
 #endif
   std::vector<unsigned char> buf;

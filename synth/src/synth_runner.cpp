@@ -227,7 +227,7 @@ cli::Json run_synth(const SynthOptions& opt) {
   out["seed"] = opt.seed;
   out["resolution"] = std::to_string(opt.width) + "x" + std::to_string(opt.height);
   out["workers"] = workers;
-  out["renderer"] = CameraRenderer::is_placeholder() ? "placeholder" : "SceneRenderer";
+  out["renderer"] = "SceneRenderer";
   out["clips"] = clips.size();
   out["frames"] = total_frames;
   out["towns"] = town_list;

@@ -2,9 +2,9 @@
 # Benchmark of `dmoe synth`: frames per second of --preset mini at the default
 # 400x225 and at Bench2Drive's 1600x900, with the time split simulate / render /
 # encode / write (seconds summed over the workers) from the JSON summary.
-#   bench/synth_bench.sh [BUILD_DIR]      env: WORKERS (default 2), CLIPS_HD (clips at 1600x900, default all)
+#   scripts/bench/synth.sh [BUILD_DIR]      env: WORKERS (default 2), CLIPS_HD (clips at 1600x900, default all)
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 BUILD_DIR=${1:-build}
 DMOE="$BUILD_DIR/app/dmoe"
 WORKERS=${WORKERS:-2}
