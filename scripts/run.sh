@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs, builds and runs the main job: inspects the real Bench2Drive fixtures
 # (a frame, the route file, the split) with `dmoe inspect`, synthesizes the mini
-# world (`dmoe synth --preset mini`), inspects it and
-# annotates it (`dmoe annotate`: router labels under $OUT/labels).
+# world (`dmoe synth --preset mini`), inspects it, annotates it (`dmoe annotate`:
+# router labels under $OUT/labels) and builds and verifies the training shards
+# (`dmoe dataset build|verify`: $OUT/shards).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -23,4 +24,8 @@ CLIP=$(ls -d "$OUT"/synth/*_Route*_Weather* | head -n 1)
 "$DMOE" inspect "$OUT/synth/maps/Town12_HD_map.npz" >"$OUT/synth_map.json"
 # Router labels for the mini world (issue 4): camera views, skills, provenance, manifest.
 "$DMOE" annotate "$OUT/synth" --out "$OUT/labels" --no-progress >"$OUT/annotate.json"
-echo "run: summaries written to $OUT/ (frame.json, routes.json, split.json, synth*.json, annotate.json; labels/)" >&2
+# Training shards (issue 5): WebDataset tars + manifest + normalization stats, then verified.
+"$DMOE" dataset build "$OUT/synth" --labels "$OUT/labels" --out "$OUT/shards" --no-progress >"$OUT/dataset.json"
+"$DMOE" dataset verify "$OUT/shards" >"$OUT/verify.json"
+echo "run: summaries written to $OUT/ (frame.json, routes.json, split.json, synth*.json, annotate.json," \
+  "dataset.json, verify.json; labels/, shards/)" >&2

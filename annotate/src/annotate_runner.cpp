@@ -14,6 +14,7 @@
 #include "dmoe/annotate/annotate.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
+#include "dmoe/core/progress.h"
 #include "dmoe/core/version.h"
 #include "dmoe/dataset/clip.h"
 #include "dmoe/dataset/clip_name.h"
@@ -103,12 +104,6 @@ Json build_manifest(const Json& head, std::vector<Json> records, std::vector<Jso
   return m;
 }
 
-std::string fmt_eta(double s) {
-  if (!(s >= 0) || s > 1e7) return "?";
-  const long t = static_cast<long>(s + 0.5);
-  return fmt::format("{}:{:02d}:{:02d}", t / 3600, static_cast<int>((t / 60) % 60), static_cast<int>(t % 60));
-}
-
 }  // namespace
 
 Json run_annotate(const AnnotateOptions& opt) {
@@ -184,19 +179,15 @@ Json run_annotate(const AnnotateOptions& opt) {
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return towns[a] < towns[b]; });
 
-  int workers =
-      opt.workers > 0 ? opt.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  workers = std::max(1, std::min<int>(workers, static_cast<int>(std::max<std::size_t>(1, mine.size()))));
-  const bool tty = ::isatty(STDERR_FILENO) != 0;
-  const bool progress = opt.progress < 0 ? tty : opt.progress > 0;
+  const int workers = cli::resolve_workers(opt.workers, mine.size());
+  Progress progress("annotate", mine.size(), 0, "frames", static_cast<ProgressMode>(opt.progress));
 
   std::vector<ClipOutcome> outcomes(mine.size());
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   std::mutex mu;
-  std::size_t done = 0, done_frames = 0, reused = 0, fresh_frames = 0;
+  std::size_t reused = 0, fresh_frames = 0;
   StageTimes total;
-  double last_print = -1;
 
   auto worker = [&] {
     ClipLabeller lab(ctx);
@@ -207,27 +198,12 @@ Json run_annotate(const AnnotateOptions& opt) {
       const std::size_t i = order[k];
       ClipOutcome o = lab.run(mine[i]);
       std::lock_guard<std::mutex> lock(mu);
-      ++done;
-      done_frames += o.frames;
       reused += o.reused ? 1 : 0;
       fresh_frames += o.reused ? 0 : o.frames;
       total.add(o.times);
       if (!o.ok && opt.strict) stop.store(true);
+      progress.item_done(o.frames);
       outcomes[i] = std::move(o);
-      if (progress) {
-        const double el = std::chrono::duration<double>(Clock::now() - t_start).count();
-        if (done == mine.size() || el - last_print >= (tty ? 0.2 : 10.0)) {
-          last_print = el;
-          const double rate = el > 0 ? static_cast<double>(done_frames) / el : 0.0;
-          const double eta =
-              done > 0 ? el / static_cast<double>(done) * static_cast<double>(mine.size() - done) : -1;
-          std::fprintf(stderr, "%sannotate: %zu/%zu clips, %zu frames, %.0f frames/s, ETA %s%s",
-                       tty ? "\r" : "", done, mine.size(), done_frames, rate, fmt_eta(eta).c_str(),
-                       tty ? "   " : "\n");
-          if (tty && done == mine.size()) std::fputc('\n', stderr);
-          std::fflush(stderr);
-        }
-      }
     }
   };
   std::vector<std::thread> pool;

@@ -1,6 +1,5 @@
 #include "dmoe/annotate/cli.h"
 
-#include <cstdlib>
 #include <memory>
 #include <string>
 
@@ -9,21 +8,6 @@
 #include "dmoe/core/error.h"
 
 namespace dmoe::annotate {
-namespace {
-
-// SLURM job arrays: the shard defaults (index relative to SLURM_ARRAY_TASK_MIN).
-bool env_int(const char* name, int& out) {
-  const char* v = std::getenv(name);
-  if (!v || !*v) return false;
-  char* end = nullptr;
-  const long x = std::strtol(v, &end, 10);
-  if (*end != '\0' || x < 0 || x > 1000000) return false;
-  out = static_cast<int>(x);
-  return true;
-}
-
-}  // namespace
-
 void register_cli(CLI::App& root) {
   auto* app = root.add_subcommand("annotate",
                                   "Label Bench2Drive clips for the DriveMoE routers (camera view + skill)");
@@ -34,10 +18,7 @@ void register_cli(CLI::App& root) {
   auto config = std::make_shared<std::string>();
   auto profile = std::make_shared<std::string>();
   auto schemes = std::make_shared<std::vector<std::string>>();
-  auto num_shards = std::make_shared<int>(-1);
-  auto shard_index = std::make_shared<int>(-1);
-  auto no_progress = std::make_shared<bool>(false);
-  auto progress = std::make_shared<bool>(false);
+  auto common = std::make_shared<cli::CommonOptions>();
   auto no_provenance = std::make_shared<bool>(false);
   auto compact = std::make_shared<bool>(false);
 
@@ -51,17 +32,13 @@ void register_cli(CLI::App& root) {
          "default: b2d5 drivemoe6 scenario13 scenario44; 'none' for none; drivemoe7 is always in "
          "scenario_labels/)")
       ->delimiter(',');
-  app->add_option("--workers,-j", opt->workers, "parallel clips (default: all cores)");
+  cli::add_workers_option(*app, *common, "clips labelled in parallel");
   app->add_flag("--strict", opt->strict, "stop at the first bad clip or unknown scenario (exit 65)");
-  app->add_option("--num-shards", *num_shards,
-                  "split the clips into N shards (default: $SLURM_ARRAY_TASK_COUNT or 1)");
-  app->add_option("--shard-index", *shard_index,
-                  "label shard I of N (default: $SLURM_ARRAY_TASK_ID - $SLURM_ARRAY_TASK_MIN, or 0)");
+  cli::add_job_shard_options(*app, *common, "clips");
   app->add_flag("--force", opt->force, "relabel clips whose outputs already exist with the same config hash");
   app->add_option("--profile", *profile,
                   "write the timing split (read/inflate/parse/map/rules/write) as JSON here");
-  app->add_flag("--progress", *progress, "progress lines on stderr even when it is not a terminal");
-  app->add_flag("--no-progress", *no_progress, "no progress output");
+  cli::add_progress_options(*app, *common);
   app->add_flag("--no-provenance", *no_provenance, "write only the header line of provenance/<clip>.jsonl");
   app->add_option("--max-maps", opt->max_maps, "HD maps kept in memory at once (default 4)");
   app->add_flag("--compact", *compact, "print the summary as one line of JSON");
@@ -97,7 +74,11 @@ void register_cli(CLI::App& root) {
     o.profile = *profile;
     o.provenance = !*no_provenance;
     o.sync_each_file = *sync == "file";
-    o.progress = *no_progress ? 0 : (*progress ? 1 : -1);
+    const cli::CommonOptions c = cli::resolve_job_shard(*common);
+    o.progress = c.progress;
+    o.workers = c.workers;
+    o.num_shards = c.num_shards;
+    o.shard_index = c.shard_index;
     if (!schemes->empty()) {
       o.schemes.clear();
       for (const std::string& s : *schemes) {
@@ -110,19 +91,6 @@ void register_cli(CLI::App& root) {
         o.schemes.push_back(*k);
       }
     }
-    int n = *num_shards, i = *shard_index;
-    if (n < 0 && !env_int("SLURM_ARRAY_TASK_COUNT", n)) n = 1;
-    if (i < 0) {
-      int id = 0, lo = 0;
-      if (env_int("SLURM_ARRAY_TASK_ID", id)) {
-        if (env_int("SLURM_ARRAY_TASK_MIN", lo) && lo <= id) id -= lo;
-        i = id;
-      } else {
-        i = 0;
-      }
-    }
-    o.num_shards = n;
-    o.shard_index = i;
     cli::print_json(run_annotate(o), !*compact);
   });
 }

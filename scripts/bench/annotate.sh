@@ -36,7 +36,7 @@ if [ -z "${DATA:-}" ]; then
   DATA="$TMP/data"
   if "$DMOE" --help 2>/dev/null | grep -qE "^  synth "; then
     echo "data: dmoe synth --preset small --seed 1" >&2
-    "$DMOE" synth --out "$DATA" --preset small --seed 1 --resolution 160x90 --progress never >/dev/null
+    "$DMOE" synth --out "$DATA" --preset small --seed 1 --resolution 160x90 --no-progress >/dev/null
   else
     echo "data: stand-in ($CLIPS clips x $FRAMES frames from the real frame; dmoe synth not in this build)" >&2
     "$PY" - "$FRAME" "$DATA" "$CLIPS" "$FRAMES" <<'PYEOF'

@@ -14,7 +14,7 @@ run() {  # name resolution extra-args...
   local name=$1 res=$2
   shift 2
   "$DMOE" synth --out "$TMP/$name" --preset mini --seed 1 --resolution "$res" --workers "$WORKERS" \
-    --progress never "$@" >"$TMP/$name.json"
+    --no-progress "$@" >"$TMP/$name.json"
   /usr/bin/python3 - "$TMP/$name.json" "$name" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))

@@ -1,7 +1,7 @@
 #include "dmoe/shards/cli.h"
 
-#include <cstdlib>
 #include <memory>
+#include <tuple>
 
 #include "dmoe/core/cli.h"
 #include "dmoe/core/error.h"
@@ -9,19 +9,6 @@
 #include "dmoe/shards/manifest.h"
 
 namespace dmoe::shards {
-namespace {
-
-// Job-array defaults (SLURM): index = SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN.
-int env_int(const char* name, int fallback) {
-  const char* v = std::getenv(name);
-  if (!v || !*v) return fallback;
-  char* end = nullptr;
-  const long x = std::strtol(v, &end, 10);
-  return (end && *end == '\0') ? static_cast<int>(x) : fallback;
-}
-
-}  // namespace
-
 void register_cli(CLI::App& root) {
   auto* ds = root.add_subcommand("dataset", "Build, verify and merge WebDataset training shards");
   ds->require_subcommand(1);
@@ -31,78 +18,88 @@ void register_cli(CLI::App& root) {
   auto resize = std::make_shared<std::string>();
   auto val_list = std::make_shared<std::string>();
   auto split_file = std::make_shared<std::string>();
-  auto* b = ds->add_subcommand("build", "Turn clips + labels into shards, manifest.json and stats.json (resumable)");
-  b->add_option("DATA_ROOT", cfg->data_root, "folder of clips (root/<Clip>/anno or root/v1/<Clip>/anno)")->required();
-  b->add_option("--labels", cfg->labels, "labels folder: camera_labels/, scenario_labels/, skill_labels/<scheme>/")
+  auto* b = ds->add_subcommand("build",
+                               "Turn clips + labels into shards, manifest.json and stats.json (resumable)");
+  b->add_option("DATA_ROOT", cfg->data_root, "folder of clips (root/<Clip>/anno or root/v1/<Clip>/anno)")
+      ->required();
+  b->add_option("--labels", cfg->labels,
+                "labels folder: camera_labels/, scenario_labels/, skill_labels/<scheme>/")
       ->required();
   b->add_option("--out", cfg->out, "output folder")->required();
-  b->add_option("--horizon", cfg->horizon, "future waypoints per sample (DriveMoE: 10 closed loop, 20 open loop)")
+  b->add_option("--horizon", cfg->horizon,
+                "future waypoints per sample (DriveMoE: 10 closed loop, 20 open loop)")
       ->check(CLI::IsMember({10, 20}))
       ->default_val(10);
-  b->add_option("--val-list", *val_list,
-                "validation clips: the official split JSON format or one clip name per line (default: the official "
-                "Bench2Drive-Base split)");
-  b->add_option("--split-file", *split_file, "split JSON ({\"val\": [\"v1/<Clip>\", …]}) instead of the official one");
+  b->add_option(
+      "--val-list", *val_list,
+      "validation clips: the official split JSON format or one clip name per line (default: the official "
+      "Bench2Drive-Base split)");
+  b->add_option("--split-file", *split_file,
+                "split JSON ({\"val\": [\"v1/<Clip>\", …]}) instead of the official one");
   b->add_option("--shard-size", cfg->shard_size_mb, "target shard size in MiB")->default_val(1024.0);
-  b->add_option("--seed", cfg->seed, "shuffle seed (clips across shards, samples within a shard)")->default_val(0);
-  b->add_option("--threads", cfg->threads, "worker threads (0: all cores); the output does not depend on it")
+  b->add_option("--seed", cfg->seed, "shuffle seed (clips across shards, samples within a shard)")
       ->default_val(0);
-  auto* nparts = b->add_option("--num-shards", cfg->num_parts,
-                               "split the work into this many parts (job array; default SLURM_ARRAY_TASK_COUNT or 1)");
-  auto* ipart = b->add_option("--shard-index", cfg->part_index,
-                              "which part this process writes (default SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN or 0)");
-  b->add_option("--resize", *resize, "re-encode images at WIDTHxHEIGHT (default: JPEG bytes passed through untouched)");
-  b->add_option("--jpeg-quality", cfg->jpeg_quality, "JPEG quality when re-encoding")->default_val(90)->check(CLI::Range(1, 100));
-  b->add_option("--box-radius", cfg->box_radius, "metres: actors nearer than this get future boxes")->default_val(50.0);
+  auto common = std::make_shared<cli::CommonOptions>();
+  cli::add_workers_option(*b, *common, "worker threads");
+  cli::add_job_shard_options(*b, *common, "shards");
+  cli::add_progress_options(*b, *common);
+  b->add_option("--resize", *resize,
+                "re-encode images at WIDTHxHEIGHT (default: JPEG bytes passed through untouched)");
+  b->add_option("--jpeg-quality", cfg->jpeg_quality, "JPEG quality when re-encoding")
+      ->default_val(90)
+      ->check(CLI::Range(1, 100));
+  b->add_option("--box-radius", cfg->box_radius, "metres: actors nearer than this get future boxes")
+      ->default_val(50.0);
   b->add_option("--max-boxes", cfg->max_boxes, "at most this many actors per sample")->default_val(32);
-  b->add_flag("--strict", cfg->strict, "a bad clip (labels, gaps, missing images, bad anno) is an error, not a skip");
-  cli::add_examples(*b, {"dmoe dataset build data/bench2drive --labels labels --out shards",
-                         "dmoe dataset build data/bench2drive --labels labels --out shards --horizon 20 --shard-size 512",
-                         "sbatch --array=0-15 --wrap 'dmoe dataset build data --labels labels --out shards'"});
-  b->callback([cfg, resize, val_list, split_file, nparts, ipart] {
+  b->add_flag("--strict", cfg->strict,
+              "a bad clip (labels, gaps, missing images, bad anno) is an error, not a skip");
+  cli::add_examples(
+      *b, {"dmoe dataset build data/bench2drive --labels labels --out shards",
+           "dmoe dataset build data/bench2drive --labels labels --out shards --horizon 20 --shard-size 512",
+           "sbatch --array=0-15 --wrap 'dmoe dataset build data --labels labels --out shards'"});
+  b->callback([cfg, resize, val_list, split_file, common] {
     BuildConfig c = *cfg;
-    if (nparts->count() == 0) c.num_parts = env_int("SLURM_ARRAY_TASK_COUNT", 1);
-    if (ipart->count() == 0)
-      c.part_index = env_int("SLURM_ARRAY_TASK_ID", 0) - env_int("SLURM_ARRAY_TASK_MIN", 0);
+    const cli::CommonOptions o = cli::resolve_job_shard(*common);
+    c.threads = o.workers;
+    c.num_parts = o.num_shards;
+    c.part_index = o.shard_index;
+    c.progress = o.progress;
     if (!val_list->empty()) c.val_list = *val_list;
     if (!split_file->empty()) c.split_file = *split_file;
-    if (!resize->empty()) {
-      const auto x = resize->find('x');
-      try {
-        if (x == std::string::npos) throw std::invalid_argument("no x");
-        c.resize_width = std::stoi(resize->substr(0, x));
-        c.resize_height = std::stoi(resize->substr(x + 1));
-      } catch (const std::exception&) {
-        throw Error(ExitCode::kUsage, "", "--resize", "expects WIDTHxHEIGHT, e.g. 400x225");
-      }
-    }
+    if (!resize->empty())
+      std::tie(c.resize_width, c.resize_height) = cli::parse_resolution(*resize, "--resize");
     cli::print_json(build_dataset(c));
   });
 
   // ---- verify
   auto vdir = std::make_shared<std::string>();
-  auto vthreads = std::make_shared<int>(0);
+  auto vcommon = std::make_shared<cli::CommonOptions>();
   auto vdecode = std::make_shared<bool>(false);
-  auto* v = ds->add_subcommand("verify", "Check shard hashes, sizes, sample schema and label counts against manifest.json");
+  auto* v = ds->add_subcommand(
+      "verify", "Check shard hashes, sizes, sample schema and label counts against manifest.json");
   v->add_option("DIR", *vdir, "shard folder")->required();
-  v->add_option("--threads", *vthreads, "worker threads (0: all cores)");
+  cli::add_workers_option(*v, *vcommon, "worker threads");
   v->add_flag("--decode", *vdecode, "also decode every JPEG");
   cli::add_examples(*v, {"dmoe dataset verify shards"});
-  v->callback([vdir, vthreads, vdecode] {
-    const cli::Json r = verify_dataset(*vdir, *vthreads, *vdecode);
+  v->callback([vdir, vcommon, vdecode] {
+    const cli::Json r = verify_dataset(*vdir, vcommon->workers, *vdecode);
     cli::print_json(r);
     if (!r["ok"].get<bool>())
-      throw Error(ExitCode::kDataErr, *vdir, "", std::to_string(r["problems"].size()) +
-                                                     " problem(s), first: " + r["problems"][0].get<std::string>());
+      throw Error(ExitCode::kDataErr, *vdir, "",
+                  std::to_string(r["problems"].size()) +
+                      " problem(s), first: " + r["problems"][0].get<std::string>());
   });
 
   // ---- merge
   auto mout = std::make_shared<std::string>();
   auto mparts = std::make_shared<std::vector<std::string>>();
-  auto* m = ds->add_subcommand("merge", "Join the parts of a build (--num-shards) and write manifest.json + stats.json");
+  auto* m = ds->add_subcommand(
+      "merge", "Join the parts of a build (--num-shards) and write manifest.json + stats.json");
   m->add_option("DIR", *mout, "output folder (may already hold some parts)")->required();
-  m->add_option("PARTS", *mparts, "other folders holding parts of the same build (their shards are moved into DIR)");
-  cli::add_examples(*m, {"dmoe dataset merge shards", "dmoe dataset merge shards /scratch/part0 /scratch/part1"});
+  m->add_option("PARTS", *mparts,
+                "other folders holding parts of the same build (their shards are moved into DIR)");
+  cli::add_examples(*m,
+                    {"dmoe dataset merge shards", "dmoe dataset merge shards /scratch/part0 /scratch/part1"});
   m->callback([mout, mparts] {
     std::vector<std::filesystem::path> parts(mparts->begin(), mparts->end());
     cli::print_json(merge_dataset(*mout, parts));

@@ -19,8 +19,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "dmoe/core/cli.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
+#include "dmoe/core/parallel.h"
+#include "dmoe/core/progress.h"
 #include "dmoe/core/version.h"
 #include "dmoe/dataset/anno_reader.h"
 #include "dmoe/dataset/clip.h"
@@ -44,40 +47,7 @@ namespace {
 
 // ---------------------------------------------------------------- helpers
 
-int thread_count(int requested) {
-  if (requested > 0) return requested;
-  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
-
-// Runs fn(i) for i in [0, n) on `threads` threads; the first exception is rethrown.
-template <class Fn>
-void parallel_for(std::size_t n, int threads, Fn&& fn) {
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex mu;
-  auto work = [&] {
-    for (;;) {
-      if (failed.load()) return;
-      const std::size_t i = next.fetch_add(1);
-      if (i >= n) return;
-      try {
-        fn(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!error) error = std::current_exception();
-        failed = true;
-        return;
-      }
-    }
-  };
-  const int t = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(std::max(1, threads)), n));
-  std::vector<std::thread> pool;
-  for (int i = 1; i < t; ++i) pool.emplace_back(work);
-  work();
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
-}
+int thread_count(int requested) { return cli::resolve_workers(requested, SIZE_MAX); }
 
 std::uint64_t file_size_or_zero(const fs::path& p) {
   struct stat st {};
@@ -116,8 +86,9 @@ class FileBuffer {
       if (n <= 0) {
         const int e = errno;
         ::close(fd);
-        throw Error(ExitCode::kIoErr, p.string(), "", n < 0 ? std::string("read failed: ") + std::strerror(e)
-                                                          : std::string("file shrank while reading"));
+        throw Error(ExitCode::kIoErr, p.string(), "",
+                    n < 0 ? std::string("read failed: ") + std::strerror(e)
+                          : std::string("file shrank while reading"));
       }
       got += static_cast<std::size_t>(n);
     }
@@ -145,7 +116,9 @@ std::string shard_name(const std::string& split, std::size_t index) {
 
 fs::path build_dir(const fs::path& out) { return out / ".build"; }
 fs::path plan_file(const fs::path& out) { return build_dir(out) / "plan.json"; }
-fs::path done_file(const fs::path& out, const std::string& shard) { return build_dir(out) / "done" / (shard + ".json"); }
+fs::path done_file(const fs::path& out, const std::string& shard) {
+  return build_dir(out) / "done" / (shard + ".json");
+}
 fs::path values_file(const fs::path& out, const std::string& shard) {
   return build_dir(out) / "values" / (shard + ".f32");
 }
@@ -162,12 +135,14 @@ Json parse_json_file(const fs::path& p) {
   }
 }
 
-std::string dump(const Json& j) { return j.dump(1, ' ', false, nlohmann::json::error_handler_t::strict) + "\n"; }
+std::string dump(const Json& j) {
+  return j.dump(1, ' ', false, nlohmann::json::error_handler_t::strict) + "\n";
+}
 
 // ---------------------------------------------------------------- splits
 
 struct SplitAssign {
-  Json source;                              // recorded in the config
+  Json source;                               // recorded in the config
   std::map<std::string, std::string> split;  // clip -> split (clips not listed: train)
   std::string of(const std::string& clip) const {
     auto it = split.find(clip);
@@ -181,7 +156,8 @@ SplitAssign load_splits(const BuildConfig& c) {
     const dataset::SplitFile f = dataset::SplitFile::parse(text, source, dataset::ParseMode::kTolerant);
     for (const dataset::Split& sp : f.splits()) {
       if (!split_name_ok(sp.name))
-        throw Error(ExitCode::kConfig, source, sp.name, "split names use [a-z0-9_] only (they name the shards)");
+        throw Error(ExitCode::kConfig, source, sp.name,
+                    "split names use [a-z0-9_] only (they name the shards)");
       for (const dataset::SplitEntry& e : sp.clips) s.split[e.name.to_string()] = sp.name;
     }
   };
@@ -205,11 +181,13 @@ SplitAssign load_splits(const BuildConfig& c) {
         s.split[std::string(dataset::clip_name_stem(line))] = "val";
       }
     }
-    s.source = {{"kind", "val_list"}, {"file", c.val_list->filename().string()}, {"sha256", sha256_hex(text)}};
+    s.source = {
+        {"kind", "val_list"}, {"file", c.val_list->filename().string()}, {"sha256", sha256_hex(text)}};
   } else if (c.split_file) {
     const std::string text = read_file(*c.split_file, std::uint64_t{64} << 20);
     from_split_file(text, c.split_file->string());
-    s.source = {{"kind", "split_file"}, {"file", c.split_file->filename().string()}, {"sha256", sha256_hex(text)}};
+    s.source = {
+        {"kind", "split_file"}, {"file", c.split_file->filename().string()}, {"sha256", sha256_hex(text)}};
   } else {
     from_split_file(official_base_split_json(), "official bench2drive_base_train_val_split.json");
     s.source = {{"kind", "official"},
@@ -278,7 +256,9 @@ Json config_json(const BuildConfig& c, const SplitAssign& splits, const LabelSto
   j["strict"] = c.strict;
   Json schemes = Json::array();
   for (const SkillScheme& s : labels.schemes())
-    schemes.push_back({{"name", s.name}, {"classes", s.classes}, {"class_source", s.class_source},
+    schemes.push_back({{"name", s.name},
+                       {"classes", s.classes},
+                       {"class_source", s.class_source},
                        {"required", s.required}});
   j["schemes"] = schemes;
   return j;
@@ -358,8 +338,10 @@ Plan make_plan(const BuildConfig& c, const LabelStore& labels, int threads) {
         img += 7.0 * c.resize_width * c.resize_height * 0.25;
         continue;
       }
-      for (dataset::Camera cam : dataset::kAllCameras) img += static_cast<double>(file_size_or_zero(clip.camera_image(t, cam)));
-      img += static_cast<double>(file_size_or_zero(clip.camera_image(std::max<long long>(0, t - 1), dataset::Camera::kFront)));
+      for (dataset::Camera cam : dataset::kAllCameras)
+        img += static_cast<double>(file_size_or_zero(clip.camera_image(t, cam)));
+      img += static_cast<double>(
+          file_size_or_zero(clip.camera_image(std::max<long long>(0, t - 1), dataset::Camera::kFront)));
     }
     e.sample_bytes = img / 3.0 + kSampleOverheadBytes;
     r.entry = std::move(e);
@@ -373,24 +355,29 @@ Plan make_plan(const BuildConfig& c, const LabelStore& labels, int threads) {
     }
     ClipEntry& e = *r.entry;
     if (!seen.insert(e.name).second) {
-      if (c.strict) throw Error(ExitCode::kDataErr, e.dir.string(), "", "clip name found twice under the data root");
+      if (c.strict)
+        throw Error(ExitCode::kDataErr, e.dir.string(), "", "clip name found twice under the data root");
       plan.skipped.push_back({e.name, "duplicate clip name (" + e.dir.string() + ")"});
       continue;
     }
     e.split = splits.of(e.name);
     plan.clips.push_back(std::move(e));
   }
-  std::sort(plan.clips.begin(), plan.clips.end(), [](const ClipEntry& a, const ClipEntry& b) { return a.name < b.name; });
-  std::sort(plan.skipped.begin(), plan.skipped.end(),
-            [](const Skip& a, const Skip& b) { return std::tie(a.clip, a.reason) < std::tie(b.clip, b.reason); });
+  std::sort(plan.clips.begin(), plan.clips.end(),
+            [](const ClipEntry& a, const ClipEntry& b) { return a.name < b.name; });
+  std::sort(plan.skipped.begin(), plan.skipped.end(), [](const Skip& a, const Skip& b) {
+    return std::tie(a.clip, a.reason) < std::tie(b.clip, b.reason);
+  });
 
   // Splits in order: train, val, then the others by name.
   std::vector<std::string> split_names;
   for (const ClipEntry& e : plan.clips)
-    if (std::find(split_names.begin(), split_names.end(), e.split) == split_names.end()) split_names.push_back(e.split);
+    if (std::find(split_names.begin(), split_names.end(), e.split) == split_names.end())
+      split_names.push_back(e.split);
   auto rank = [](const std::string& s) { return s == "train" ? 0 : s == "val" ? 1 : 2; };
-  std::sort(split_names.begin(), split_names.end(),
-            [&](const std::string& a, const std::string& b) { return std::make_pair(rank(a), a) < std::make_pair(rank(b), b); });
+  std::sort(split_names.begin(), split_names.end(), [&](const std::string& a, const std::string& b) {
+    return std::make_pair(rank(a), a) < std::make_pair(rank(b), b);
+  });
 
   const double target = std::max(1.0, c.shard_size_mb * 1024.0 * 1024.0);
   for (const std::string& split : split_names) {
@@ -463,8 +450,8 @@ struct Pending {
   std::vector<float> traj;
 };
 
-Json meta_json(const ClipEntry& clip, const SampleArrays& s, const ClipLabels& labels, const LabelStore& store,
-               int horizon, const std::string& key) {
+Json meta_json(const ClipEntry& clip, const SampleArrays& s, const ClipLabels& labels,
+               const LabelStore& store, int horizon, const std::string& key) {
   Json m;
   m["key"] = key;
   m["clip"] = clip.name;
@@ -574,8 +561,8 @@ Json write_shard(const ShardContext& ctx, const ShardSpec& spec) {
       }
     } catch (const Error& e) {
       if (c.strict) throw;
-      spdlog::warn("{}: skipping clip {} samples {}..{}: {}", spec.name, clip.name, p.first, p.first + p.count - 1,
-                   e.what());
+      spdlog::warn("{}: skipping clip {} samples {}..{}: {}", spec.name, clip.name, p.first,
+                   p.first + p.count - 1, e.what());
       skipped.push_back({clip.name, e.what()});
       continue;
     }
@@ -625,8 +612,10 @@ Json write_shard(const ShardContext& ctx, const ShardSpec& spec) {
       ++cam_counts[static_cast<std::size_t>(q.camera_code)];
       ++id_counts[static_cast<std::size_t>(camera_id_of_code(q.camera_code))];
       for (std::size_t k = 0; k < schemes.size(); ++k) {
-        if (q.skill[k] < 0) ++skill_missing[k];
-        else ++skill_counts[k][static_cast<std::size_t>(q.skill[k])];
+        if (q.skill[k] < 0)
+          ++skill_missing[k];
+        else
+          ++skill_counts[k][static_cast<std::size_t>(q.skill[k])];
       }
       clips_in.insert(q.key.substr(0, q.key.rfind('/')));
       if (spec.split == "train") values.add_sample(q.state, q.traj);
@@ -642,13 +631,15 @@ Json write_shard(const ShardContext& ctx, const ShardSpec& spec) {
     rec["sha256"] = tar.sha256();
     rec["clips"] = clips_in;
     Json cams = Json::object();
-    for (std::size_t k = 0; k < kCameraLabels.size(); ++k) cams[std::string(kCameraLabels[k])] = cam_counts[k];
+    for (std::size_t k = 0; k < kCameraLabels.size(); ++k)
+      cams[std::string(kCameraLabels[k])] = cam_counts[k];
     rec["camera_labels"] = cams;
     rec["camera_ids"] = id_counts;
     Json sk = Json::object();
     for (std::size_t k = 0; k < schemes.size(); ++k) {
       Json counts = Json::object();
-      for (std::size_t cl = 0; cl < schemes[k].classes.size(); ++cl) counts[schemes[k].classes[cl]] = skill_counts[k][cl];
+      for (std::size_t cl = 0; cl < schemes[k].classes.size(); ++cl)
+        counts[schemes[k].classes[cl]] = skill_counts[k][cl];
       counts["null"] = skill_missing[k];
       sk[schemes[k].name] = counts;
     }
@@ -689,7 +680,8 @@ Json add_counts(Json a, const Json& b) {
     for (std::size_t i = 0; i < a.size(); ++i) a[i] = add_counts(a[i], b[i]);
     return a;
   }
-  for (auto it = b.begin(); it != b.end(); ++it) a[it.key()] = add_counts(a.contains(it.key()) ? a[it.key()] : Json(), it.value());
+  for (auto it = b.begin(); it != b.end(); ++it)
+    a[it.key()] = add_counts(a.contains(it.key()) ? a[it.key()] : Json(), it.value());
   return a;
 }
 
@@ -707,18 +699,25 @@ std::vector<std::string> finalize(const fs::path& out) {
   Json splits = Json::object();
   std::vector<fs::path> train_values;
   std::map<std::pair<std::string, std::string>, bool> skipped;
-  for (const Json& s : plan["skipped_clips"]) skipped[{s["clip"].get<std::string>(), s["reason"].get<std::string>()}] = true;
+  for (const Json& s : plan["skipped_clips"])
+    skipped[{s["clip"].get<std::string>(), s["reason"].get<std::string>()}] = true;
   std::uint64_t train_samples = 0, nonfinite = 0;
   for (const Json& s : plan["shards"]) {
     const std::string name = s["name"].get<std::string>();
     Json rec = parse_json_file(done_file(out, name));
-    for (const Json& k : rec["skipped_clips"]) skipped[{k["clip"].get<std::string>(), k["reason"].get<std::string>()}] = true;
+    for (const Json& k : rec["skipped_clips"])
+      skipped[{k["clip"].get<std::string>(), k["reason"].get<std::string>()}] = true;
     rec.erase("skipped_clips");
     const std::string split = rec["split"].get<std::string>();
     Json& sp = splits[split];
     if (sp.is_null()) {
-      sp = {{"shards", 0}, {"samples", 0}, {"clips", 0}, {"camera_labels", nullptr}, {"camera_ids", nullptr},
-            {"skills", nullptr}, {"shard_files", Json::array()}};
+      sp = {{"shards", 0},
+            {"samples", 0},
+            {"clips", 0},
+            {"camera_labels", nullptr},
+            {"camera_ids", nullptr},
+            {"skills", nullptr},
+            {"shard_files", Json::array()}};
     }
     sp["shards"] = sp["shards"].get<std::uint64_t>() + 1;
     sp["samples"] = sp["samples"].get<std::uint64_t>() + rec["samples"].get<std::uint64_t>();
@@ -736,12 +735,15 @@ std::vector<std::string> finalize(const fs::path& out) {
   // Clips per split: those with at least one written sample.
   std::map<std::string, std::set<std::string>> clips_by_split;
   for (const Json& r : shards)
-    for (const Json& c : r["clips"]) clips_by_split[r["split"].get<std::string>()].insert(c.get<std::string>());
-  for (auto it = splits.begin(); it != splits.end(); ++it) it.value()["clips"] = clips_by_split[it.key()].size();
+    for (const Json& c : r["clips"])
+      clips_by_split[r["split"].get<std::string>()].insert(c.get<std::string>());
+  for (auto it = splits.begin(); it != splits.end(); ++it)
+    it.value()["clips"] = clips_by_split[it.key()].size();
 
   const auto summary = summarize_values(train_values);
   const Json stats = stats_json(summary, config["horizon"].get<int>(), train_samples);
-  if (train_samples == 0) spdlog::warn("{}: the train split is empty; stats.json has null ranges", out.string());
+  if (train_samples == 0)
+    spdlog::warn("{}: the train split is empty; stats.json has null ranges", out.string());
 
   Json schemes = Json::array();
   for (const Json& s : config["schemes"]) schemes.push_back({{"name", s["name"]}, {"classes", s["classes"]}});
@@ -757,11 +759,13 @@ std::vector<std::string> finalize(const fs::path& out) {
   m["schema"] = {{"key", "<clip>/<frame:05d>"},
                  {"members", kMemberExtensions},
                  {"arrays", arrays},
-                 {"state_fields", {"speed", "acc_x", "acc_y", "acc_z", "angvel_x", "angvel_y", "angvel_z",
-                                   "rel_heading", "target_far_x", "target_far_y"}},
+                 {"state_fields",
+                  {"speed", "acc_x", "acc_y", "acc_z", "angvel_x", "angvel_y", "angvel_z", "rel_heading",
+                   "target_far_x", "target_far_y"}},
                  {"box_fields", {"x", "y", "half_length", "half_width", "yaw", "valid"}},
-                 {"views", {"rgb_front.jpg", "rgb_front_prev.jpg", "rgb_front_left.jpg", "rgb_front_right.jpg",
-                            "rgb_back.jpg", "rgb_back_left.jpg", "rgb_back_right.jpg"}},
+                 {"views",
+                  {"rgb_front.jpg", "rgb_front_prev.jpg", "rgb_front_left.jpg", "rgb_front_right.jpg",
+                   "rgb_back.jpg", "rgb_back_left.jpg", "rgb_back_right.jpg"}},
                  {"camera_ids", kCandidateViews},
                  {"schemes", schemes}};
   m["splits"] = splits;
@@ -788,7 +792,8 @@ int abort_after() {
 }  // namespace
 
 cli::Json build_dataset(const BuildConfig& c) {
-  if (c.horizon < 1 || c.horizon > 100) throw Error(ExitCode::kUsage, "", "--horizon", "must be 1..100 (DriveMoE: 10 or 20)");
+  if (c.horizon < 1 || c.horizon > 100)
+    throw Error(ExitCode::kUsage, "", "--horizon", "must be 1..100 (DriveMoE: 10 or 20)");
   if (!(c.shard_size_mb > 0)) throw Error(ExitCode::kUsage, "", "--shard-size", "must be positive");
   if (c.num_parts < 1 || c.part_index < 0 || c.part_index >= c.num_parts)
     throw Error(ExitCode::kUsage, "", "--shard-index", "must be in [0, --num-shards)");
@@ -803,7 +808,9 @@ cli::Json build_dataset(const BuildConfig& c) {
 
   std::error_code ec;
   fs::create_directories(build_dir(c.out) / "done", ec);
-  if (ec) throw Error(ExitCode::kCantCreate, c.out.string(), "", "cannot create the output folder: " + ec.message());
+  if (ec)
+    throw Error(ExitCode::kCantCreate, c.out.string(), "",
+                "cannot create the output folder: " + ec.message());
   const std::string plan_text = dump(plan.json);
   if (fs::exists(plan_file(c.out))) {
     if (read_file(plan_file(c.out)) != plan_text)
@@ -818,12 +825,15 @@ cli::Json build_dataset(const BuildConfig& c) {
   std::size_t reused = 0;
   for (std::size_t g = 0; g < plan.shards.size(); ++g) {
     if (static_cast<int>(g % static_cast<std::size_t>(c.num_parts)) != c.part_index) continue;
-    if (shard_done(c.out, plan.shards[g].name)) ++reused;
-    else todo.push_back(g);
+    if (shard_done(c.out, plan.shards[g].name))
+      ++reused;
+    else
+      todo.push_back(g);
   }
-  spdlog::info("dataset build: {} clips ({} skipped), {} shards in the plan; part {}/{}: {} to write, {} done",
-               plan.clips.size(), plan.skipped.size(), plan.shards.size(), c.part_index, c.num_parts, todo.size(),
-               reused);
+  spdlog::info(
+      "dataset build: {} clips ({} skipped), {} shards in the plan; part {}/{}: {} to write, {} done",
+      plan.clips.size(), plan.skipped.size(), plan.shards.size(), c.part_index, c.num_parts, todo.size(),
+      reused);
 
   // Largest shards first, so that the threads finish together (the output does not depend on the order).
   std::stable_sort(todo.begin(), todo.end(), [&](std::size_t a, std::size_t b) {
@@ -833,13 +843,18 @@ cli::Json build_dataset(const BuildConfig& c) {
   const int stop_after = abort_after();
   std::atomic<int> written{0};
   std::atomic<long long> samples_written{0};
+  std::size_t todo_samples = 0;
+  for (std::size_t g : todo) todo_samples += static_cast<std::size_t>(plan.shards[g].samples);
+  Progress progress("dataset build", todo.size(), todo_samples, "samples",
+                    static_cast<ProgressMode>(c.progress));
   parallel_for(todo.size(), threads, [&](std::size_t i) {
     const ShardSpec& spec = plan.shards[todo[i]];
     const Json rec = write_shard(ctx, spec);
     samples_written += rec["samples"].get<long long>();
+    progress.item_done(rec["samples"].get<std::size_t>());
     const int n = ++written;
-    spdlog::info("dataset build: wrote {} ({} samples, {:.1f} MB) [{}/{}]", spec.name,
-                 rec["samples"].get<long long>(), rec["bytes"].get<double>() / 1e6, n, todo.size());
+    spdlog::debug("dataset build: wrote {} ({} samples, {:.1f} MB) [{}/{}]", spec.name,
+                  rec["samples"].get<long long>(), rec["bytes"].get<double>() / 1e6, n, todo.size());
     if (stop_after > 0 && n >= stop_after) {
       spdlog::warn("dataset build: {}={} reached, exiting with 137", kAbortEnv, stop_after);
       std::fflush(nullptr);
@@ -861,8 +876,10 @@ cli::Json build_dataset(const BuildConfig& c) {
   j["complete"] = missing.empty();
   if (!missing.empty()) {
     j["shards_missing"] = missing.size();
-    spdlog::info("dataset build: {} shards of other parts still missing; run `dmoe dataset merge {}` when all parts are done",
-                 missing.size(), c.out.string());
+    spdlog::info(
+        "dataset build: {} shards of other parts still missing; run `dmoe dataset merge {}` when all parts "
+        "are done",
+        missing.size(), c.out.string());
   }
   return j;
 }
@@ -870,15 +887,18 @@ cli::Json build_dataset(const BuildConfig& c) {
 cli::Json merge_dataset(const fs::path& out, const std::vector<fs::path>& parts) {
   std::error_code ec;
   fs::create_directories(build_dir(out) / "done", ec);
-  if (ec) throw Error(ExitCode::kCantCreate, out.string(), "", "cannot create the output folder: " + ec.message());
+  if (ec)
+    throw Error(ExitCode::kCantCreate, out.string(), "", "cannot create the output folder: " + ec.message());
   std::size_t moved = 0;
   for (const fs::path& part : parts) {
     if (fs::equivalent(part, out, ec)) continue;
-    if (!fs::exists(plan_file(part))) throw_no_input(plan_file(part).string(), "not a build folder (no .build/plan.json)");
+    if (!fs::exists(plan_file(part)))
+      throw_no_input(plan_file(part).string(), "not a build folder (no .build/plan.json)");
     const std::string ptext = read_file(plan_file(part));
     if (fs::exists(plan_file(out))) {
       if (read_file(plan_file(out)) != ptext)
-        throw Error(ExitCode::kConfig, part.string(), "", "this part was built with another plan than " + out.string());
+        throw Error(ExitCode::kConfig, part.string(), "",
+                    "this part was built with another plan than " + out.string());
     } else {
       write_file_atomic(plan_file(out), ptext);
     }
@@ -901,7 +921,8 @@ cli::Json merge_dataset(const fs::path& out, const std::vector<fs::path>& parts)
       ++moved;
     }
   }
-  if (!fs::exists(plan_file(out))) throw_no_input(plan_file(out).string(), "not a build folder (no .build/plan.json)");
+  if (!fs::exists(plan_file(out)))
+    throw_no_input(plan_file(out).string(), "not a build folder (no .build/plan.json)");
   const std::vector<std::string> missing = finalize(out);
   if (!missing.empty()) {
     std::string list;

@@ -25,8 +25,8 @@ CameraRenderer::CameraRenderer(const StaticScene& scene, int width, int height, 
   impl_ = std::make_unique<Impl>(scene, o);
 }
 
-std::string CameraRenderer::render_jpeg(const DynamicScene& scene, const dataset::Sensor& camera, double& render_s,
-                                        double& encode_s) const {
+std::string CameraRenderer::render_jpeg(const DynamicScene& scene, const dataset::Sensor& camera,
+                                        double& render_s, double& encode_s) const {
   auto t0 = std::chrono::steady_clock::now();
   thread_local cv::Mat img;  // reused between frames (no allocation / page faults per image)
   impl_->renderer.render(scene, camera, img);
@@ -36,7 +36,6 @@ std::string CameraRenderer::render_jpeg(const DynamicScene& scene, const dataset
   encode_s += since(t0);
   return jpg;
 }
-
 
 CameraRenderer::~CameraRenderer() = default;
 

@@ -3,9 +3,9 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <chrono>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -37,7 +37,8 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 void write_plain(const fs::path& p, std::string_view data) {
   const std::string name = p.string();
   const int fd = ::open(name.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw Error(ExitCode::kCantCreate, name, "", std::string("cannot create: ") + std::strerror(errno));
+  if (fd < 0)
+    throw Error(ExitCode::kCantCreate, name, "", std::string("cannot create: ") + std::strerror(errno));
   std::size_t put = 0;
   while (put < data.size()) {
     const ssize_t n = ::write(fd, data.data() + put, data.size() - put);
@@ -49,7 +50,8 @@ void write_plain(const fs::path& p, std::string_view data) {
     }
     put += static_cast<std::size_t>(n);
   }
-  if (::close(fd) != 0) throw Error(ExitCode::kIoErr, name, "", std::string("close failed: ") + std::strerror(errno));
+  if (::close(fd) != 0)
+    throw Error(ExitCode::kIoErr, name, "", std::string("close failed: ") + std::strerror(errno));
 }
 
 // Footprints of two boxes overlap (2D separating axes), each shrunk by `margin`.
@@ -58,7 +60,8 @@ bool footprints_overlap(const dataset::BoundingBox& a, const dataset::BoundingBo
     const double yaw = x.rotation.z() * kRadPerDeg;
     const Vec2 f = heading_vec(yaw), r = right_vec(yaw), c = x.center.head<2>();
     const double ex = x.extent.x() - margin, ey = x.extent.y() - margin;
-    return std::array<Vec2, 4>{c + ex * f + ey * r, c + ex * f - ey * r, c - ex * f - ey * r, c - ex * f + ey * r};
+    return std::array<Vec2, 4>{c + ex * f + ey * r, c + ex * f - ey * r, c - ex * f - ey * r,
+                               c - ex * f + ey * r};
   };
   const auto ca = corners(a), cb = corners(b);
   for (const auto* poly : {&ca, &cb}) {
@@ -77,7 +80,8 @@ bool footprints_overlap(const dataset::BoundingBox& a, const dataset::BoundingBo
 bool ego_collides(const dataset::AnnoFrame& f) {
   for (std::size_t i = 1; i < f.boxes.size(); ++i) {
     const auto& b = f.boxes[i];
-    if (b.cls == dataset::BoxClass::kTrafficLight || (b.cls == dataset::BoxClass::kTrafficSign && b.has_trigger_volume))
+    if (b.cls == dataset::BoxClass::kTrafficLight ||
+        (b.cls == dataset::BoxClass::kTrafficSign && b.has_trigger_volume))
       continue;
     if (b.distance < 12.0 && footprints_overlap(f.boxes[0], b, 0.05)) return true;
   }
@@ -103,7 +107,8 @@ std::string frame_name(int i) {
 //  3. merging / exiting / a cut-in: the side camera facing the merge point;
 //  4. an emergency vehicle: the camera that sees it best;
 //  5. anything else (following, stopping, braking, yielding): NULL.
-std::string critical_camera(const World& w, const Activity& act, const std::vector<dataset::Sensor>& sensors) {
+std::string critical_camera(const World& w, const Activity& act,
+                            const std::vector<dataset::Sensor>& sensors) {
   auto by_actor = [&](const Vec3& p) -> std::string {
     std::string best = "NULL";
     double best_score = 1e9;
@@ -172,12 +177,14 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
     }
     if (ego.config().parking_exit) planned = LateralProfile(0.0);
   }
-  const std::vector<RouteNode> dense = dense_plan(*ego.path(), planned, changes, std::max(0.0, ego.progress() - 2.0));
+  const std::vector<RouteNode> dense =
+      dense_plan(*ego.path(), planned, changes, std::max(0.0, ego.progress() - 2.0));
   TcpRoutePlanner near_planner(4.0, 50.0), far_planner(7.5, 25.0);
   near_planner.set_route(dense);
   far_planner.set_route(downsample_plan(dense, 50.0));
 
-  const AnnoBuilder anno(width, height, weather, kLightIdBase, kLightIdBase + static_cast<int>(town.lights.size()));
+  const AnnoBuilder anno(width, height, weather, kLightIdBase,
+                         kLightIdBase + static_cast<int>(town.lights.size()));
 
   // Staging folder.
   const std::string name = spec.name();
@@ -186,8 +193,10 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   std::error_code ec;
   fs::remove_all(stage, ec);
   fs::create_directories(stage / "anno", ec);
-  for (const auto& m : dataset::bench2drive_cameras()) fs::create_directories(stage / "camera" / std::string(m.folder), ec);
-  if (ec) throw Error(ExitCode::kCantCreate, stage.string(), "", "cannot create the clip folder: " + ec.message());
+  for (const auto& m : dataset::bench2drive_cameras())
+    fs::create_directories(stage / "camera" / std::string(m.folder), ec);
+  if (ec)
+    throw Error(ExitCode::kCantCreate, stage.string(), "", "cannot create the clip folder: " + ec.message());
 
   cli::Json truth_frames = cli::Json::array();
   std::map<std::string, int> seen;
@@ -221,7 +230,8 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
     tf["maneuver"] = act.maneuver;
     cli::Json ids = cli::Json::array();
     for (int idx : act.actors)
-      if (idx > 0 && idx < static_cast<int>(world.actors().size())) ids.push_back(std::to_string(world.actor(idx).id));
+      if (idx > 0 && idx < static_cast<int>(world.actors().size()))
+        ids.push_back(std::to_string(world.actor(idx).id));
     for (int l : act.lights) ids.push_back(std::to_string(anno.light_id(l)));
     for (int s : act.signs) ids.push_back(std::to_string(anno.sign_id(s)));
     tf["actors"] = ids;
@@ -244,7 +254,8 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
     const std::string fn = frame_name(frame);
     write_plain(stage / "anno" / (fn + ".json.gz"), gz);
     for (int c = 0; c < dataset::kNumCameras; ++c)
-      write_plain(stage / "camera" / std::string(dataset::bench2drive_cameras()[static_cast<std::size_t>(c)].folder) /
+      write_plain(stage / "camera" /
+                      std::string(dataset::bench2drive_cameras()[static_cast<std::size_t>(c)].folder) /
                       (fn + ".jpg"),
                   jpgs[c]);
     t.write += since(t0);
@@ -284,7 +295,8 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   write_plain(stage / "synth_truth.json", truth.dump(1));
   fs::remove_all(final_dir, ec);
   fs::rename(stage, final_dir, ec);
-  if (ec) throw Error(ExitCode::kIoErr, final_dir.string(), "", "cannot move the clip into place: " + ec.message());
+  if (ec)
+    throw Error(ExitCode::kIoErr, final_dir.string(), "", "cannot move the clip into place: " + ec.message());
   t.write += since(t0);
   return res;
 }

@@ -28,8 +28,8 @@ using render_detail::View;
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kMarkingLift = 0.02;  // metres above the surface (drawn in painter's order anyway)
-constexpr double kMarkingPiece = 6.0;  // longest marking quad, metres
+constexpr double kMarkingLift = 0.02;      // metres above the surface (drawn in painter's order anyway)
+constexpr double kMarkingPiece = 6.0;      // longest marking quad, metres
 constexpr double kDash = 3.0, kGap = 6.0;  // broken line pattern, metres
 constexpr double kMinMarkingPx = 0.6;      // half width kept on screen, pixels
 
@@ -44,7 +44,7 @@ struct PreparedGround {
 };
 
 struct PreparedMarking {
-  V3 a, b;  // centre line ends (world, lifted)
+  V3 a, b;     // centre line ends (world, lifted)
   V3 lateral;  // unit, horizontal, perpendicular to a->b
   double half_width = 0.075;
   Bgr colour;
@@ -93,7 +93,9 @@ class CentreGrid {
     if (items_.empty()) return;
     const double r = range + max_radius_;
     // Cell coordinates clamped in floating point before the conversion to int.
-    auto cell = [&](double v, int n) { return static_cast<int>(std::clamp(std::floor(v / cell_), -1.0, double(n))); };
+    auto cell = [&](double v, int n) {
+      return static_cast<int>(std::clamp(std::floor(v / cell_), -1.0, double(n)));
+    };
     const int cx0 = std::max(0, cell(x - r - x0_, nx_));
     const int cy0 = std::max(0, cell(y - r - y0_, ny_));
     const int cx1 = std::min(nx_ - 1, cell(x + r - x0_, nx_));
@@ -134,11 +136,16 @@ struct PreparedSign {
 
 int surface_priority(SurfaceKind k) {
   switch (k) {
-    case SurfaceKind::kGrass: return 0;
-    case SurfaceKind::kSidewalk: return 1;
-    case SurfaceKind::kRoad: return 2;
-    case SurfaceKind::kParking: return 3;
-    case SurfaceKind::kJunction: return 4;
+    case SurfaceKind::kGrass:
+      return 0;
+    case SurfaceKind::kSidewalk:
+      return 1;
+    case SurfaceKind::kRoad:
+      return 2;
+    case SurfaceKind::kParking:
+      return 3;
+    case SurfaceKind::kJunction:
+      return 4;
   }
   return 2;
 }
@@ -243,7 +250,8 @@ void fill_row(std::uint8_t* row, int x0, int x1, Px c) {
 
 // Fills the spans of s.screen with one colour.
 void fill_flat(cv::Mat& img, const View& view, Scratch& s, Px c) {
-  render_detail::scan_polygon(view, s, [&](int y, int x0, int x1) { fill_row(img.ptr<std::uint8_t>(y), x0, x1, c); });
+  render_detail::scan_polygon(view, s,
+                              [&](int y, int x0, int x1) { fill_row(img.ptr<std::uint8_t>(y), x0, x1, c); });
 }
 
 void fill_darken(cv::Mat& img, const View& view, Scratch& s, int k256) {
@@ -259,8 +267,8 @@ struct Target {
 };
 
 // Draws one world face with the z-buffer: cull, shade, fog, clip, project, rasterise.
-void draw_face(Target& t, const View& view, Scratch& s, const render_detail::Lighting& light, const WorldFace& f,
-               std::vector<V3>& cam) {
+void draw_face(Target& t, const View& view, Scratch& s, const render_detail::Lighting& light,
+               const WorldFace& f, std::vector<V3>& cam) {
   if (f.n < 3) return;
   if ((f.p[0] - view.eye).dot(f.normal) >= 0.0) return;  // back face
   V3 centroid = V3::Zero();
@@ -272,7 +280,8 @@ void draw_face(Target& t, const View& view, Scratch& s, const render_detail::Lig
   const Px px = render_detail::to_px(c);
 
   cam.resize(static_cast<std::size_t>(f.n));
-  for (int i = 0; i < f.n; ++i) cam[static_cast<std::size_t>(i)] = view.to_cam(f.p[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < f.n; ++i)
+    cam[static_cast<std::size_t>(i)] = view.to_cam(f.p[static_cast<std::size_t>(i)]);
   const V3 n_cam = view.R * f.normal;
   const double d = n_cam.dot(cam[0]);
   if (!(std::abs(d) > 1e-9)) return;  // edge-on
@@ -372,12 +381,16 @@ SceneRenderer::SceneRenderer(const StaticScene& world, RenderOptions opt) : opt_
     const Bgr c = render_detail::marking_colour(m.style);
     const double w = std::clamp(std::isfinite(m.width) ? m.width : 0.15, 0.02, 5.0);
     switch (m.style) {
-      case MarkingStyle::kBrokenWhite: add_marking_line(m, 0.0, true, c, impl->markings); break;
+      case MarkingStyle::kBrokenWhite:
+        add_marking_line(m, 0.0, true, c, impl->markings);
+        break;
       case MarkingStyle::kDoubleYellow:
         add_marking_line(m, -(w / 2 + 0.06), false, c, impl->markings);
         add_marking_line(m, +(w / 2 + 0.06), false, c, impl->markings);
         break;
-      default: add_marking_line(m, 0.0, false, c, impl->markings); break;
+      default:
+        add_marking_line(m, 0.0, false, c, impl->markings);
+        break;
     }
   }
 
@@ -422,7 +435,8 @@ void SceneRenderer::render(const DynamicScene& frame, const dataset::Sensor& cam
   const Impl& im = *impl_;
   const View view = View::from_sensor(camera, opt_.near_plane);
   if (!finite(view.eye) || !view.K_inv.allFinite())
-    throw Error(ExitCode::kDataErr, camera.name, "world2cam/intrinsic", "camera position or intrinsic out of range");
+    throw Error(ExitCode::kDataErr, camera.name, "world2cam/intrinsic",
+                "camera position or intrinsic out of range");
   const render_detail::Lighting light = render_detail::lighting_from_sky(frame.sky);
   const int W = view.W, H = view.H;
   img.create(H, W, CV_8UC3);  // reuses img's buffer when it already has this size and type
@@ -599,7 +613,8 @@ void SceneRenderer::render(const DynamicScene& frame, const dataset::Sensor& cam
     for (const auto& f : faces) draw_face(target, view, s, light, f, cam);
   }
   for (const auto& sg : im.signs) {
-    if ((sg.anchor - view.eye).norm() - sg.radius > maxd || !view.sphere_visible(sg.anchor, sg.radius)) continue;
+    if ((sg.anchor - view.eye).norm() - sg.radius > maxd || !view.sphere_visible(sg.anchor, sg.radius))
+      continue;
     for (const auto& f : sg.faces) draw_face(target, view, s, light, f, cam);
   }
 }

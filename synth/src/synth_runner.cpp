@@ -15,6 +15,8 @@
 #include "clip_generator.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
+#include "dmoe/core/parallel.h"
+#include "dmoe/core/progress.h"
 #include "dmoe/synth/hd_map_writer.h"
 #include "dmoe/synth/rng.h"
 #include "dmoe/synth/scenario.h"
@@ -25,7 +27,8 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 std::string ClipSpec::name() const {
-  return scenario + "_" + town + "_Route" + std::to_string(route_id) + "_Weather" + std::to_string(weather_id);
+  return scenario + "_" + town + "_Route" + std::to_string(route_id) + "_Weather" +
+         std::to_string(weather_id);
 }
 
 const PresetInfo& preset_info(const std::string& name) {
@@ -35,7 +38,8 @@ const PresetInfo& preset_info(const std::string& name) {
       {"base", {209, 200, town_names()}},
   };
   auto it = kPresets.find(name);
-  if (it == kPresets.end()) throw Error(ExitCode::kUsage, "", "preset", "unknown preset '" + name + "' (mini, small, base)");
+  if (it == kPresets.end())
+    throw Error(ExitCode::kUsage, "", "preset", "unknown preset '" + name + "' (mini, small, base)");
   return it->second;
 }
 
@@ -46,7 +50,11 @@ std::vector<ClipSpec> plan_clips(const SynthOptions& opt) {
     for (const auto& s : scenario_catalog()) types.push_back(s.name);
   for (const auto& t : types)
     if (!is_known_scenario(t)) throw Error(ExitCode::kUsage, "", "scenarios", "unknown scenario '" + t + "'");
-  const int n = opt.clips > 0 ? opt.clips : (opt.scenarios.empty() ? p.clips : std::max<int>(static_cast<int>(types.size()), p.clips * static_cast<int>(types.size()) / 19));
+  const int n = opt.clips > 0
+                    ? opt.clips
+                    : (opt.scenarios.empty() ? p.clips
+                                             : std::max<int>(static_cast<int>(types.size()),
+                                                             p.clips * static_cast<int>(types.size()) / 19));
   const int frames = opt.frames > 0 ? opt.frames : p.frames;
   Rng rng(mix_seed(opt.seed, 0xC11F5EEDULL));
   std::vector<ClipSpec> out;
@@ -76,73 +84,22 @@ struct TownAssets {
   std::unique_ptr<CameraRenderer> renderer;
 };
 
-class Progress {
- public:
-  Progress(bool on, int clips, long frames) : on_(on), clips_(clips), frames_(frames), t0_(Clock::now()) {}
-  void clip_done(long frames) {
-    std::lock_guard<std::mutex> lock(m_);
-    ++done_clips_;
-    done_frames_ += frames;
-    if (!on_) return;
-    const double el = std::chrono::duration<double>(Clock::now() - t0_).count();
-    const double fps = el > 0 ? done_frames_ / el : 0.0;
-    const double eta = fps > 0 ? (frames_ - done_frames_) / fps : 0.0;
-    std::fprintf(stderr, "\r[synth] clips %d/%d  frames %ld/%ld  %.1f fps  ETA %.0f s   ", done_clips_, clips_,
-                 done_frames_, frames_, fps, eta);
-    if (done_clips_ == clips_) std::fputc('\n', stderr);
-    std::fflush(stderr);
-  }
-
- private:
-  bool on_;
-  int clips_;
-  long frames_;
-  Clock::time_point t0_;
-  std::mutex m_;
-  int done_clips_ = 0;
-  long done_frames_ = 0;
-};
-
-// Runs tasks 0..n-1 on `workers` threads; the first exception wins and stops the rest.
-template <class F>
-void parallel_for(int n, int workers, F&& f) {
-  std::atomic<int> next{0};
-  std::exception_ptr err;
-  std::mutex em;
-  auto body = [&] {
-    for (;;) {
-      const int i = next.fetch_add(1);
-      if (i >= n) return;
-      try {
-        f(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(em);
-        if (!err) err = std::current_exception();
-        next.store(n);
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  const int k = std::max(1, std::min(workers, n));
-  for (int t = 1; t < k; ++t) pool.emplace_back(body);
-  body();
-  for (auto& th : pool) th.join();
-  if (err) std::rethrow_exception(err);
-}
-
 }  // namespace
 
 cli::Json run_synth(const SynthOptions& opt) {
   if (opt.out.empty()) throw Error(ExitCode::kUsage, "", "out", "--out is required");
   if (opt.width < 16 || opt.height < 16 || opt.width > 4096 || opt.height > 4096)
     throw Error(ExitCode::kUsage, "", "resolution", "must be between 16x16 and 4096x4096");
-  if (opt.jpeg_quality < 1 || opt.jpeg_quality > 100) throw Error(ExitCode::kUsage, "", "jpeg-quality", "must be 1..100");
+  if (opt.jpeg_quality < 1 || opt.jpeg_quality > 100)
+    throw Error(ExitCode::kUsage, "", "jpeg-quality", "must be 1..100");
   const auto wall0 = Clock::now();
   const std::vector<ClipSpec> clips = plan_clips(opt);
   const int workers = opt.workers > 0 ? opt.workers : std::max(1u, std::thread::hardware_concurrency());
   std::error_code ec;
   fs::create_directories(opt.out, ec);
-  if (ec) throw Error(ExitCode::kCantCreate, opt.out.string(), "", "cannot create the output folder: " + ec.message());
+  if (ec)
+    throw Error(ExitCode::kCantCreate, opt.out.string(), "",
+                "cannot create the output folder: " + ec.message());
 
   // Towns (and their prepared renderers), in parallel.
   std::vector<std::string> town_list;
@@ -151,7 +108,7 @@ cli::Json run_synth(const SynthOptions& opt) {
   std::sort(town_list.begin(), town_list.end());
   std::vector<TownAssets> assets(town_list.size());
   const auto t_towns = Clock::now();
-  parallel_for(static_cast<int>(town_list.size()), workers, [&](int i) {
+  parallel_for(town_list.size(), workers, [&](std::size_t i) {
     auto& a = assets[static_cast<std::size_t>(i)];
     a.town = std::make_unique<Town>(build_town(town_list[static_cast<std::size_t>(i)], opt.map_step));
     a.renderer = std::make_unique<CameraRenderer>(a.town->scene, opt.width, opt.height, opt.jpeg_quality);
@@ -162,27 +119,26 @@ cli::Json run_synth(const SynthOptions& opt) {
   };
 
   // Tasks: the maps first (the longest), then the clips.
-  const int n_maps = opt.write_maps ? static_cast<int>(town_list.size()) : 0;
+  const std::size_t n_maps = opt.write_maps ? town_list.size() : 0;
   std::vector<ClipResult> results(clips.size());
-  std::vector<double> map_seconds(static_cast<std::size_t>(n_maps), 0.0);
-  std::vector<std::string> map_paths(static_cast<std::size_t>(n_maps));
+  std::vector<double> map_seconds(n_maps, 0.0);
+  std::vector<std::string> map_paths(n_maps);
   long total_frames = 0;
   for (const auto& c : clips) total_frames += c.frames;
-  const bool show = opt.progress == 1 || (opt.progress < 0 && ::isatty(STDERR_FILENO));
-  Progress progress(show, static_cast<int>(clips.size()), total_frames);
-  parallel_for(n_maps + static_cast<int>(clips.size()), workers, [&](int i) {
+  Progress progress("synth", clips.size(), static_cast<std::size_t>(total_frames), "frames",
+                    static_cast<ProgressMode>(opt.progress));
+  parallel_for(n_maps + clips.size(), workers, [&](std::size_t i) {
     if (i < n_maps) {
       const auto t0 = Clock::now();
-      const fs::path p = write_hd_map(*assets[static_cast<std::size_t>(i)].town, opt.out / "maps", 1);
-      map_paths[static_cast<std::size_t>(i)] = p.string();
-      map_seconds[static_cast<std::size_t>(i)] = std::chrono::duration<double>(Clock::now() - t0).count();
+      const fs::path p = write_hd_map(*assets[i].town, opt.out / "maps", 1);
+      map_paths[i] = p.string();
+      map_seconds[i] = std::chrono::duration<double>(Clock::now() - t0).count();
       return;
     }
-    const ClipSpec& c = clips[static_cast<std::size_t>(i - n_maps)];
+    const ClipSpec& c = clips[i - n_maps];
     const TownAssets& a = assets[town_index(c.town)];
-    results[static_cast<std::size_t>(i - n_maps)] =
-        generate_clip(*a.town, *a.renderer, c, opt.out, opt.width, opt.height);
-    progress.clip_done(c.frames);
+    results[i - n_maps] = generate_clip(*a.town, *a.renderer, c, opt.out, opt.width, opt.height);
+    progress.item_done(static_cast<std::size_t>(c.frames));
   });
 
   // Deterministic manifest (no timings) and the summary (with timings).

@@ -20,7 +20,7 @@ const fs::path& built() {
   static test::TempDir dir;
   static const fs::path out = dir / "out";
   static bool once = [&] {
-    const auto r = test::build_synth(out, "--threads 2");
+    const auto r = test::build_synth(out, "--workers 2");
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return true;
   }();

@@ -30,7 +30,7 @@ const fs::path& reference_build() {
   static test::TempDir dir;
   static bool built = false;
   if (!built) {
-    const auto r = test::build_synth(dir / "out", "--threads 2");
+    const auto r = test::build_synth(dir / "out", "--workers 2");
     EXPECT_EQ(r.exit_code, 0) << r.err;
     built = true;
   }
@@ -270,13 +270,13 @@ TEST(DatasetBuild, VerifyPassesOnAGoodBuild) {
 
 TEST(DatasetBuild, RebuildIsByteIdenticalWhateverTheThreadCount) {
   test::TempDir dir;
-  const auto r = test::build_synth(dir / "a", "--threads 1");
+  const auto r = test::build_synth(dir / "a", "--workers 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto a = test::tree_hashes(dir / "a"), b = test::tree_hashes(reference_build());
   EXPECT_EQ(a, b);
   EXPECT_GT(a.size(), 10u);
   // A rerun on a complete folder writes nothing and changes nothing.
-  const auto again = test::build_synth(dir / "a", "--threads 2");
+  const auto again = test::build_synth(dir / "a", "--workers 2");
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(nlohmann::json::parse(again.out)["shards_written"], 0);
   EXPECT_EQ(test::tree_hashes(dir / "a"), a);
@@ -296,14 +296,14 @@ TEST(DatasetBuild, AnotherSeedShufflesDifferently) {
 
 TEST(DatasetBuild, KilledBuildResumesToTheSameBytes) {
   test::TempDir dir;
-  const auto killed = test::build_synth(dir / "k", "--threads 2", std::string(kAbortEnv) + "=2");
+  const auto killed = test::build_synth(dir / "k", "--workers 2", std::string(kAbortEnv) + "=2");
   ASSERT_EQ(killed.exit_code, 137) << killed.err;
   EXPECT_FALSE(fs::exists(dir / "k" / "manifest.json"));
   std::size_t done = 0;
   for (const auto& e : fs::directory_iterator(dir / "k" / ".build" / "done")) done += e.is_regular_file();
   EXPECT_GE(done, 2u);
   // Simulate a shard cut off mid-write and a stale partial file.
-  const auto resumed = test::build_synth(dir / "k", "--threads 2");
+  const auto resumed = test::build_synth(dir / "k", "--workers 2");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   const nlohmann::json j = nlohmann::json::parse(resumed.out);
   EXPECT_GE(j["shards_reused"].get<int>(), 2);
@@ -318,7 +318,7 @@ TEST(DatasetBuild, TruncatedShardWithoutRecordIsRewritten) {
   fs::remove(dir / "c" / ".build" / "done" / "train-000001.tar.json");
   fs::resize_file(dir / "c" / "train-000001.tar", 1000);
   fs::remove(dir / "c" / "manifest.json");
-  const auto r = test::build_synth(dir / "c", "--threads 1");
+  const auto r = test::build_synth(dir / "c", "--workers 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["shards_written"], 1);
   EXPECT_EQ(test::tree_hashes(dir / "c"), test::tree_hashes(reference_build()));

@@ -122,7 +122,7 @@ print("OK", count)
 
 TEST(PythonInterop, StdlibTarfileAndNumpyReadTheShards) {
   test::TempDir dir;
-  const auto b = test::build_synth(dir / "out", "--threads 2");
+  const auto b = test::build_synth(dir / "out", "--workers 2");
   ASSERT_EQ(b.exit_code, 0) << b.err;
   const auto& d = test::SynthDataset::get();
   const auto r = test::run_python(kScript, "'" + (dir / "out").string() + "' '" + d.data().string() + "' '" +

@@ -19,7 +19,7 @@ std::map<std::string, std::string> tree(const fs::path& root) {
   return out;
 }
 
-const char* kArgs = " --clips 5 --frames 12 --map-step 0.5 --resolution 64x36 --progress never";
+const char* kArgs = " --clips 5 --frames 12 --map-step 0.5 --resolution 64x36 --no-progress";
 
 TEST(SynthCli, OutputIsByteIdenticalWhateverTheWorkerCount) {
   test::TempDir a, b, c;
@@ -70,7 +70,7 @@ TEST(SynthCli, UsageErrorsExit64) {
 TEST(SynthCli, SelectedScenariosOnly) {
   test::TempDir d;
   const auto r = test::run_dmoe("synth --out '" + d.path().string() +
-                                "' --scenarios HighwayExit,ParkingExit --frames 5 --no-maps --resolution 32x18 --progress never");
+                                "' --scenarios HighwayExit,ParkingExit --frames 5 --no-maps --resolution 32x18 --no-progress");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto s = nlohmann::json::parse(r.out);
   EXPECT_EQ(s["scenarios"].size(), 2u);

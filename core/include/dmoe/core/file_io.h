@@ -10,8 +10,7 @@ namespace dmoe {
 
 // Reads a whole file. Throws Error(kNoInput) when it is missing or unreadable.
 // max_bytes bounds the size (Error(kDataErr) above it).
-std::string read_file(const std::filesystem::path& path,
-                      std::uint64_t max_bytes = std::uint64_t{1} << 34);
+std::string read_file(const std::filesystem::path& path, std::uint64_t max_bytes = std::uint64_t{1} << 34);
 // Same, into `out` (its capacity is reused: hot path for per-frame reads).
 void read_file_into(const std::filesystem::path& path, std::string& out,
                     std::uint64_t max_bytes = std::uint64_t{1} << 34);

@@ -25,9 +25,9 @@ const char* type_name(Type t);
 // inline; treat it as private to the implementation.
 struct Node {
   Type type = Type::kNull;
-  std::uint8_t flags = 0;   // kIntegerFlag for numbers held exactly as int64
+  std::uint8_t flags = 0;  // kIntegerFlag for numbers held exactly as int64
   std::uint16_t pad = 0;
-  std::uint32_t size = 0;   // string length / array elements / object members
+  std::uint32_t size = 0;  // string length / array elements / object members
   union Payload {
     double d;
     std::int64_t i;

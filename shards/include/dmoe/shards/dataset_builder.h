@@ -6,7 +6,7 @@
 // shard and in which order — is computed up front from the clip list, the
 // label files, image file sizes and the seed, before anything is written.
 // Each shard is then written independently (by any thread, any job), so the
-// output is byte-identical whatever --threads or --num-shards.
+// output is byte-identical whatever --workers or --num-shards.
 //
 // Resumability. Every shard is streamed to OUT/.build/tmp/<name>.partial,
 // fsynced and renamed into place; then its record (hash, counts) is written
@@ -50,6 +50,7 @@ struct BuildConfig {
   std::optional<std::filesystem::path> split_file;
   int threads = 0;  // 0: hardware concurrency
   int num_parts = 1, part_index = 0;
+  int progress = -1;  // ProgressMode: -1 on a terminal, 0 never, 1 always
   // Optional resize + re-encode (0 = pass the JPEG bytes through untouched).
   int resize_width = 0, resize_height = 0;
   int jpeg_quality = 90;
