@@ -104,8 +104,9 @@ std::pair<int, int> parse_resolution(const std::string& text, const std::string&
 }
 
 int resolve_workers(int requested, std::size_t tasks) {
-  int w = requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  return std::max(1, std::min<int>(w, static_cast<int>(std::max<std::size_t>(1, tasks))));
+  const std::size_t w = requested > 0 ? static_cast<std::size_t>(requested)
+                                      : std::max(1u, std::thread::hardware_concurrency());
+  return static_cast<int>(std::max<std::size_t>(1, std::min(w, tasks)));
 }
 
 int run_main(int argc, char** argv, const std::vector<Registrar>& modules) {

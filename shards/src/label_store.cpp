@@ -80,9 +80,25 @@ std::vector<std::string> read_label_file(const fs::path& file, long long frame_c
     if (seen[k]) throw_data_error(src, field, "frame index listed twice");
     seen[k] = true;
     const json::Value v = root.value_at(i);
-    if (!v.is_string())
-      throw_data_error(src, field, std::string("expected a label string, got ") + json::type_name(v.type()));
-    out[k] = std::string(v.as_string());
+    if (v.is_string()) {
+      out[k] = std::string(v.as_string());
+    } else if (v.is_array()) {
+      // A multi-label scheme (b2d5: the abilities of the frame): one class per
+      // combination, the labels '+'-joined in file order; [] is "NONE".
+      std::string joined;
+      for (std::size_t j = 0; j < v.size(); ++j) {
+        const json::Value e = v.at(j);
+        if (!e.is_string())
+          throw_data_error(src, field + "[" + std::to_string(j) + "]",
+                           std::string("expected a label string, got ") + json::type_name(e.type()));
+        if (!joined.empty()) joined += '+';
+        joined += e.as_string();
+      }
+      out[k] = joined.empty() ? "NONE" : joined;
+    } else {
+      throw_data_error(src, field,
+                       std::string("expected a label string or a list of them, got ") + json::type_name(v.type()));
+    }
   }
   return out;
 }

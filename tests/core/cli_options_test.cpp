@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdint>
 #include <cstdlib>
 #include <stdexcept>
 #include <vector>
@@ -81,6 +82,8 @@ TEST(CommonOptions, Workers) {
   EXPECT_EQ(cli::resolve_workers(4, 0), 1);
   EXPECT_GE(cli::resolve_workers(0, 100), 1);
   EXPECT_EQ(cli::resolve_workers(3, 100), 3);
+  EXPECT_EQ(cli::resolve_workers(3, SIZE_MAX), 3);  // "no limit"
+  EXPECT_GE(cli::resolve_workers(0, SIZE_MAX), 1);
 }
 
 TEST(Progress, EtaFormat) {

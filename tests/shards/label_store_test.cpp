@@ -54,6 +54,25 @@ TEST(Labels, RealUpstreamCameraLabelFilesParse) {
   EXPECT_EQ(a[37], "NULL");
 }
 
+TEST(Labels, MultiLabelFramesReadAsJoinedClasses) {
+  // b2d5 as `dmoe annotate` writes it: a list of abilities per frame.
+  test::TempDir dir;
+  const fs::path f = dir / "b2d5.json";
+  write_file_atomic(f, R"({"0": ["Merging", "Traffic_Signs"], "1": [], "2": "Overtaking"})");
+  const auto v = read_label_file(f, 3);
+  ASSERT_EQ(v.size(), 3u);
+  EXPECT_EQ(v[0], "Merging+Traffic_Signs");
+  EXPECT_EQ(v[1], "NONE");
+  EXPECT_EQ(v[2], "Overtaking");
+  write_file_atomic(f, R"({"0": ["Merging", 3]})");
+  try {
+    read_label_file(f, 1);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.field(), "\"0\"[1]");
+  }
+}
+
 TEST(Labels, SchemesAreDiscoveredAndLoaded) {
   test::TempDir dir;
   const fs::path L = dir / "labels";

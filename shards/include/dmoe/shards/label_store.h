@@ -90,7 +90,9 @@ class LabelStore {
   std::vector<std::string> notes_;
 };
 
-// Reads one label file into per-frame strings (index = frame).
+// Reads one label file into per-frame strings (index = frame). A frame whose
+// value is a list of labels (multi-label schemes such as b2d5) reads as the
+// labels joined with "+" in file order ("NONE" for an empty list).
 // `frame_count` < 0 skips the length check.
 std::vector<std::string> read_label_file(const std::filesystem::path& file, long long frame_count);
 
