@@ -11,12 +11,6 @@ target_include_directories(dmoe_shards PUBLIC include PRIVATE src)
 target_link_libraries(dmoe_shards
   PUBLIC dmoe_dataset dmoe_core OpenCV::min Threads::Threads
   PRIVATE libjpeg-turbo::turbojpeg)
-# SHA-256 of the shards through libcrypto when present (libssl-dev, scripts/setup.sh).
-find_package(OpenSSL QUIET COMPONENTS Crypto)
-if(OpenSSL_FOUND)
-  target_link_libraries(dmoe_shards PRIVATE OpenSSL::Crypto)
-  target_compile_definitions(dmoe_shards PRIVATE DMOE_HAVE_OPENSSL=1)
-endif()
 # GCC 12 at -O3 reports a false -Wrestrict inside libstdc++ for
 # `"literal" + std::string(...)` (GCC bug 105651, fixed in GCC 13).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)

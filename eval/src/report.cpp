@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "dmoe/core/error.h"
-#include "dmoe/eval/py_json.h"
+#include "dmoe/core/py_json.h"
 
 namespace dmoe::eval {
 namespace fs = std::filesystem;

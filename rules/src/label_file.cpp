@@ -5,49 +5,10 @@
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/json.h"
+#include "dmoe/core/py_json.h"
 
 namespace dmoe::rules {
 namespace {
-
-// json.dumps string escaping (ensure_ascii=True) for the characters a label can hold.
-void append_string(std::string& out, std::string_view s) {
-  out.push_back('"');
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '\b':
-        out += "\\b";
-        break;
-      case '\f':
-        out += "\\f";
-        break;
-      default:
-        if (c < 0x20 || c >= 0x7f) {
-          static constexpr char kHex[] = "0123456789abcdef";
-          out += "\\u00";
-          out.push_back(kHex[c >> 4]);
-          out.push_back(kHex[c & 15]);
-        } else {
-          out.push_back(static_cast<char>(c));
-        }
-    }
-  }
-  out.push_back('"');
-}
 
 void append_key(std::string& out, std::size_t i) {
   char buf[24];
@@ -67,7 +28,7 @@ std::string format_label_file(std::span<const std::string_view> labels) {
   out += "{\n";
   for (std::size_t i = 0; i < labels.size(); ++i) {
     append_key(out, i);
-    append_string(out, labels[i]);
+    append_py_string(out, labels[i]);
     out += i + 1 < labels.size() ? ",\n" : "\n";
   }
   out += "}";
@@ -87,7 +48,7 @@ std::string format_multi_label_file(const std::vector<std::vector<std::string>>&
       out += "[\n";
       for (std::size_t k = 0; k < v.size(); ++k) {
         out += "        ";
-        append_string(out, v[k]);
+        append_py_string(out, v[k]);
         out += k + 1 < v.size() ? ",\n" : "\n";
       }
       out += "    ]";

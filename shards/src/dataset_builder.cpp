@@ -35,7 +35,7 @@
 #include "dmoe/shards/npy.h"
 #include "dmoe/shards/rng.h"
 #include "dmoe/shards/sample.h"
-#include "dmoe/shards/sha256.h"
+#include "dmoe/core/sha256.h"
 #include "dmoe/shards/stats.h"
 #include "dmoe/shards/tar_writer.h"
 

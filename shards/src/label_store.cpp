@@ -58,8 +58,9 @@ std::vector<std::string> read_label_file(const fs::path& file, long long frame_c
   json::Document doc = json::Document::parse(read_file(file, std::uint64_t{64} << 20), src);
   const json::Value root = doc.root();
   if (!root.is_object())
-    throw_data_error(src, "", std::string("expected an object of frame index -> label, got ") +
-                                  json::type_name(root.type()));
+    throw_data_error(
+        src, "",
+        std::string("expected an object of frame index -> label, got ") + json::type_name(root.type()));
   const std::size_t n = root.size();
   if (frame_count >= 0 && n != static_cast<std::size_t>(frame_count))
     throw_data_error(src, "frames",
@@ -96,8 +97,9 @@ std::vector<std::string> read_label_file(const fs::path& file, long long frame_c
       }
       out[k] = joined.empty() ? "NONE" : joined;
     } else {
-      throw_data_error(src, field,
-                       std::string("expected a label string or a list of them, got ") + json::type_name(v.type()));
+      throw_data_error(
+          src, field,
+          std::string("expected a label string or a list of them, got ") + json::type_name(v.type()));
     }
   }
   return out;
@@ -167,13 +169,15 @@ LabelStore LabelStore::open(const fs::path& root) {
         const fs::path cf = dir / "classes.json";
         json::Document doc = json::Document::parse(read_file(cf, std::uint64_t{1} << 20), cf.string());
         const json::Value r = doc.root();
-        if (!r.is_array() || r.size() == 0) throw_data_error(cf.string(), "", "expected a non-empty array of class names");
+        if (!r.is_array() || r.size() == 0)
+          throw_data_error(cf.string(), "", "expected a non-empty array of class names");
         std::set<std::string> seen;
         for (std::size_t i = 0; i < r.size(); ++i) {
           const std::string field = "[" + std::to_string(i) + "]";
           if (!r.at(i).is_string()) throw_data_error(cf.string(), field, "expected a class name string");
           std::string name(r.at(i).as_string());
-          if (!seen.insert(name).second) throw_data_error(cf.string(), field, "class '" + name + "' listed twice");
+          if (!seen.insert(name).second)
+            throw_data_error(cf.string(), field, "class '" + name + "' listed twice");
           sc.classes.push_back(std::move(name));
         }
         sc.class_source = "classes.json";
@@ -203,8 +207,9 @@ ClipLabels LabelStore::load(std::string_view clip, std::size_t frame_count) cons
   for (std::size_t k = 0; k < frame_count; ++k) {
     const auto code = camera_label_code(cams[k]);
     if (!code)
-      throw_data_error(cam.string(), quote_key(std::to_string(k)),
-                       "unknown camera label '" + cams[k] + "' (expected NULL or CAM_FRONT_LEFT … CAM_BACK_RIGHT)");
+      throw_data_error(
+          cam.string(), quote_key(std::to_string(k)),
+          "unknown camera label '" + cams[k] + "' (expected NULL or CAM_FRONT_LEFT … CAM_BACK_RIGHT)");
     out.camera_code[k] = static_cast<std::uint8_t>(*code);
   }
   for (const SkillScheme& sc : schemes_) {

@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "dmoe/core/error.h"
+#include "dmoe/core/file_io.h"
 #include "test_support.h"
 
 namespace {
@@ -35,6 +37,24 @@ TEST(Sha256, IncrementalEqualsOneShotAcrossBlockBoundaries) {
       hex.push_back(kHex[b & 15]);
     }
     EXPECT_EQ(hex, want) << "cut " << cut;
+  }
+}
+
+TEST(Sha256, FileHashAndReuseAfterDigest) {
+  dmoe::test::TempDir dir;
+  const std::string data(3 << 20, 'q');  // several read chunks
+  dmoe::write_file_atomic(dir / "f.bin", data);
+  EXPECT_EQ(dmoe::sha256_file(dir / "f.bin"), dmoe::sha256_hex(data));
+  dmoe::Sha256 h;
+  h.update("abc");
+  EXPECT_EQ(h.hex_digest(), dmoe::sha256_hex("abc"));
+  h.update("abc");  // reset by the digest
+  EXPECT_EQ(h.hex_digest(), dmoe::sha256_hex("abc"));
+  try {
+    dmoe::sha256_file(dir / "missing");
+    FAIL();
+  } catch (const dmoe::Error& e) {
+    EXPECT_EQ(e.code(), dmoe::ExitCode::kNoInput);
   }
 }
 

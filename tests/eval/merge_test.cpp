@@ -7,7 +7,7 @@
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
-#include "dmoe/eval/py_json.h"
+#include "dmoe/core/py_json.h"
 #include "eval_fixtures.h"
 
 namespace dmoe::eval {

@@ -29,7 +29,8 @@ TEST(Pipeline, SynthAnnotateBuildVerify) {
   const Json a = Json::parse(ann.out);
   ASSERT_EQ(a["clips_labelled"], 3) << ann.out;
 
-  const auto b = run_dmoe("dataset build " + data + " --labels " + labels + " --out " + shards + " --no-progress");
+  const auto b =
+      run_dmoe("dataset build " + data + " --labels " + labels + " --out " + shards + " --no-progress");
   ASSERT_EQ(b.exit_code, 0) << b.err;
   const Json m = Json::parse(dmoe::read_file(dir / "shards" / "manifest.json"));
   EXPECT_TRUE(m["skipped_clips"].empty()) << m["skipped_clips"].dump();

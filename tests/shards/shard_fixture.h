@@ -9,7 +9,7 @@
 #include <string>
 
 #include "dmoe/core/file_io.h"
-#include "dmoe/shards/sha256.h"
+#include "dmoe/core/sha256.h"
 #include "synthetic_clips.h"
 #include "test_support.h"
 
@@ -73,7 +73,7 @@ inline std::map<std::string, std::string> tree_hashes(const std::filesystem::pat
     if (!e.is_regular_file()) continue;
     const std::string rel = std::filesystem::relative(e.path(), dir).string();
     if (rel.rfind(".build/tmp", 0) == 0) continue;
-    out[rel] = dmoe::shards::sha256_file(e.path());
+    out[rel] = dmoe::sha256_file(e.path());
   }
   return out;
 }

@@ -7,7 +7,7 @@
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/shards/sample.h"
-#include "dmoe/shards/sha256.h"
+#include "dmoe/core/sha256.h"
 #include "dmoe/shards/tar_reader.h"
 #include "dmoe/shards/tar_writer.h"
 #include "test_support.h"
@@ -31,17 +31,6 @@ ExitCode code_of(const std::function<void()>& f) {
     return e.code();
   }
   return ExitCode::kOk;
-}
-
-TEST(Sha256, KnownVectors) {
-  EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-  EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
-            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
-  Sha256 h;
-  const std::string a(1000, 'a');
-  for (int i = 0; i < 1000; ++i) h.update(a);
-  EXPECT_EQ(h.hex_digest(), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
 }
 
 TEST(TarWriter, DeterministicUstarHeaders) {

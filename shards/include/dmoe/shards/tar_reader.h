@@ -13,7 +13,7 @@
 #include <filesystem>
 #include <string>
 
-#include "dmoe/shards/sha256.h"
+#include "dmoe/core/sha256.h"
 
 namespace dmoe::shards {
 

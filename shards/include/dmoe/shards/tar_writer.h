@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "dmoe/shards/sha256.h"
+#include "dmoe/core/sha256.h"
 
 namespace dmoe::shards {
 

@@ -15,7 +15,7 @@
 
 #include "dmoe/core/json.h"
 
-namespace dmoe::eval {
+namespace dmoe {
 
 void append_py_float(std::string& out, double d);
 void append_py_string(std::string& out, std::string_view utf8);
@@ -29,4 +29,4 @@ void append_py_newline(std::string& out, int level);
 // record whose "index" was popped (§6.2).
 void append_py_value(std::string& out, json::Value v, int level, std::string_view skip_key = {});
 
-}  // namespace dmoe::eval
+}  // namespace dmoe

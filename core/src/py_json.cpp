@@ -1,11 +1,11 @@
-#include "dmoe/eval/py_json.h"
+#include "dmoe/core/py_json.h"
 
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 
-namespace dmoe::eval {
+namespace dmoe {
 
 void append_py_float(std::string& out, double d) {
   if (std::isnan(d)) {
@@ -198,4 +198,4 @@ void append_py_value(std::string& out, json::Value v, int level, std::string_vie
   }
 }
 
-}  // namespace dmoe::eval
+}  // namespace dmoe
