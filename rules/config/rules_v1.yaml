@@ -63,6 +63,7 @@ camera:
   # front-side camera of that side.
   lane_change:
     use_command: true
+    command_min_heading: 1.0    # (a) counts once the ego heads this much (deg) towards that side of its lane (0: the command alone)
     obstacle_distance: 40.0     # obstacles ahead up to this far (B2DVL SAME_LANE_CONSIDER_RADIUS is 25; experts start bypassing earlier)
     corridor_half_width: 1.5    # an obstacle footprint reaching within this of the ego lane centre is "in the lane"
     obstacle_max_speed: 0.5     # vehicles slower than this are obstacles ...
@@ -77,6 +78,14 @@ camera:
     return_min_heading: 1.5     # on a lane, the return fires only while the ego heads at least this much towards the target lane
     return_min_rate: 0.1        # (no map: while its offset to the route node shrinks at least this fast, m/s)
     occupy_opposing: true       # while the ego drives in an opposing lane: front-side camera of the side it moved to
+    # Hysteresis: a lane change in progress keeps the label of the previous
+    # frame's lane change (same side and camera) while the ego still heads at
+    # least continue_min_heading towards that side relative to its lane (no
+    # lane: while its offset to the route node shrinks at return_min_rate) --
+    # through the lane boundary, where the obstacle leaves the ego lane or the
+    # command ends, until it runs parallel to its new lane.
+    continue_while_moving: true
+    continue_min_heading: 3.0   # deg; a settled ego tracks its lane within ~1-2 deg, a lane change runs at 5-15 deg
 
   # Rule "merge_cut_in" (paper rule 3), only for the scenario types listed: the
   # merge location is where another same-direction lane joins (or leaves) the

@@ -26,6 +26,8 @@ using dataset::Vec2;
 using dataset::Vec3;
 
 constexpr double kRad = std::numbers::pi / 180.0;
+// Obstacle prefilter: lateral room per metre ahead for a curving lane (tan 15 deg).
+constexpr double kCurveSlack = 0.27;
 
 double wrap_deg(double a) { return LaneIndex::wrap_deg(a); }
 double finite_or(double v, double d) { return std::isfinite(v) ? v : d; }
@@ -226,13 +228,23 @@ struct CameraRuleEngine::State {
     return e.y() + ego_lat;
   }
 
+  // The ego heading relative to its lane's driving direction (ego heading
+  // convention: + towards the right), deg; 0 without a lane.
+  double heading_to_lane() const {
+    if (!have_lane) return 0.0;
+    const double lane_h = opposing ? wrap_deg(ego_hit.heading_deg + 180.0) : ego_hit.heading_deg;
+    return wrap_deg(ego_yaw - lane_h);
+  }
+
   // Engine state carried across frames.
   CameraRuleEngine::MergeCache* merge_cache = nullptr;     // merge lanes per junction path lane
   CameraRuleEngine::PlacementCache* placements = nullptr;  // static obstacles' lane offsets
   int* latched_turn = nullptr;                             // junction_turn latch
   std::optional<double> prev_target_off;                   // lane_change (c): previous frame's node offset
-  double dt = 0.1;                                         // seconds since that frame (10 Hz)
-  std::optional<double> target_off;                        // this frame's (for the next)
+  const CameraRuleEngine::LaneChangeMemory* lane_change_prev = nullptr;  // last frame's lane change
+  CameraRuleEngine::LaneChangeMemory lane_change_now;                    // this frame's (for the next)
+  double dt = 0.1;                                                       // seconds since that frame (10 Hz)
+  std::optional<double> target_off;                                      // this frame's (for the next)
 };
 
 namespace {
@@ -605,9 +617,18 @@ const Actor* find_obstacle(CameraRuleEngine::State& s, double centre, double x_m
     if (a.x < x_min || a.x > x_max) continue;
     bool dynamic = false;
     if (!obstacle_kind(s, *a.box, dynamic)) continue;
-    // Cheap ego-frame prefilter, then the lane geometry near the obstacle.
-    const double approx = a.y + s.ego_lat - centre;
-    if (std::fabs(approx) - a.half_w > o.corridor_half_width + s.cfg.camera.lane.lane_width) continue;
+    // Cheap prefilter in the frame of the ego lane's direction (the ego itself
+    // may head 10-15 degrees off it during a lane change), with room for the
+    // lane to curve (kCurveSlack per metre ahead), then the lane geometry near
+    // the obstacle.
+    double approx = a.y + s.ego_lat - centre;
+    if (s.have_lane) {
+      const double r = s.heading_to_lane() * kRad;
+      approx = a.x * std::sin(r) + a.y * std::cos(r) + s.ego_lat - centre;
+    }
+    if (std::fabs(approx) - a.half_w >
+        o.corridor_half_width + s.cfg.camera.lane.lane_width + kCurveSlack * std::fabs(a.x))
+      continue;
     double lat = approx, half_w = a.half_w;
     if (s.have_lane && s.map) {
       Stopwatch sw(s.measure, s.timing.map_s);
@@ -674,13 +695,32 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
   };
   const char* why = "no_lane_change";
 
+  // The near route node in the ego frame (on the lane centre of the route).
+  const Vec2 node = s.to_ego(s.f.x_command_near, s.f.y_command_near);
+  const double off = node.y();
+  const bool node_ok = std::isfinite(off) && node.x() > -1.0;
+  if (node_ok) s.target_off = off;
+  // The ego's offset to the route node shrinking (no lane to measure the heading against).
+  auto closing_on_node = [&]() {
+    return node_ok && s.prev_target_off && s.dt > 0 &&
+           (std::fabs(*s.prev_target_off) - std::fabs(off)) / s.dt >= o.return_min_rate;
+  };
+
   // (a) the route's lane-change command.
   if (o.use_command &&
       (s.f.command_near == Command::kChangeLaneLeft || s.f.command_near == Command::kChangeLaneRight)) {
-    side = s.f.command_near == Command::kChangeLaneLeft ? -1 : 1;
-    reason = "change_lane_command";
-    set_dir(side);
-    if (s.opposing) opposing = true, dir = "opposing";
+    const int cside = s.f.command_near == Command::kChangeLaneLeft ? -1 : 1;
+    // Only once the ego steers that way (on a lane): a command the ego does
+    // not follow yet (before it starts, or while it waits for a gap) is no
+    // lane change, as for (c).
+    if (s.have_lane && cside * s.heading_to_lane() < o.command_min_heading) {
+      why = "lane_change_not_started";
+    } else {
+      side = cside;
+      reason = "change_lane_command";
+      set_dir(side);
+      if (s.opposing) opposing = true, dir = "opposing";
+    }
   }
   // (b) an obstacle ahead in the ego lane.
   if (!reason) {
@@ -696,59 +736,76 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
       ev.y = ob->y;
     }
   }
-  // (c) the ego not in the route's target lane: the near route node (on the
-  // lane centre of the route) more than half a lane plus a margin beside the ego.
-  if (!reason) {
-    const Vec2 node = s.to_ego(s.f.x_command_near, s.f.y_command_near);
-    const double off = node.y();
-    if (std::isfinite(off) && node.x() > -1.0) s.target_off = off;
-    if (std::isfinite(off) && node.x() > -1.0 && std::fabs(off) > 0.5 * w + o.target_lane_margin) {
-      const int tside = off < 0 ? -1 : 1;
-      ev.x = node.x();
-      ev.y = node.y();
-      const double centre = off + s.ego_lat;  // the target lane centre, relative to the ego lane centre
-      const Actor* block =
-          find_obstacle(s, centre, -o.return_clear_behind, o.return_clear_ahead, false, nullptr);
-      // Moving towards the target lane: heading relative to the lane (map), or the
-      // offset shrinking since the last frame (no map). An ego on no driving
-      // lane of the map or beside its lane (e.g. a parking spot) counts as moving.
-      bool moving = true;
-      if (s.have_lane && std::fabs(s.ego_lat) <= 0.5 * w + o.target_lane_margin) {
-        const double lane_h = s.opposing ? wrap_deg(s.ego_hit.heading_deg + 180.0) : s.ego_hit.heading_deg;
-        const double rel = wrap_deg(s.ego_yaw - lane_h);
-        moving = tside * rel >= o.return_min_heading;
-      } else if (!s.map && s.prev_target_off && s.dt > 0) {
-        moving = (std::fabs(*s.prev_target_off) - std::fabs(off)) / s.dt >= o.return_min_rate;
-      }
-      if (!block && moving) {
-        side = tside;
-        reason = "not_in_target_lane";
-        set_dir(side);
-        if (s.opposing) opposing = true, dir = "opposing";
-      } else if (s.opposing && o.occupy_opposing) {
-        side = -tside;  // the side the ego moved to
-        reason = "occupying_opposing_lane";
-        opposing = true;
-        dir = "opposing";
-        if (block) {
-          ev.actor_id = block->box->id;
-          ev.distance = block->d;
-        }
-      } else if (block) {
+  // (c) the ego not in the route's target lane: the near route node more than
+  // half a lane plus a margin beside the ego.
+  const Actor* block = nullptr;
+  if (!reason && node_ok && std::fabs(off) > 0.5 * w + o.target_lane_margin) {
+    const int tside = off < 0 ? -1 : 1;
+    ev.x = node.x();
+    ev.y = node.y();
+    const double centre = off + s.ego_lat;  // the target lane centre, relative to the ego lane centre
+    block = find_obstacle(s, centre, -o.return_clear_behind, o.return_clear_ahead, false, nullptr);
+    // Moving towards the target lane: heading relative to the lane (map), or the
+    // offset shrinking since the last frame (no map). An ego on no driving
+    // lane of the map or beside its lane (e.g. a parking spot) counts as moving.
+    bool moving = true;
+    if (s.have_lane && std::fabs(s.ego_lat) <= 0.5 * w + o.target_lane_margin) {
+      moving = tside * s.heading_to_lane() >= o.return_min_heading;
+    } else if (!s.map && s.prev_target_off && s.dt > 0) {
+      moving = closing_on_node();
+    }
+    if (!block && moving) {
+      side = tside;
+      reason = "not_in_target_lane";
+      set_dir(side);
+      if (s.opposing) opposing = true, dir = "opposing";
+    } else if (s.opposing && o.occupy_opposing) {
+      side = -tside;  // the side the ego moved to
+      reason = "occupying_opposing_lane";
+      opposing = true;
+      dir = "opposing";
+      if (block) {
         ev.actor_id = block->box->id;
         ev.distance = block->d;
-        return not_fired(RuleId::kLaneChange, "target_lane_blocked");
-      } else {
-        return not_fired(RuleId::kLaneChange, "not_moving_to_target_lane");
       }
+    } else {
+      why = block ? "target_lane_blocked" : "not_moving_to_target_lane";
     }
   }
-  if (!reason) return not_fired(RuleId::kLaneChange, why);
+  // (d) a lane change in progress (hysteresis): the trigger that started it
+  // ends before the ego has arrived (the obstacle leaves the ego lane as the
+  // ego crosses the lane boundary, the command moves on, the route node comes
+  // within the margin). Keep the last frame's lane change while the ego still
+  // heads towards its side relative to the lane (no lane: while it closes on
+  // the route node).
+  const CameraRuleEngine::LaneChangeMemory* prev = s.lane_change_prev;
+  if (!reason && o.continue_while_moving && prev && prev->fired && prev->side != 0) {
+    const bool moving =
+        s.have_lane ? prev->side * s.heading_to_lane() >= o.continue_min_heading : closing_on_node();
+    if (moving) {
+      s.lane_change_now = *prev;
+      ev.side = prev->side;
+      ev.direction = prev->direction;
+      ev.camera = prev->opposing ? "front_side" : "rear_side";
+      ev.target_lane = prev->target_lane;
+      ev.actor_id.clear();
+      ev.distance.reset();
+      return {RuleId::kLaneChange, true, prev->label, "lane_change_in_progress"};
+    }
+  }
+  if (!reason) {
+    if (block) {
+      ev.actor_id = block->box->id;
+      ev.distance = block->d;
+    }
+    return not_fired(RuleId::kLaneChange, why);
+  }
   const auto label = side_among(s.cams, s.ego_yaw, side, !opposing);
   ev.side = side;
   ev.direction = dir;
   ev.camera = opposing ? "front_side" : "rear_side";
   if (!label) return not_fired(RuleId::kLaneChange, "no_side_camera");
+  s.lane_change_now = {true, side, *label, opposing, dir, ev.target_lane};
   return {RuleId::kLaneChange, true, *label, reason};
 }
 
@@ -798,6 +855,7 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
   r.frame = frame.index >= 0 ? frame.index : static_cast<int>(results_.size());
   if (frame.boxes.empty()) {
     r.reason = "no_ego_box";
+    lane_change_prev_ = {};
     results_.push_back(std::move(r));
     return;
   }
@@ -808,6 +866,7 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
   s.placements = &placement_cache_;
   s.latched_turn = &latched_turn_;
   s.prev_target_off = prev_target_off_;
+  s.lane_change_prev = &lane_change_prev_;
   if (!results_.empty())
     s.dt = 0.1 * std::max(1, r.frame - prev_index_);  // 10 Hz (bench2drive-format.md §1.3)
   compute_ego(s);
@@ -882,6 +941,7 @@ void CameraRuleEngine::add(const AnnoFrame& frame) {
   }
   r.label = r.raw;
   prev_target_off_ = s.target_off;
+  lane_change_prev_ = s.lane_change_now;
   prev_index_ = r.frame;
 
   // Junction membership (for provenance and the junction trigger).
@@ -914,6 +974,7 @@ std::vector<FrameResult> CameraRuleEngine::finish() {
   have_own_ = false;
   latched_turn_ = 0;
   prev_target_off_.reset();
+  lane_change_prev_ = {};
   merge_cache_.clear();
   placement_cache_.clear();
   return out;

@@ -189,13 +189,15 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
   }
   if (const YAML::Node l =
           r.map(cam, "camera", "lane_change",
-                {"use_command", "obstacle_distance", "corridor_half_width", "obstacle_max_speed",
-                 "slow_base_types", "slow_speed", "prop_prefixes", "queue_junction_distance",
-                 "queue_light_not_green", "target_lane_margin", "return_clear_behind", "return_clear_ahead",
-                 "return_min_heading", "return_min_rate", "occupy_opposing"})) {
+                {"use_command", "command_min_heading", "obstacle_distance", "corridor_half_width",
+                 "obstacle_max_speed", "slow_base_types", "slow_speed", "prop_prefixes",
+                 "queue_junction_distance", "queue_light_not_green", "target_lane_margin",
+                 "return_clear_behind", "return_clear_ahead", "return_min_heading", "return_min_rate",
+                 "occupy_opposing", "continue_while_moving", "continue_min_heading"})) {
     const std::string p = "camera.lane_change";
     LaneChangeOptions& x = o.lane_change;
     r.get(l, p, "use_command", x.use_command);
+    r.get(l, p, "command_min_heading", x.command_min_heading);
     r.get(l, p, "obstacle_distance", x.obstacle_distance);
     r.get(l, p, "corridor_half_width", x.corridor_half_width);
     r.get(l, p, "obstacle_max_speed", x.obstacle_max_speed);
@@ -210,6 +212,8 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(l, p, "return_min_heading", x.return_min_heading);
     r.get(l, p, "return_min_rate", x.return_min_rate);
     r.get(l, p, "occupy_opposing", x.occupy_opposing);
+    r.get(l, p, "continue_while_moving", x.continue_while_moving);
+    r.get(l, p, "continue_min_heading", x.continue_min_heading);
   }
   if (const YAML::Node m = r.map(cam, "camera", "merge_cut_in",
                                  {"scenarios", "junction_ahead", "junction_behind", "location_ahead",
@@ -422,6 +426,7 @@ void validate(RulesConfig& c) {
   k.non_negative("camera.junction_turn.extend_distance", o.junction_turn.extend_distance);
 
   const LaneChangeOptions& l = o.lane_change;
+  k.range("camera.lane_change.command_min_heading", l.command_min_heading, 0.0, 90.0);
   k.positive("camera.lane_change.obstacle_distance", l.obstacle_distance);
   k.positive("camera.lane_change.corridor_half_width", l.corridor_half_width);
   k.non_negative("camera.lane_change.obstacle_max_speed", l.obstacle_max_speed);
@@ -432,6 +437,7 @@ void validate(RulesConfig& c) {
   k.non_negative("camera.lane_change.return_clear_ahead", l.return_clear_ahead);
   k.range("camera.lane_change.return_min_heading", l.return_min_heading, 0.0, 90.0);
   k.non_negative("camera.lane_change.return_min_rate", l.return_min_rate);
+  k.range("camera.lane_change.continue_min_heading", l.continue_min_heading, 0.0, 90.0);
   for (std::size_t i = 0; i < l.prop_prefixes.size(); ++i)
     if (l.prop_prefixes[i].empty())
       fail(src, "camera.lane_change.prop_prefixes[" + std::to_string(i) + "]", "must not be empty");
@@ -523,6 +529,7 @@ cli::Json to_json(const RulesConfig& c) {
                           {"fire_without_map", o.junction_turn.fire_without_map}};
   const LaneChangeOptions& l = o.lane_change;
   cam["lane_change"] = {{"use_command", l.use_command},
+                        {"command_min_heading", l.command_min_heading},
                         {"obstacle_distance", l.obstacle_distance},
                         {"corridor_half_width", l.corridor_half_width},
                         {"obstacle_max_speed", l.obstacle_max_speed},
@@ -536,7 +543,9 @@ cli::Json to_json(const RulesConfig& c) {
                         {"return_clear_ahead", l.return_clear_ahead},
                         {"return_min_heading", l.return_min_heading},
                         {"return_min_rate", l.return_min_rate},
-                        {"occupy_opposing", l.occupy_opposing}};
+                        {"occupy_opposing", l.occupy_opposing},
+                        {"continue_while_moving", l.continue_while_moving},
+                        {"continue_min_heading", l.continue_min_heading}};
   const MergeCutInOptions& m = o.merge_cut_in;
   cam["merge_cut_in"] = {
       {"scenarios", strings(m.scenarios)},    {"junction_ahead", m.junction_ahead},

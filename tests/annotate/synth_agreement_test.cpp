@@ -1,17 +1,12 @@
 // End-to-end agreement of the camera labels with the synthetic world's truth
 // sidecar (`dmoe synth --preset mini --seed 1`, synth/README.md): per scenario
-// type, reported on stdout.
+// type, reported on stdout, and asserted (issue 4): at least 95% on the frames
+// where the sidecar names a critical view (critical_camera != "NULL"), and
+// NULL on at least 95% of plain lane following.
 //
-// The sidecar's critical_camera is "the view of the first involved actor, or
-// by maneuver". For some maneuvers that is not what the paper's rules define
-// (drivemoe-implementation.md §2.2, and the upstream label files): a lane
-// change into a same-direction lane is a REAR-side view in the paper (the
-// sidecar says front-side), passing beside an obstacle has no rule (the
-// sidecar says front-right), returning to a same-direction lane is rear-side,
-// and emergency braking / yielding to traffic / stopping have no camera rule.
-// The 95% bar is therefore asserted on the frames whose sidecar view follows
-// the paper's definition (kPaperConsistent below); every other critical frame
-// is reported, not asserted.
+// The sidecar's critical_camera follows DriveMoE's camera rules from the
+// world's own truth (the maneuver being executed, the true actors); the
+// engine must reach it from the Bench2Drive files alone.
 //
 // Plain lane following: sidecar maneuver lane_follow with no involved actor
 // and no actor of the clip's scenario roles within 50 m (a blocked lane ahead,
@@ -37,20 +32,7 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-const std::set<std::string> kPaperConsistent = {
-    "turn_left_in_junction",
-    "turn_right_in_junction",
-    "parking_exit",
-    "yield_emergency_from_back_left",
-    "yield_emergency_from_back_right",
-    "lane_change_left_opposite_direction",
-    "exit_highway",
-    "merge_into_highway",
-    "cut_in_from_left",
-    "cut_in_from_right",
-};
-
-bool names_view(const std::string& cam) { return cam != "CAM_FRONT" && cam != "NULL"; }
+bool names_view(const std::string& cam) { return cam != "NULL"; }
 
 struct Count {
   std::size_t n = 0, ok = 0;
@@ -81,9 +63,9 @@ TEST(SynthAgreement, CameraLabelsAgreeWithTheTruthSidecar) {
   const Json s = dmoe::annotate::run_annotate(o);
   ASSERT_EQ(s["clips_labelled"], 20) << s.dump();
 
-  std::map<std::string, Count> critical, consistent, plain;
+  std::map<std::string, Count> critical, plain;
   std::map<std::string, Count> by_maneuver;
-  Count all_consistent, all_plain, all_critical;
+  Count all_plain, all_critical;
   dmoe::dataset::AnnoReader reader;
   for (const auto& [name, t] : truth) {
     const std::string scenario = t["scenario"];
@@ -101,10 +83,6 @@ TEST(SynthAgreement, CameraLabelsAgreeWithTheTruthSidecar) {
         critical[scenario].add(got == want);
         all_critical.add(got == want);
         by_maneuver[m].add(got == want);
-        if (kPaperConsistent.count(m)) {
-          consistent[scenario].add(got == want);
-          all_consistent.add(got == want);
-        }
       }
       if (m == "lane_follow" && e["actors"].empty()) {
         const dmoe::dataset::AnnoFrame f = reader.read(clip.anno_files[k]);
@@ -120,8 +98,7 @@ TEST(SynthAgreement, CameraLabelsAgreeWithTheTruthSidecar) {
     }
   }
 
-  std::printf("\n%-44s %17s %17s %17s\n", "scenario type", "critical (all)", "paper-consistent",
-              "plain -> NULL");
+  std::printf("\n%-44s %17s %17s\n", "scenario type", "critical view", "plain -> NULL");
   std::set<std::string> types;
   for (const auto& [k, v] : truth) types.insert(v["scenario"].get<std::string>());
   auto cell = [](const std::map<std::string, Count>& m, const std::string& k) {
@@ -132,22 +109,18 @@ TEST(SynthAgreement, CameraLabelsAgreeWithTheTruthSidecar) {
     return std::string(buf);
   };
   for (const auto& ty : types)
-    std::printf("%-44s %17s %17s %17s\n", ty.c_str(), cell(critical, ty).c_str(),
-                cell(consistent, ty).c_str(), cell(plain, ty).c_str());
-  std::printf("%-44s %11zu/%zu %11zu/%zu %11zu/%zu\n", "ALL", all_critical.ok, all_critical.n,
-              all_consistent.ok, all_consistent.n, all_plain.ok, all_plain.n);
+    std::printf("%-44s %17s %17s\n", ty.c_str(), cell(critical, ty).c_str(), cell(plain, ty).c_str());
+  std::map<std::string, Count> all = {{"ALL", all_critical}}, all_p = {{"ALL", all_plain}};
+  std::printf("%-44s %17s %17s\n", "ALL", cell(all, "ALL").c_str(), cell(all_p, "ALL").c_str());
   std::printf("\nper sidecar maneuver (critical frames): agreement\n");
   for (const auto& [m, c] : by_maneuver)
-    std::printf(
-        "  %-40s %4zu/%-4zu %5.1f%%%s\n", m.c_str(), c.ok, c.n, 100.0 * c.rate(),
-        kPaperConsistent.count(m) ? "" : "   (sidecar view differs from the paper's rule; not asserted)");
-  ::testing::Test::RecordProperty("paper_consistent_agreement", std::to_string(all_consistent.rate()));
+    std::printf("  %-40s %4zu/%-4zu %5.1f%%\n", m.c_str(), c.ok, c.n, 100.0 * c.rate());
+  ::testing::Test::RecordProperty("critical_agreement", std::to_string(all_critical.rate()));
   ::testing::Test::RecordProperty("plain_lane_following_null", std::to_string(all_plain.rate()));
-  ::testing::Test::RecordProperty("critical_agreement_all", std::to_string(all_critical.rate()));
 
-  ASSERT_GT(all_consistent.n, 300u);
+  ASSERT_GT(all_critical.n, 600u);
   ASSERT_GT(all_plain.n, 200u);
-  EXPECT_GE(all_consistent.rate(), 0.95);
+  EXPECT_GE(all_critical.rate(), 0.95);
   EXPECT_GE(all_plain.rate(), 0.95);
 }
 

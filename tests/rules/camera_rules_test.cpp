@@ -151,21 +151,85 @@ TEST(JunctionTurn, NoMapFiresOnTheCommandAloneWhenConfigured) {
 
 // ---------------------------------------------------------------- lane change
 
+// (The ego steers 4 degrees towards the side: the command counts once it
+// heads camera.lane_change.command_min_heading that way.)
 TEST(LaneChange, CommandIntoSameDirectionLaneIsRearSide) {
   auto map = two_lane_road();
-  const auto r = one(FrameBuilder(50, 3.5, 0).command(Command::kChangeLaneLeft), map.get());
+  const auto r = one(FrameBuilder(50, 3.5, -4).command(Command::kChangeLaneLeft), map.get());
   EXPECT_EQ(r.label, CameraLabel::kBackLeft);
   EXPECT_STREQ(r.reason, "change_lane_command");
   EXPECT_STREQ(r.evidence.direction, "same");
-  const auto s = one(FrameBuilder(50, 0, 0).command(Command::kChangeLaneRight), map.get());
+  const auto s = one(FrameBuilder(50, 0, 4).command(Command::kChangeLaneRight), map.get());
   EXPECT_EQ(s.label, CameraLabel::kBackRight);
 }
 
 TEST(LaneChange, IntoTheOpposingLaneIsFrontSide) {
   auto map = two_way_road();
-  const auto r = one(FrameBuilder(50, 0, 0).command(Command::kChangeLaneLeft), map.get());
+  const auto r = one(FrameBuilder(50, 0, -4).command(Command::kChangeLaneLeft), map.get());
   EXPECT_EQ(r.label, CameraLabel::kFrontLeft);
   EXPECT_STREQ(r.evidence.direction, "opposing");
+}
+
+TEST(LaneChange, ACommandTheEgoDoesNotFollowYetIsNoLaneChange) {
+  auto map = two_lane_road();
+  // Still straight in its lane (before it starts, or waiting for a gap): nothing.
+  const auto w = one(FrameBuilder(50, 3.5, 0).command(Command::kChangeLaneLeft), map.get());
+  EXPECT_EQ(w.label, CameraLabel::kNull);
+  EXPECT_STREQ(reason_of(w, RuleId::kLaneChange), "lane_change_not_started");
+  // Steering the other way does not count either.
+  EXPECT_EQ(one(FrameBuilder(50, 3.5, 3).command(Command::kChangeLaneLeft), map.get()).label,
+            CameraLabel::kNull);
+  // command_min_heading 0: the command alone fires (the paper's wording).
+  RulesConfig c = RulesConfig::defaults();
+  c.camera.lane_change.command_min_heading = 0.0;
+  EXPECT_EQ(one(FrameBuilder(50, 3.5, 0).command(Command::kChangeLaneLeft), map.get(), "LaneChange", c).label,
+            CameraLabel::kBackLeft);
+  // Without a lane to measure the heading against, the command alone fires.
+  EXPECT_EQ(one(FrameBuilder(50, 0, 0).lane_ids(7, -2).command(Command::kChangeLaneLeft), nullptr).label,
+            CameraLabel::kBackLeft);
+}
+
+TEST(LaneChange, ALaneChangeInProgressKeepsItsLabelUntilTheEgoSettles) {
+  auto map = two_lane_road();
+  // Right lane (y = 3.5) to the left lane (y = 0): the command, then the
+  // command gone while the ego still crosses (route node beside it, within the
+  // margin), into the left lane, then straightening out.
+  std::vector<dmoe::dataset::AnnoFrame> frames = {
+      FrameBuilder(50, 3.4, -8, 8, 0).command(Command::kChangeLaneLeft),
+      FrameBuilder(51, 2.4, -9, 8, 1).route_node(55, 0.2),
+      FrameBuilder(52, 1.2, -7, 8, 2).route_node(56, 0.1),
+      FrameBuilder(53, 0.5, -4, 8, 3).route_node(57, 0),
+      FrameBuilder(54, 0.2, -2, 8, 4).route_node(58, 0),
+      FrameBuilder(55, 0.1, -5, 8, 5).route_node(59, 0)};
+  const auto rs = dmoe::rules::label_frames(cfg(), map.get(), "LaneChange", frames);
+  EXPECT_STREQ(rs[0].reason, "change_lane_command");
+  for (int i = 1; i <= 3; ++i) {
+    EXPECT_EQ(rs[static_cast<std::size_t>(i)].label, CameraLabel::kBackLeft) << i;
+    EXPECT_STREQ(rs[static_cast<std::size_t>(i)].reason, "lane_change_in_progress") << i;
+    EXPECT_EQ(rs[static_cast<std::size_t>(i)].evidence.side, -1) << i;
+  }
+  EXPECT_EQ(rs[2].ego_lane->lane, -1);  // crossed into the left lane
+  // Heading within continue_min_heading of the lane: settled.
+  EXPECT_EQ(rs[4].label, CameraLabel::kNull);
+  // Settled once: heading left again later starts nothing by itself.
+  EXPECT_EQ(rs[5].label, CameraLabel::kNull);
+  // Off: the command frame only.
+  RulesConfig c = RulesConfig::defaults();
+  c.camera.lane_change.continue_while_moving = false;
+  const auto off = dmoe::rules::label_frames(c, map.get(), "LaneChange", frames);
+  EXPECT_EQ(off[0].label, CameraLabel::kBackLeft);
+  EXPECT_EQ(off[1].label, CameraLabel::kNull);
+  // No map: the lane change goes on while the ego closes on the route node.
+  std::vector<dmoe::dataset::AnnoFrame> nm = {
+      FrameBuilder(50, 3.5, -8, 8, 0).lane_ids(7, -2).command(Command::kChangeLaneLeft).route_node(54, 0),
+      FrameBuilder(51, 2.5, -8, 8, 1).lane_ids(7, -2).route_node(55, 0),
+      FrameBuilder(52, 1.5, -8, 8, 2).lane_ids(7, -1).route_node(56, 0),
+      FrameBuilder(53, 1.5, 0, 8, 3).lane_ids(7, -1).route_node(57, 0)};
+  const auto n = dmoe::rules::label_frames(cfg(), nullptr, "LaneChange", nm);
+  EXPECT_EQ(n[1].label, CameraLabel::kBackLeft);
+  EXPECT_STREQ(n[1].reason, "lane_change_in_progress");
+  EXPECT_EQ(n[2].label, CameraLabel::kBackLeft);
+  EXPECT_EQ(n[3].label, CameraLabel::kNull);  // no longer closing in
 }
 
 TEST(LaneChange, ObstacleAheadInTheEgoLane) {
@@ -198,6 +262,11 @@ TEST(LaneChange, ObstacleAheadInTheEgoLane) {
             CameraLabel::kNull);
   // Behind the ego: not ahead.
   EXPECT_EQ(one(FrameBuilder(50, 0, 0).prop("5", 45, 0), two_way.get()).label, CameraLabel::kNull);
+  // The ego already steering 12 degrees off its lane (starting to bypass): the
+  // cone 30 m ahead is 6 m to the right in the ego frame but still in the lane.
+  const auto d = one(FrameBuilder(50, 3.0, -12).prop("5", 80, 3.5), two_lane.get());
+  EXPECT_EQ(d.label, CameraLabel::kBackLeft);
+  EXPECT_STREQ(d.reason, "obstacle_ahead");
 }
 
 TEST(LaneChange, QueuesAreNotObstacles) {
@@ -434,7 +503,7 @@ TEST(Priority, FirstFiringRuleWinsAndAllAreRecorded) {
 
 TEST(CameraRules, FrameWithoutSensorsUsesTheNominalRig) {
   auto map = two_lane_road();
-  const auto r = one(FrameBuilder(50, 3.5, 0).command(Command::kChangeLaneLeft).no_sensors(), map.get());
+  const auto r = one(FrameBuilder(50, 3.5, -4).command(Command::kChangeLaneLeft).no_sensors(), map.get());
   EXPECT_TRUE(r.rig_fallback);
   EXPECT_EQ(r.label, CameraLabel::kBackLeft);
 }

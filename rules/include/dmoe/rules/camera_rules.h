@@ -17,7 +17,9 @@
 //                      ego lane, or the near route node outside the ego lane
 //                      -> rear-side camera of that side into a same-direction
 //                      lane, front-side camera when the opposing lane is
-//                      involved (entering it, driving in it, leaving it).
+//                      involved (entering it, driving in it, leaving it);
+//                      a lane change in progress keeps its label while the ego
+//                      still heads towards that side (continue_while_moving).
 // Every rule is evaluated on every frame (the drivemoe7 active part needs
 // them all); the label is the first rule in priority order that fires, NULL
 // when none does. Then the smoothing of the config is applied.
@@ -135,6 +137,15 @@ class CameraRuleEngine {
     double lateral = 0, heading = 0;
   };
   using PlacementCache = std::unordered_map<std::string, Placement>;
+  // A frame's lane change (fired or in progress), carried to the next frame.
+  struct LaneChangeMemory {
+    bool fired = false;
+    int side = 0;
+    CameraLabel label = CameraLabel::kNull;
+    bool opposing = false;
+    const char* direction = "";
+    std::optional<dataset::LaneKey> target_lane;
+  };
 
  private:
   const RulesConfig& cfg_;
@@ -150,6 +161,7 @@ class CameraRuleEngine {
   MergeCache merge_cache_;  // joining lane per junction path lane (a function of the map only)
   PlacementCache placement_cache_;
   int latched_turn_ = 0;                   // junction_turn latch: -1 left, +1 right, 0 none
+  LaneChangeMemory lane_change_prev_;      // lane_change: the previous frame's outcome
   std::optional<double> prev_target_off_;  // lane_change (c): last frame's route-node offset
   int prev_index_ = 0;
 };

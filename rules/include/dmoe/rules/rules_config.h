@@ -48,6 +48,7 @@ struct JunctionTurnOptions {
 
 struct LaneChangeOptions {
   bool use_command = true;
+  double command_min_heading = 1.0;  // the command counts once the ego heads this much (deg) that way
   double obstacle_distance = 40.0;
   double corridor_half_width = 1.5;
   double obstacle_max_speed = 0.5;
@@ -62,6 +63,8 @@ struct LaneChangeOptions {
   double return_min_heading = 1.5;
   double return_min_rate = 0.1;
   bool occupy_opposing = true;
+  bool continue_while_moving = true;  // a lane change in progress keeps its label until the ego settles
+  double continue_min_heading = 3.0;  // ... while heading at least this much (deg) towards that side
 };
 
 struct MergeCutInOptions {
