@@ -81,7 +81,8 @@ camera:
     # Hysteresis: a lane change in progress keeps the label of the previous
     # frame's lane change (same side and camera) while the ego still heads at
     # least continue_min_heading towards that side relative to its lane (no
-    # lane: while its offset to the route node shrinks at return_min_rate) --
+    # lane: while its offset to the route node shrinks at return_min_rate and
+    # is still above target_lane_margin) --
     # through the lane boundary, where the obstacle leaves the ego lane or the
     # command ends, until it runs parallel to its new lane.
     continue_while_moving: true

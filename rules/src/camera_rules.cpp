@@ -705,6 +705,8 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
     return node_ok && s.prev_target_off && s.dt > 0 &&
            (std::fabs(*s.prev_target_off) - std::fabs(off)) / s.dt >= o.return_min_rate;
   };
+  // ... and still more than target_lane_margin away from it (a lane change in progress, no lane).
+  auto approaching_node = [&]() { return closing_on_node() && std::fabs(off) > o.target_lane_margin; };
 
   // (a) the route's lane-change command.
   if (o.use_command &&
@@ -781,7 +783,7 @@ RuleOutcome rule_lane_change(CameraRuleEngine::State& s, Evidence& ev) {
   const CameraRuleEngine::LaneChangeMemory* prev = s.lane_change_prev;
   if (!reason && o.continue_while_moving && prev && prev->fired && prev->side != 0) {
     const bool moving =
-        s.have_lane ? prev->side * s.heading_to_lane() >= o.continue_min_heading : closing_on_node();
+        s.have_lane ? prev->side * s.heading_to_lane() >= o.continue_min_heading : approaching_node();
     if (moving) {
       s.lane_change_now = *prev;
       ev.side = prev->side;
