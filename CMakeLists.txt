@@ -27,6 +27,7 @@ add_subdirectory(synth)
 add_subdirectory(rules)
 add_subdirectory(annotate)
 add_subdirectory(eval)
+add_subdirectory(audit)
 add_subdirectory(shards)
 add_subdirectory(app)
 

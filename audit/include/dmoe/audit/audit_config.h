@@ -1,0 +1,77 @@
+// The audit's versioned config (audit/config/audit_v1.yaml): thresholds whose
+// breach gives exit code 3, and report settings. One loader, strict keys:
+// every error is Error(ExitCode::kConfig = 78, <file>, <key path>, <why>).
+// The built-in defaults equal the shipped file (tested).
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dmoe/core/cli.h"
+
+namespace dmoe::audit {
+
+struct AuditThresholds {
+  std::optional<double> max_integrity_errors = 0;
+  std::optional<double> min_agreement_truth = 0.90;
+  std::optional<double> min_kappa_truth;  // disabled
+  std::optional<double> min_agreement_against;
+  std::optional<double> min_kappa_against = 0.60;
+  std::optional<double> max_flip_rate = 0.05;
+  std::optional<double> max_isolated_frame_share = 0.02;
+  std::vector<std::string> heads = {"camera", "drivemoe7"};
+};
+
+struct AuditConfig {
+  int schema_version = 1;
+  std::string name = "audit_v1";
+  AuditThresholds thresholds;
+  struct Balance {
+    double warn_majority_share = 0.80;
+    double warn_min_entropy = 0.50;
+  } balance;
+  struct Temporal {
+    int short_segment_frames = 2;
+    std::vector<std::string> heads = {"camera", "drivemoe7"};
+  } temporal;
+  struct Truth {
+    std::vector<std::string> compare_maneuvers = {
+        "turn_left_in_junction",          "turn_right_in_junction",
+        "parking_exit",                   "yield_emergency_from_back_left",
+        "yield_emergency_from_back_right", "lane_change_left_opposite_direction",
+        "exit_highway",                   "merge_into_highway",
+        "cut_in_from_left",               "cut_in_from_right"};
+    std::string front_view_label = "NULL";
+  } truth;
+  struct Agreement {
+    int worst_clips = 10;
+    int examples_per_clip = 5;
+  } agreement;
+  struct Rules {
+    int examples_per_pair = 3;
+  } rules;
+  struct Pictures {
+    int max_samples = 12;
+    int future_frames = 40;
+    double bev_range_m = 40.0;
+    int bev_pixels = 480;
+    int tile_width = 320;
+  } pictures;
+};
+
+// The head names a config may list (thresholds.heads, temporal.heads).
+const std::vector<std::string>& audit_head_names();
+
+// Error(kNoInput) for a missing file; Error(kConfig, file, key) otherwise.
+AuditConfig load_audit_config(const std::filesystem::path& path);
+AuditConfig parse_audit_config(std::string_view yaml_text, const std::string& source);
+// Range checks (Error(kConfig, source, key)).
+void validate(const AuditConfig& cfg, const std::string& source);
+
+cli::Json to_json(const AuditConfig& cfg);          // canonical values, fixed key order
+std::string config_hash(const AuditConfig& cfg);    // sha256 of to_json(cfg).dump()
+
+}  // namespace dmoe::audit
