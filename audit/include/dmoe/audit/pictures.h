@@ -15,6 +15,7 @@
 
 #include "dmoe/dataset/anno_frame.h"
 #include "dmoe/dataset/clip.h"
+#include "dmoe/dataset/geometry.h"
 #include "dmoe/dataset/hd_map.h"
 
 namespace dmoe::audit {
