@@ -5,6 +5,8 @@
 # config/audit_v1.yaml.
 find_package(yaml-cpp REQUIRED)
 find_package(assimp REQUIRED)
+# The audit tests re-import the exported glTF with assimp (tests/CMakeLists.txt links it).
+set_target_properties(assimp::assimp PROPERTIES IMPORTED_GLOBAL TRUE)
 file(GLOB DMOE_AUDIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(dmoe_audit STATIC ${DMOE_AUDIT_SOURCES})
 target_include_directories(dmoe_audit PUBLIC include PRIVATE src)

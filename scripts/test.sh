@@ -4,6 +4,17 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+# The audit tests screenshot index.html with headless Chromium (tests/audit/): install
+# Debian's chromium only when it is missing (it is not in setup.sh's base list).
+if ! command -v chromium >/dev/null 2>&1; then
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  echo "test: installing chromium for the audit screenshot test" >&2
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends chromium >/dev/null \
+    || { $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq \
+         --no-install-recommends chromium >/dev/null; } \
+    || echo "test: chromium could not be installed; the screenshot test will be skipped" >&2
+fi
 ARGS=()
 [ "${1:-}" = "--sanitize" ] && ARGS+=(--sanitize)
 BUILD_DIR=$(bash scripts/build.sh "${ARGS[@]}" | tail -n 1)

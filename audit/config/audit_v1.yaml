@@ -55,6 +55,9 @@ truth:
     - merge_into_highway
     - cut_in_from_left
     - cut_in_from_right
+  # Only frames whose sidecar critical_camera names a side view (not CAM_FRONT)
+  # count for the thresholds, as tests/annotate/synth_agreement_test.cpp does.
+  side_views_only: true
   # The sidecar names CAM_FRONT when no side view matters; the labels write NULL.
   front_view_label: "NULL"
 

@@ -88,6 +88,19 @@ class Reader {
     }
     out = number(n, join(path, key));
   }
+  void get(const YAML::Node& parent, const std::string& path, std::string_view key, bool& out) {
+    const YAML::Node n = parent[std::string(key)];
+    if (!n) return;
+    const std::string k = join(path, key);
+    if (!n.IsScalar()) fail(source_, k, "expected true or false" + where(n));
+    const std::string s = n.Scalar();
+    if (s == "true" || s == "True" || s == "yes")
+      out = true;
+    else if (s == "false" || s == "False" || s == "no")
+      out = false;
+    else
+      fail(source_, k, "expected true or false, got '" + s + "'" + where(n));
+  }
   void get(const YAML::Node& parent, const std::string& path, std::string_view key, std::string& out) {
     const YAML::Node n = parent[std::string(key)];
     if (!n) return;
@@ -217,8 +230,9 @@ AuditConfig parse_audit_config(std::string_view yaml_text, const std::string& so
     r.get(t, "temporal", "short_segment_frames", c.temporal.short_segment_frames);
     r.get(t, "temporal", "heads", c.temporal.heads);
   }
-  if (const YAML::Node t = r.map(root, "", "truth", {"compare_maneuvers", "front_view_label"})) {
+  if (const YAML::Node t = r.map(root, "", "truth", {"compare_maneuvers", "side_views_only", "front_view_label"})) {
     r.get(t, "truth", "compare_maneuvers", c.truth.compare_maneuvers);
+    r.get(t, "truth", "side_views_only", c.truth.side_views_only);
     r.get(t, "truth", "front_view_label", c.truth.front_view_label);
   }
   if (const YAML::Node a = r.map(root, "", "agreement", {"worst_clips", "examples_per_clip"})) {
@@ -260,7 +274,9 @@ cli::Json to_json(const AuditConfig& c) {
   j["balance"] = {{"warn_majority_share", c.balance.warn_majority_share},
                   {"warn_min_entropy", c.balance.warn_min_entropy}};
   j["temporal"] = {{"short_segment_frames", c.temporal.short_segment_frames}, {"heads", c.temporal.heads}};
-  j["truth"] = {{"compare_maneuvers", c.truth.compare_maneuvers}, {"front_view_label", c.truth.front_view_label}};
+  j["truth"] = {{"compare_maneuvers", c.truth.compare_maneuvers},
+                {"side_views_only", c.truth.side_views_only},
+                {"front_view_label", c.truth.front_view_label}};
   j["agreement"] = {{"worst_clips", c.agreement.worst_clips}, {"examples_per_clip", c.agreement.examples_per_clip}};
   j["rules"] = {{"examples_per_pair", c.rules.examples_per_pair}};
   j["pictures"] = {{"max_samples", c.pictures.max_samples},

@@ -644,7 +644,7 @@ Json section_rules(const AuditInputs& in) {
         a.agree += ag->codes[i] == f.label ? 1 : 0;
       }
       if (truth && i < truth->frames.size() && truth->frames[i].present && truth->frames[i].camera != 0xFF &&
-          in.comparable(truth->frames[i].maneuver)) {
+          in.compared(truth->frames[i])) {
         Acc& a = acc[1][f.winner];
         ++a.frames;
         a.agree += truth->frames[i].camera == f.label ? 1 : 0;
@@ -1000,7 +1000,7 @@ AgreementResult section_truth(const AuditInputs& in, std::vector<Candidate>& can
       auto& bm = by_maneuver[t.maneuver];
       ++bm.first;
       bm.second += ok ? 1 : 0;
-      if (!in.comparable(t.maneuver)) continue;
+      if (!in.compared(t)) continue;
       cmp.add(f->codes[i], t.camera);
       ++row.frames;
       if (ok) {
@@ -1019,6 +1019,7 @@ AgreementResult section_truth(const AuditInputs& in, std::vector<Candidate>& can
                                {"compared", in.comparable(m)}};
   Json compared = confusion_json(cmp, h.classes, "truth");
   compared["maneuvers"] = in.config.truth.compare_maneuvers;
+  compared["side_views_only"] = in.config.truth.side_views_only;
   compared["worst_clips"] = worst_clips_json(rows, in.config);
   Json allj = confusion_json(all, h.classes, "truth");
   res.head_scores["camera"] = {cmp.raw_agreement(), cmp.kappa()};
@@ -1080,6 +1081,12 @@ std::vector<Sample> choose_samples(const AuditInputs& in, std::vector<Candidate>
   for (std::size_t k = 0; k < kinds.size(); ++k) {
     std::uint64_t s = seed ^ (0x243F6A8885A308D3ull * (k + 1));
     seeded_shuffle(per[k], splitmix64(s));
+    // Spread over clips: the first (shuffled) candidate of every clip first, then the rest.
+    std::set<std::string> seen;
+    std::vector<std::size_t> first, rest;
+    for (std::size_t i : per[k]) (seen.insert(cands[i].clip).second ? first : rest).push_back(i);
+    first.insert(first.end(), rest.begin(), rest.end());
+    per[k] = std::move(first);
   }
   std::vector<std::size_t> chosen;
   std::set<std::pair<std::string, std::size_t>> taken;
@@ -1202,6 +1209,10 @@ bool AuditInputs::labelled(const std::string& clip) const {
   return false;
 }
 bool AuditInputs::comparable(const std::string& maneuver) const { return compare_set.count(maneuver) > 0; }
+bool AuditInputs::compared(const TruthFrame& t) const {
+  if (!comparable(t.maneuver)) return false;
+  return !config.truth.side_views_only || (t.camera_name != "CAM_FRONT" && t.camera_name != "NULL");
+}
 
 // ---------------------------------------------------------------- run
 

@@ -13,6 +13,7 @@
 #include "dmoe/core/sha256.h"
 #include "dmoe/rules/label_file.h"
 #include "dmoe/rules/rule_types.h"
+#include "dmoe/rules/rules_config.h"
 #include "dmoe/rules/skill_schemes.h"
 
 namespace dmoe::audit {
@@ -132,7 +133,7 @@ void read_provenance(const fs::path& path, ClipProvenance& out, std::string& sha
       }
       ProvFrame f;
       const std::string rule = str_field(root, "rule");
-      const auto rid = rules::rule_from_name(rule);
+      const auto rid = rule == "none" ? std::optional<rules::RuleId>(rules::RuleId::kNone) : rules::rule_from_name(rule);
       if (!rid)
         throw_data_error(src, "line " + std::to_string(line_no) + ": rule", "unknown rule '" + rule + "'");
       f.winner = static_cast<std::uint8_t>(*rid);
@@ -206,6 +207,9 @@ const std::vector<HeadSpec>& head_specs() {
       const std::string n = rules::scheme_name(s);
       v.push_back({n, "skill_labels/" + n, rules::scheme_multi_label(s), false, scheme_class_names(s)});
     }
+    // scenario44's default fallback for an unknown scenario / NoScenario ("UNKNOWN", rules/README.md
+    // "Skill schemes") is no XML type but a value the annotator writes: a class of its own here.
+    v.back().classes.push_back(rules::SkillFallback{}.scenario44);
     return v;
   }();
   return specs;

@@ -44,6 +44,9 @@ struct AuditConfig {
         "yield_emergency_from_back_right", "lane_change_left_opposite_direction",
         "exit_highway",                   "merge_into_highway",
         "cut_in_from_left",               "cut_in_from_right"};
+    // Only frames whose sidecar critical_camera names a side view (not CAM_FRONT) count for the
+    // thresholds, as the annotate agreement test does (rules/README.md: 514/539 = 95.4 %).
+    bool side_views_only = true;
     std::string front_view_label = "NULL";
   } truth;
   struct Agreement {
