@@ -99,20 +99,20 @@ TEST(AuditStats, CohensKappaMatchesSklearnsExample) {
 }
 
 TEST(AuditStats, SegmentsFlipsAndIsolatedRuns) {
-  //                 0  1  2  3  4  5  6  7  8  9 10 11
-  const std::vector<std::uint16_t> c = {0, 0, 0, 1, 0, 0, 2, 2, 0, 0, 0, 3};
+  //                                     0  1  2  3  4  5  6  7  8  9 10 11 12
+  const std::vector<std::uint16_t> c = {0, 0, 0, 1, 0, 0, 0, 2, 2, 0, 0, 0, 3};
   std::vector<Segment> iso;
   const TemporalStats t = temporal_stats(c, 2, &iso);
-  EXPECT_EQ(t.frames, 12u);
-  EXPECT_EQ(t.transitions, 11u);
-  EXPECT_EQ(t.flips, 6u);
-  EXPECT_EQ(t.segments, 7u);
-  EXPECT_EQ(t.isolated_segments, 2u);  // the 1 at 3 and the 2 2 at 6-7
+  EXPECT_EQ(t.frames, 13u);
+  EXPECT_EQ(t.transitions, 12u);
+  EXPECT_EQ(t.flips, 5u);
+  EXPECT_EQ(t.segments, 6u);
+  EXPECT_EQ(t.isolated_segments, 2u);  // the 1 at 3 and the 2 2 at 7-8
   EXPECT_EQ(t.isolated_frames, 3u);
   EXPECT_EQ(t.border_short_segments, 1u);  // the 3 at the end
   ASSERT_EQ(iso.size(), 2u);
   EXPECT_EQ(iso[0].first, 3u);
-  EXPECT_EQ(iso[1].first, 6u);
+  EXPECT_EQ(iso[1].first, 7u);
   EXPECT_EQ(iso[1].length, 2u);
   const std::vector<std::uint16_t> flat(5, 4);
   EXPECT_EQ(temporal_stats(flat, 2).flips, 0u);
