@@ -450,7 +450,7 @@ std::string render_html(const Json& a, const std::vector<SampleImages>& samples)
   const bool ok = a["checks"]["passed"].get<bool>();
   h << "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>dmoe audit</title><style>"
        "body{font:14px/1.4 system-ui,sans-serif;margin:24px;color:#222;max-width:1400px}"
-       "h1{margin:0 0 8px}h2{border-bottom:2px solid #4e79a7;padding-bottom:2px;margin-top:32px}"
+       "h1{margin:0 0 8px}h2{border-bottom:2px solid #999;padding-bottom:2px;margin-top:32px}"
        "table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:left;"
        "vertical-align:top}th{background:#f0f3f7}table.x td{text-align:right}table.x td:first-child{text-align:left}"
        "tr.degenerate td:first-child{color:#b3401a;font-weight:600}"
