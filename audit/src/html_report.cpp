@@ -312,7 +312,7 @@ void samples_html(Html& h, const Json& a, const std::vector<SampleImages>& image
   const Json& s = a["samples"];
   h << "<h2 id=\"samples\">Samples</h2><p>" << num(s["frames"].size()) << " of " << num(s["candidates"])
     << " candidate frames (disagreements, isolated segments), chosen with seed " << num(s["seed"])
-    << ". BEV: ego (white) driving up, future path green, labelled view orange, other sources cyan / magenta.</p>";
+    << ". BEV: ego (white) driving up, future path green; camera views: labels orange, --against cyan, truth magenta.</p>";
   std::map<std::string, const SampleImages*> by_id;
   for (const SampleImages& i : images) by_id[i.id] = &i;
   for (const Json& f : s["frames"]) {

@@ -73,7 +73,15 @@ void read_head_file(const fs::path& path, const HeadSpec& head, HeadFile& out, s
     }
     const std::vector<std::string> labels = rules::parse_label_file(std::move(text), path.string());
     out.codes.reserve(labels.size());
+    // Labels come in runs: reuse the previous frame's lookup.
+    const std::string* last = nullptr;
     for (const std::string& l : labels) {
+      if (last && l == *last) {
+        out.codes.push_back(out.codes.back());
+        if (out.codes.back() == kInvalidCode) ++out.invalid[l];
+        continue;
+      }
+      last = &l;
       const auto it = std::find(head.classes.begin(), head.classes.end(), l);
       if (it == head.classes.end()) {
         ++out.invalid[l];

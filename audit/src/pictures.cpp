@@ -84,9 +84,11 @@ void put_text(cv::Mat& img, const std::string& text, cv::Point at, const cv::Sca
 
 }  // namespace
 
-cv::Scalar mark_colour(std::size_t n) {
-  static const cv::Scalar colours[] = {{0, 140, 255}, {255, 230, 0}, {255, 0, 255}, {0, 255, 0}};
-  return colours[n % 4];
+cv::Scalar mark_colour(const std::string& source) {
+  if (source == "labels") return {0, 140, 255};
+  if (source == "against") return {255, 230, 0};
+  if (source == "truth") return {255, 0, 255};
+  return {0, 255, 0};
 }
 
 BevMap::BevMap(const dataset::HdMap& map) {
@@ -159,9 +161,9 @@ cv::Mat draw_bev(const dataset::AnnoFrame& frame, const std::vector<Vec3>& futur
       wedge.emplace_back(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y)));
     }
     cv::Mat overlay = img.clone();
-    cv::fillPoly(overlay, std::vector<std::vector<cv::Point>>{wedge}, mark_colour(n));
+    cv::fillPoly(overlay, std::vector<std::vector<cv::Point>>{wedge}, mark_colour(marks[n].source));
     cv::addWeighted(overlay, 0.22, img, 0.78, 0, img);
-    cv::polylines(img, wedge, true, mark_colour(n), 1 + (n == 0 ? 1 : 0), cv::LINE_AA);
+    cv::polylines(img, wedge, true, mark_colour(marks[n].source), 1 + (n == 0 ? 1 : 0), cv::LINE_AA);
   }
 
   // Boxes (the ego last, on top).
@@ -198,7 +200,7 @@ cv::Mat draw_bev(const dataset::AnnoFrame& frame, const std::vector<Vec3>& futur
   put_text(img, caption, {8, 18}, {255, 255, 255});
   int y = 38;
   for (std::size_t n = 0; n < marks.size(); ++n, y += 18)
-    put_text(img, marks[n].source + ": " + marks[n].camera, {8, y}, mark_colour(n));
+    put_text(img, marks[n].source + ": " + marks[n].camera, {8, y}, mark_colour(marks[n].source));
   put_text(img, std::to_string(static_cast<int>(o.range_m)) + " m", {W - 52, W - 12}, {200, 200, 200}, 0.4);
   return img;
 }
@@ -228,8 +230,8 @@ cv::Mat contact_sheet(const dataset::Clip& clip, long long frame_number, const s
       for (std::size_t n = 0; n < marks.size(); ++n) {
         if (marks[n].camera != name || !draws_view(name)) continue;
         const int inset = 2 + static_cast<int>(n) * 6;
-        cv::rectangle(tile, cv::Rect(inset, inset, tw - 2 * inset, th - 2 * inset), mark_colour(n), 4);
-        put_text(tile, marks[n].source, {tw - 80, 18 + static_cast<int>(n) * 16}, mark_colour(n), 0.42);
+        cv::rectangle(tile, cv::Rect(inset, inset, tw - 2 * inset, th - 2 * inset), mark_colour(marks[n].source), 4);
+        put_text(tile, marks[n].source, {tw - 80, 18 + static_cast<int>(n) * 16}, mark_colour(marks[n].source), 0.42);
       }
     }
   cv::Mat b = sheet(cv::Rect(0, 2 * th, 3 * tw, bar));
@@ -237,7 +239,7 @@ cv::Mat contact_sheet(const dataset::Clip& clip, long long frame_number, const s
   int x = std::min(3 * tw - 10, 6 + static_cast<int>(caption.size()) * 9 + 12);
   for (std::size_t n = 0; n < marks.size(); ++n) {
     const std::string t = marks[n].source + ": " + marks[n].camera;
-    put_text(b, t, {x, 18}, mark_colour(n), 0.45);
+    put_text(b, t, {x, 18}, mark_colour(marks[n].source), 0.45);
     x += static_cast<int>(t.size()) * 9 + 14;
   }
   return sheet;

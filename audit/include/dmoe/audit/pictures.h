@@ -24,8 +24,8 @@ struct ViewMark {
   std::string source;  // "labels", "against", "truth"
   std::string camera;  // a camera label / sensor name: "CAM_BACK_LEFT", "NULL", "CAM_FRONT"
 };
-// BGR colour of the n-th mark (orange, cyan, magenta, ...).
-cv::Scalar mark_colour(std::size_t n);
+// BGR colour of a mark's source: labels orange, against cyan, truth magenta, others green.
+cv::Scalar mark_colour(const std::string& source);
 
 // Centre lines of an HD map, subsampled to about 1 m, with bounding boxes for culling.
 class BevMap {
