@@ -35,7 +35,8 @@ class Reader {
  public:
   explicit Reader(std::string source) : source_(std::move(source)) {}
 
-  void expect_map(const YAML::Node& n, const std::string& path, std::initializer_list<std::string_view> allowed) {
+  void expect_map(const YAML::Node& n, const std::string& path,
+                  std::initializer_list<std::string_view> allowed) {
     if (!n.IsMap()) fail(source_, path.empty() ? "<root>" : path, "expected a mapping" + where(n));
     for (const auto& kv : n) {
       const std::string k = kv.first.as<std::string>();
@@ -79,7 +80,8 @@ class Reader {
     out = static_cast<int>(v);
   }
   // A threshold: a number, or null (disabled).
-  void get(const YAML::Node& parent, const std::string& path, std::string_view key, std::optional<double>& out) {
+  void get(const YAML::Node& parent, const std::string& path, std::string_view key,
+           std::optional<double>& out) {
     const YAML::Node n = parent[std::string(key)];
     if (!n) return;
     if (n.IsNull()) {
@@ -131,7 +133,8 @@ class Reader {
 
 void check_range(const std::string& src, const std::string& key, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi))
-    fail(src, key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
+    fail(src, key,
+         "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
 }
 void check_range(const std::string& src, const std::string& key, const std::optional<double>& v, double lo,
                  double hi) {
@@ -230,7 +233,8 @@ AuditConfig parse_audit_config(std::string_view yaml_text, const std::string& so
     r.get(t, "temporal", "short_segment_frames", c.temporal.short_segment_frames);
     r.get(t, "temporal", "heads", c.temporal.heads);
   }
-  if (const YAML::Node t = r.map(root, "", "truth", {"compare_maneuvers", "side_views_only", "front_view_label"})) {
+  if (const YAML::Node t =
+          r.map(root, "", "truth", {"compare_maneuvers", "side_views_only", "front_view_label"})) {
     r.get(t, "truth", "compare_maneuvers", c.truth.compare_maneuvers);
     r.get(t, "truth", "side_views_only", c.truth.side_views_only);
     r.get(t, "truth", "front_view_label", c.truth.front_view_label);
@@ -241,8 +245,9 @@ AuditConfig parse_audit_config(std::string_view yaml_text, const std::string& so
   }
   if (const YAML::Node a = r.map(root, "", "rules", {"examples_per_pair"}))
     r.get(a, "rules", "examples_per_pair", c.rules.examples_per_pair);
-  if (const YAML::Node p = r.map(root, "", "pictures",
-                                 {"max_samples", "future_frames", "bev_range_m", "bev_pixels", "tile_width"})) {
+  if (const YAML::Node p =
+          r.map(root, "", "pictures",
+                {"max_samples", "future_frames", "bev_range_m", "bev_pixels", "tile_width"})) {
     r.get(p, "pictures", "max_samples", c.pictures.max_samples);
     r.get(p, "pictures", "future_frames", c.pictures.future_frames);
     r.get(p, "pictures", "bev_range_m", c.pictures.bev_range_m);
@@ -277,7 +282,8 @@ cli::Json to_json(const AuditConfig& c) {
   j["truth"] = {{"compare_maneuvers", c.truth.compare_maneuvers},
                 {"side_views_only", c.truth.side_views_only},
                 {"front_view_label", c.truth.front_view_label}};
-  j["agreement"] = {{"worst_clips", c.agreement.worst_clips}, {"examples_per_clip", c.agreement.examples_per_clip}};
+  j["agreement"] = {{"worst_clips", c.agreement.worst_clips},
+                    {"examples_per_clip", c.agreement.examples_per_clip}};
   j["rules"] = {{"examples_per_pair", c.rules.examples_per_pair}};
   j["pictures"] = {{"max_samples", c.pictures.max_samples},
                    {"future_frames", c.pictures.future_frames},

@@ -69,7 +69,7 @@ struct AuditInputs {
   const ClipInfo* find(const std::string& name) const;
   ClipInfo* find_mut(const std::string& name);
   void add_clip(ClipInfo c);
-  bool labelled(const std::string& clip) const;  // some head of LABELS has a file for it
+  bool labelled(const std::string& clip) const;        // some head of LABELS has a file for it
   bool comparable(const std::string& maneuver) const;  // listed in truth.compare_maneuvers
   bool compared(const TruthFrame& t) const;            // counts for the truth thresholds
 };

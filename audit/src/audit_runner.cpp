@@ -75,7 +75,8 @@ void load_data(const fs::path& root, int workers, AuditInputs& in) {
       c.frames = clip.frame_count();
       c.frame_numbers = clip.frames;
       c.missing_frames = clip.missing_frame_count;
-      for (std::size_t k = 0; k < dataset::kCameraCount; ++k) c.missing_images[k] = clip.missing_images[k].size();
+      for (std::size_t k = 0; k < dataset::kCameraCount; ++k)
+        c.missing_images[k] = clip.missing_images[k].size();
     } catch (const Error& e) {
       c.open_error = e.what();
     }
@@ -181,7 +182,8 @@ Json section_provenance(const AuditInputs& in, const AuditOptions& o) {
       ++data_clips;
       clip_index += c.name + "\t" + std::to_string(c.frames) + "\n";
     }
-  j["data"] = {{"path", o.data_root.string()}, {"clips", data_clips}, {"clip_list_sha256", sha256_hex(clip_index)}};
+  j["data"] = {
+      {"path", o.data_root.string()}, {"clips", data_clips}, {"clip_list_sha256", sha256_hex(clip_index)}};
   j["against"] = in.against ? labels_provenance(*in.against) : Json(nullptr);
   if (o.truth) {
     std::string idx;
@@ -279,8 +281,9 @@ Integrity section_integrity(const AuditInputs& in) {
       }
       if (c && c->in_data && c->open_error.empty() && f.codes.size() != c->frames) {
         ++n_mismatch;
-        push_capped(mismatch,
-                    Json{{"head", h}, {"clip", clip}, {"label_frames", f.codes.size()}, {"anno_frames", c->frames}});
+        push_capped(
+            mismatch,
+            Json{{"head", h}, {"clip", clip}, {"label_frames", f.codes.size()}, {"anno_frames", c->frames}});
       }
     }
     // A labelled clip without this head's file.
@@ -314,21 +317,19 @@ Integrity section_integrity(const AuditInputs& in) {
       if (cam && cam->error.empty()) {
         if (cam->codes.size() != p.frames.size()) {
           ++p_mismatch;
-          push_capped(pl_mismatch,
-                      Json{{"clip", c.name}, {"provenance_frames", p.frames.size()}, {"label_frames", cam->codes.size()}});
+          push_capped(pl_mismatch, Json{{"clip", c.name},
+                                        {"provenance_frames", p.frames.size()},
+                                        {"label_frames", cam->codes.size()}});
         } else {
-          for (std::size_t i = 0; i < p.frames.size(); ++i) label_diff += p.frames[i].label != cam->codes[i] ? 1 : 0;
+          for (std::size_t i = 0; i < p.frames.size(); ++i)
+            label_diff += p.frames[i].label != cam->codes[i] ? 1 : 0;
         }
       }
     }
-    prov = {{"clips", L.provenance.size()},
-            {"missing_count", p_missing},
-            {"missing", pl_missing},
-            {"unreadable_count", p_unreadable},
-            {"unreadable", pl_unreadable},
-            {"length_mismatch_count", p_mismatch},
-            {"length_mismatch", pl_mismatch},
-            {"frames_label_differs_from_camera_file", label_diff}};
+    prov = {{"clips", L.provenance.size()},   {"missing_count", p_missing},
+            {"missing", pl_missing},          {"unreadable_count", p_unreadable},
+            {"unreadable", pl_unreadable},    {"length_mismatch_count", p_mismatch},
+            {"length_mismatch", pl_mismatch}, {"frames_label_differs_from_camera_file", label_diff}};
     // Without provenance at all (annotate --no-provenance writes header lines only) the rules table is empty;
     // that is not an integrity error. A provenance that disagrees with its label file is.
     r.errors += p_unreadable + p_mismatch + (label_diff ? 1 : 0);
@@ -454,7 +455,8 @@ Json balance_json(const HeadSpec& h, const Tally& t, const AuditConfig& cfg) {
   // Single-label: the accuracy of always predicting the majority class.
   // Multi-label: the share of frames that carry the most frequent class.
   j["majority_baseline"] = rate(mx, t.frames);
-  j["max_min_ratio"] = (mn > 0 && t.frames) ? Json(r6(static_cast<double>(mx) / static_cast<double>(mn))) : Json(nullptr);
+  j["max_min_ratio"] =
+      (mn > 0 && t.frames) ? Json(r6(static_cast<double>(mx) / static_cast<double>(mn))) : Json(nullptr);
   j["empty_classes"] = empty;
   j["class_weights"] = weights;
   if (h.name == "camera") {
@@ -469,15 +471,16 @@ Json balance_json(const HeadSpec& h, const Tally& t, const AuditConfig& cfg) {
     const auto iw = balanced_class_weights(ids);
     Json tw = Json::object();
     for (std::size_t id = 0; id < ids.size(); ++id)
-      tw[std::to_string(id)] = {{"classes", members[std::to_string(id)]}, {"frames", ids[id]}, {"weight", opt_json(iw[id])}};
+      tw[std::to_string(id)] = {
+          {"classes", members[std::to_string(id)]}, {"frames", ids[id]}, {"weight", opt_json(iw[id])}};
     j["training_id_weights"] = tw;
   }
   Json warn = Json::array();
   if (t.frames) {
     const double ms = static_cast<double>(mx) / static_cast<double>(t.frames);
     if (!h.multi_label && ms > cfg.balance.warn_majority_share)
-      warn.push_back("majority class " + h.classes[major] + " holds " + std::to_string(r6(ms)) + " of the frames (> " +
-                     std::to_string(cfg.balance.warn_majority_share) + ")");
+      warn.push_back("majority class " + h.classes[major] + " holds " + std::to_string(r6(ms)) +
+                     " of the frames (> " + std::to_string(cfg.balance.warn_majority_share) + ")");
     if (entropy < cfg.balance.warn_min_entropy)
       warn.push_back("normalized entropy " + std::to_string(r6(entropy)) + " < " +
                      std::to_string(cfg.balance.warn_min_entropy));
@@ -539,7 +542,7 @@ Json section_breakdowns(const AuditInputs& in) {
       std::map<std::string, Tally> by;
       for (const auto& [clip, f] : L.files.at(hn)) {
         const ClipInfo* c = in.find(clip);
-        const std::string key = !c ? "?"
+        const std::string key = !c                                    ? "?"
                                 : std::string(dim) == "scenario_type" ? c->scenario_type
                                 : std::string(dim) == "town"          ? c->town
                                                                       : c->weather;
@@ -665,8 +668,9 @@ Json section_rules(const AuditInputs& in) {
     const PerRule& pr = per[k];
     Json pol = Json::array();
     for (std::uint8_t l : pr.polarity)
-      pol.push_back(l < rules::kAllCameraLabels.size() ? rules::camera_label_name(static_cast<rules::CameraLabel>(l))
-                                                       : "<unknown>");
+      pol.push_back(l < rules::kAllCameraLabels.size()
+                        ? rules::camera_label_name(static_cast<rules::CameraLabel>(l))
+                        : "<unknown>");
     Json by_scen = Json::object();
     for (const auto& [s, n] : frames_by_scenario) {
       const auto it = pr.fired_by_scenario.find(s);
@@ -690,10 +694,12 @@ Json section_rules(const AuditInputs& in) {
   std::stable_sort(sorted.begin(), sorted.end(),
                    [](const auto& a, const auto& b) { return a.second.frames > b.second.frames; });
   for (const auto& [key, pp] : sorted)
-    pj.push_back({{"rules", {rules::rule_name(rules::kAllRules[key.first]), rules::rule_name(rules::kAllRules[key.second])}},
-                  {"frames", pp.frames},
-                  {"decided_by", pp.decided_by},
-                  {"examples", pp.examples}});
+    pj.push_back(
+        {{"rules",
+          {rules::rule_name(rules::kAllRules[key.first]), rules::rule_name(rules::kAllRules[key.second])}},
+         {"frames", pp.frames},
+         {"decided_by", pp.decided_by},
+         {"examples", pp.examples}});
   Json sm = Json::object();
   for (std::size_t k = 1; k < kSmoothingNames.size(); ++k) sm[kSmoothingNames[k]] = smoothing[k];
   Json priority = nullptr;
@@ -763,12 +769,14 @@ Json section_temporal(const AuditInputs& in, std::vector<Candidate>& candidates)
       with_flips += row.t.flips ? 1 : 0;
       if (hn == "camera")
         for (const Segment& s : row.iso)
-          candidates.push_back({"isolated_segment", clip, s.first, "isolated " + std::to_string(s.length) + "-frame " +
-                                                                       code_name(h, s.code) + " segment"});
+          candidates.push_back(
+              {"isolated_segment", clip, s.first,
+               "isolated " + std::to_string(s.length) + "-frame " + code_name(h, s.code) + " segment"});
       rows.push_back(std::move(row));
     }
     std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
-      if (a.t.isolated_segments != b.t.isolated_segments) return a.t.isolated_segments > b.t.isolated_segments;
+      if (a.t.isolated_segments != b.t.isolated_segments)
+        return a.t.isolated_segments > b.t.isolated_segments;
       return a.t.flips > b.t.flips;
     });
     Json worst = Json::array();
@@ -776,7 +784,8 @@ Json section_temporal(const AuditInputs& in, std::vector<Candidate>& candidates)
       if (worst.size() >= static_cast<std::size_t>(in.config.agreement.worst_clips)) break;
       if (r.t.flips == 0) break;
       Json iso = Json::array();
-      for (const Segment& s : r.iso) iso.push_back({{"first", s.first}, {"length", s.length}, {"label", code_name(h, s.code)}});
+      for (const Segment& s : r.iso)
+        iso.push_back({{"first", s.first}, {"length", s.length}, {"label", code_name(h, s.code)}});
       worst.push_back({{"clip", r.clip},
                        {"frames", r.t.frames},
                        {"flips", r.t.flips},
@@ -816,7 +825,8 @@ struct ClipAgreement {
   std::vector<std::size_t> disagreements;  // positions (capped)
 };
 
-Json confusion_json(const Confusion& m, const std::vector<std::string>& classes, const std::string& ref_name) {
+Json confusion_json(const Confusion& m, const std::vector<std::string>& classes,
+                    const std::string& ref_name) {
   Json j;
   j["frames"] = m.total();
   j["agree"] = m.agree();
@@ -834,7 +844,10 @@ Json confusion_json(const Confusion& m, const std::vector<std::string>& classes,
   for (std::size_t k = 0; k < m.size(); ++k) {
     const std::uint64_t ours = m.row_sum(k), ref = m.col_sum(k), ok = m.at(k, k);
     if (!ours && !ref) continue;
-    pc[classes[k]] = {{"labels", ours}, {ref_name, ref}, {"agree", ok}, {"precision", rate(ok, ours)},
+    pc[classes[k]] = {{"labels", ours},
+                      {ref_name, ref},
+                      {"agree", ok},
+                      {"precision", rate(ok, ours)},
                       {"recall", rate(ok, ref)}};
   }
   j["per_class"] = pc;
@@ -852,7 +865,8 @@ Json worst_clips_json(std::vector<ClipAgreement> rows, const AuditConfig& cfg) {
   for (const ClipAgreement& r : rows) {
     if (out.size() >= static_cast<std::size_t>(cfg.agreement.worst_clips) || r.agree == r.frames) break;
     Json ex = Json::array();
-    for (std::size_t i = 0; i < r.disagreements.size() && i < static_cast<std::size_t>(cfg.agreement.examples_per_clip); ++i)
+    for (std::size_t i = 0;
+         i < r.disagreements.size() && i < static_cast<std::size_t>(cfg.agreement.examples_per_clip); ++i)
       ex.push_back(r.disagreements[i]);
     out.push_back({{"clip", r.clip},
                    {"frames", r.frames},
@@ -875,7 +889,8 @@ void run_candidates(const std::string& kind, const std::string& clip, const std:
     }
     std::size_t j = i;
     while (j < bad.size() && bad[j]) ++j;
-    out.push_back({kind, clip, i + (j - i) / 2, what + " on frames " + std::to_string(i) + "-" + std::to_string(j - 1)});
+    out.push_back({kind, clip, i + (j - i) / 2,
+                   what + " on frames " + std::to_string(i) + "-" + std::to_string(j - 1)});
     i = j;
   }
 }
@@ -948,7 +963,8 @@ AgreementResult section_against(const AuditInputs& in, std::vector<Candidate>& c
           if (row.disagreements.size() < 64) row.disagreements.push_back(i);
         }
       }
-      if (hn == "camera") run_candidates("disagree_against", clip, bad, candidates, "labels differ from --against");
+      if (hn == "camera")
+        run_candidates("disagree_against", clip, bad, candidates, "labels differ from --against");
       rows.push_back(std::move(row));
     }
     Json hj = confusion_json(m, names, "against");
@@ -1015,7 +1031,9 @@ AgreementResult section_truth(const AuditInputs& in, std::vector<Candidate>& can
   }
   Json bm = Json::object();
   for (const auto& [m, v] : by_maneuver)
-    bm[m.empty() ? "?" : m] = {{"frames", v.first}, {"agree", v.second}, {"agreement", rate(v.second, v.first)},
+    bm[m.empty() ? "?" : m] = {{"frames", v.first},
+                               {"agree", v.second},
+                               {"agreement", rate(v.second, v.first)},
                                {"compared", in.comparable(m)}};
   Json compared = confusion_json(cmp, h.classes, "truth");
   compared["maneuvers"] = in.config.truth.compare_maneuvers;
@@ -1047,7 +1065,10 @@ struct Checks {
       return;
     }
     const bool ok = is_min ? *value >= *threshold : *value <= *threshold;
-    list.push_back({{"check", id}, {"value", r6(*value)}, {"threshold", *threshold}, {"op", is_min ? ">=" : "<="},
+    list.push_back({{"check", id},
+                    {"value", r6(*value)},
+                    {"threshold", *threshold},
+                    {"op", is_min ? ">=" : "<="},
                     {"passed", ok}});
     if (!ok) failed.push_back(id);
   }
@@ -1143,7 +1164,8 @@ class MapCache {
           notes_[town] = e.what();
         }
       } else {
-        notes_[town] = "no " + p.filename().string() + " in " + (dir_.empty() ? std::string("(no maps folder)") : dir_.string());
+        notes_[town] = "no " + p.filename().string() + " in " +
+                       (dir_.empty() ? std::string("(no maps folder)") : dir_.string());
       }
       it = maps_.emplace(town, std::move(m)).first;
     }
@@ -1167,12 +1189,14 @@ FrameScene read_scene(const ClipInfo& ci, std::size_t pos, int future_frames) {
   FrameScene s;
   s.clip = dataset::open_clip(ci.path);
   if (pos >= s.clip.frame_count())
-    throw Error(ExitCode::kUsage, ci.name, "frame", "frame " + std::to_string(pos) + " is outside the clip's " +
-                                                        std::to_string(s.clip.frame_count()) + " frames");
+    throw Error(ExitCode::kUsage, ci.name, "frame",
+                "frame " + std::to_string(pos) + " is outside the clip's " +
+                    std::to_string(s.clip.frame_count()) + " frames");
   dataset::AnnoReader reader;
   s.frame = reader.read(s.clip.anno_files[pos]);
   dataset::AnnoFrame f;
-  for (std::size_t k = pos + 1; k < s.clip.frame_count() && k <= pos + static_cast<std::size_t>(future_frames); ++k) {
+  for (std::size_t k = pos + 1;
+       k < s.clip.frame_count() && k <= pos + static_cast<std::size_t>(future_frames); ++k) {
     reader.read_into(s.clip.anno_files[k], f);
     if (!f.boxes.empty()) s.future.push_back(f.ego().location);
   }
@@ -1182,7 +1206,8 @@ FrameScene read_scene(const ClipInfo& ci, std::size_t pos, int future_frames) {
 void ensure_dir(const fs::path& p) {
   std::error_code ec;
   fs::create_directories(p, ec);
-  if (ec || !fs::is_directory(p)) throw Error(ExitCode::kCantCreate, p.string(), "--out", "cannot create folder: " + ec.message());
+  if (ec || !fs::is_directory(p))
+    throw Error(ExitCode::kCantCreate, p.string(), "--out", "cannot create folder: " + ec.message());
 }
 
 }  // namespace
@@ -1228,8 +1253,8 @@ AuditResult run_audit(const AuditOptions& o) {
     const std::string num = colon == std::string::npos ? "" : o.gltf.substr(colon + 1);
     if (colon == std::string::npos || colon == 0 || num.empty() ||
         num.find_first_not_of("0123456789") != std::string::npos || num.size() > 9)
-      throw Error(ExitCode::kUsage, "", "--gltf", "expected CLIP:FRAME (e.g. Accident_Town03_Route101_Weather23:40), got '" +
-                                                      o.gltf + "'");
+      throw Error(ExitCode::kUsage, "", "--gltf",
+                  "expected CLIP:FRAME (e.g. Accident_Town03_Route101_Weather23:40), got '" + o.gltf + "'");
     gltf_clip = o.gltf.substr(0, colon);
     gltf_pos = static_cast<std::size_t>(std::stoul(num));
   }
@@ -1263,7 +1288,8 @@ AuditResult run_audit(const AuditOptions& o) {
         c.name = clip;
         in.add_clip(std::move(c));
       }
-  std::sort(in.clips.begin(), in.clips.end(), [](const ClipInfo& a, const ClipInfo& b) { return a.name < b.name; });
+  std::sort(in.clips.begin(), in.clips.end(),
+            [](const ClipInfo& a, const ClipInfo& b) { return a.name < b.name; });
   in.index.clear();
   for (std::size_t i = 0; i < in.clips.size(); ++i) in.index[in.clips[i].name] = i;
   for (ClipInfo& c : in.clips) {
@@ -1273,11 +1299,13 @@ AuditResult run_audit(const AuditOptions& o) {
   }
   if (o.truth) {
     parallel_for(in.clips.size(), o.workers, [&](std::size_t i) {
-      if (in.clips[i].in_data && in.clips[i].open_error.empty()) read_truth(in.clips[i], in.config.truth.front_view_label);
+      if (in.clips[i].in_data && in.clips[i].open_error.empty())
+        read_truth(in.clips[i], in.config.truth.front_view_label);
     });
     std::size_t n = 0;
     for (const ClipInfo& c : in.clips) n += c.truth ? 1 : 0;
-    if (n == 0) throw_no_input(o.data_root.string(), "--truth: no <clip>/synth_truth.json under the data root");
+    if (n == 0)
+      throw_no_input(o.data_root.string(), "--truth: no <clip>/synth_truth.json under the data root");
   }
 
   spdlog::info("audit: computing ({} clips)", in.clips.size());
@@ -1311,7 +1339,8 @@ AuditResult run_audit(const AuditOptions& o) {
   // Checks.
   const AuditThresholds& th = in.config.thresholds;
   Checks checks;
-  checks.add("max_integrity_errors", "", th.max_integrity_errors, static_cast<double>(integ.errors), false, "");
+  checks.add("max_integrity_errors", "", th.max_integrity_errors, static_cast<double>(integ.errors), false,
+             "");
   {
     const auto it = truth.head_scores.find("camera");
     const bool have = it != truth.head_scores.end();
@@ -1319,25 +1348,30 @@ AuditResult run_audit(const AuditOptions& o) {
     checks.add("min_agreement_truth", "camera", o.truth ? th.min_agreement_truth : std::nullopt,
                have ? it->second.first : std::nullopt, true, why);
     checks.add("min_kappa_truth", "camera", o.truth ? th.min_kappa_truth : std::nullopt,
-               have ? it->second.second : std::nullopt, true, have && it->second.first ? "kappa undefined (one class)" : why);
+               have ? it->second.second : std::nullopt, true,
+               have && it->second.first ? "kappa undefined (one class)" : why);
   }
   for (const std::string& hn : th.heads) {
     if (in.against) {
       const auto it = against.head_scores.find(hn);
       if (it != against.head_scores.end()) {
-        checks.add("min_agreement_against", hn, th.min_agreement_against, it->second.first, true, "no frames compared");
+        checks.add("min_agreement_against", hn, th.min_agreement_against, it->second.first, true,
+                   "no frames compared");
         checks.add("min_kappa_against", hn, th.min_kappa_against, it->second.second, true,
                    it->second.first ? "kappa undefined (both sides use one class)" : "no frames compared");
       }
     }
     const Json& temporal = audit["temporal"]["heads"];
     if (temporal.contains(hn)) {
-      checks.add("max_flip_rate", hn, th.max_flip_rate, json_double(temporal[hn]["flip_rate"]), false, "no transitions");
+      checks.add("max_flip_rate", hn, th.max_flip_rate, json_double(temporal[hn]["flip_rate"]), false,
+                 "no transitions");
       checks.add("max_isolated_frame_share", hn, th.max_isolated_frame_share,
                  json_double(temporal[hn]["isolated_frame_share"]), false, "no frames");
     }
   }
-  audit["checks"] = {{"passed", checks.failed.empty()}, {"failed", checks.failed}, {"evaluated", checks.list},
+  audit["checks"] = {{"passed", checks.failed.empty()},
+                     {"failed", checks.failed},
+                     {"evaluated", checks.list},
                      {"skipped", checks.skipped}};
 
   // Pictures and glTF.
@@ -1354,7 +1388,10 @@ AuditResult run_audit(const AuditOptions& o) {
     bo.pixels = in.config.pictures.bev_pixels;
     for (const Sample& s : chosen) {
       const ClipInfo& ci = *in.find(s.cand.clip);
-      Json sj = {{"id", s.id}, {"kind", s.cand.kind}, {"clip", s.cand.clip}, {"frame", s.cand.pos},
+      Json sj = {{"id", s.id},
+                 {"kind", s.cand.kind},
+                 {"clip", s.cand.clip},
+                 {"frame", s.cand.pos},
                  {"what", s.cand.what}};
       Json marks = Json::object();
       for (const ViewMark& m : s.marks) marks[m.source] = m.camera;
@@ -1365,8 +1402,8 @@ AuditResult run_audit(const AuditOptions& o) {
         const BevMap* map = maps.get(ci.town, note);
         std::string caption = s.cand.clip + " frame " + std::to_string(s.cand.pos);
         const cv::Mat bev = draw_bev(sc.frame, sc.future, map, s.marks, bo, caption);
-        const cv::Mat cams =
-            contact_sheet(sc.clip, sc.clip.frames[s.cand.pos], s.marks, in.config.pictures.tile_width, caption);
+        const cv::Mat cams = contact_sheet(sc.clip, sc.clip.frames[s.cand.pos], s.marks,
+                                           in.config.pictures.tile_width, caption);
         std::vector<std::uint8_t> png, jpg;
         cv::imencode(".png", bev, png);
         cv::imencode(".jpg", cams, jpg, {cv::IMWRITE_JPEG_QUALITY, 85});
@@ -1389,7 +1426,8 @@ AuditResult run_audit(const AuditOptions& o) {
   Json gltf = nullptr;
   if (!gltf_clip.empty()) {
     const ClipInfo* ci = in.find(gltf_clip);
-    if (!ci || !ci->in_data) throw Error(ExitCode::kUsage, "", "--gltf", "clip '" + gltf_clip + "' is not under the data root");
+    if (!ci || !ci->in_data)
+      throw Error(ExitCode::kUsage, "", "--gltf", "clip '" + gltf_clip + "' is not under the data root");
     if (!ci->open_error.empty()) throw Error(ExitCode::kDataErr, ci->path.string(), "--gltf", ci->open_error);
     const FrameScene sc = read_scene(*ci, gltf_pos, in.config.pictures.future_frames);
     std::string note;
@@ -1397,10 +1435,18 @@ AuditResult run_audit(const AuditOptions& o) {
     char buf[16];
     std::snprintf(buf, sizeof buf, "%05zu", gltf_pos);
     const std::string file = "scene_" + gltf_clip + "_" + buf + ".gltf";
-    const GltfStats st = export_gltf_scene(sc.frame, sc.future, map, in.config.pictures.bev_range_m, o.out / file);
-    gltf = {{"clip", gltf_clip}, {"frame", gltf_pos},      {"files", st.files},           {"meshes", st.meshes},
-            {"nodes", st.nodes}, {"boxes", st.boxes},      {"lanes", st.lanes},           {"future_markers", st.future_markers},
-            {"map", map ? Json(ci->town) : Json(nullptr)}, {"axes", "glTF +Y up: (x, z, y) of CARLA, ego at the origin"}};
+    const GltfStats st =
+        export_gltf_scene(sc.frame, sc.future, map, in.config.pictures.bev_range_m, o.out / file);
+    gltf = {{"clip", gltf_clip},
+            {"frame", gltf_pos},
+            {"files", st.files},
+            {"meshes", st.meshes},
+            {"nodes", st.nodes},
+            {"boxes", st.boxes},
+            {"lanes", st.lanes},
+            {"future_markers", st.future_markers},
+            {"map", map ? Json(ci->town) : Json(nullptr)},
+            {"axes", "glTF +Y up: (x, z, y) of CARLA, ego at the origin"}};
     if (!note.empty()) gltf["note"] = note;
   }
   audit["gltf"] = gltf;
@@ -1436,11 +1482,12 @@ AuditResult run_audit(const AuditOptions& o) {
   }
   s["samples"] = samples.size();
   s["gltf"] = gltf.is_null() ? Json(nullptr) : gltf["files"];
-  s["checks"] = {{"passed", checks.failed.empty()}, {"evaluated", checks.list.size()}, {"failed", checks.failed}};
+  s["checks"] = {
+      {"passed", checks.failed.empty()}, {"evaluated", checks.list.size()}, {"failed", checks.failed}};
   s["exit_code"] = res.exit_code;
   s["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  spdlog::info("audit: {} clips, {} checks, {} failed -> {}", in.clips.size(), checks.list.size(), checks.failed.size(),
-               (o.out / "index.html").string());
+  spdlog::info("audit: {} clips, {} checks, {} failed -> {}", in.clips.size(), checks.list.size(),
+               checks.failed.size(), (o.out / "index.html").string());
   return res;
 }
 

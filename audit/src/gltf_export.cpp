@@ -1,8 +1,8 @@
 #include "dmoe/audit/gltf_export.h"
 
-#include <assimp/Exporter.hpp>
 #include <assimp/material.h>
 #include <assimp/scene.h>
+#include <assimp/Exporter.hpp>
 
 #include <algorithm>
 #include <array>
@@ -21,20 +21,30 @@ namespace {
 namespace fs = std::filesystem;
 using dataset::Vec3;
 
-enum Material : unsigned { kEgo, kVehicle, kEmergency, kWalker, kSignal, kProp, kLane, kFuture, kMaterialCount };
+enum Material : unsigned {
+  kEgo,
+  kVehicle,
+  kEmergency,
+  kWalker,
+  kSignal,
+  kProp,
+  kLane,
+  kFuture,
+  kMaterialCount
+};
 
 struct MaterialSpec {
   const char* name;
   float r, g, b;
 };
 constexpr std::array<MaterialSpec, kMaterialCount> kMaterials = {{{"ego", 0.85f, 0.10f, 0.10f},
-                                                                   {"vehicle", 0.20f, 0.45f, 0.85f},
-                                                                   {"emergency_vehicle", 1.00f, 0.55f, 0.00f},
-                                                                   {"walker", 0.25f, 0.75f, 0.25f},
-                                                                   {"light_or_sign", 0.95f, 0.85f, 0.10f},
-                                                                   {"prop_or_parked", 0.55f, 0.55f, 0.55f},
-                                                                   {"lane_centre", 0.92f, 0.92f, 0.92f},
-                                                                   {"ego_future", 0.45f, 1.00f, 0.60f}}};
+                                                                  {"vehicle", 0.20f, 0.45f, 0.85f},
+                                                                  {"emergency_vehicle", 1.00f, 0.55f, 0.00f},
+                                                                  {"walker", 0.25f, 0.75f, 0.25f},
+                                                                  {"light_or_sign", 0.95f, 0.85f, 0.10f},
+                                                                  {"prop_or_parked", 0.55f, 0.55f, 0.55f},
+                                                                  {"lane_centre", 0.92f, 0.92f, 0.92f},
+                                                                  {"ego_future", 0.45f, 1.00f, 0.60f}}};
 
 struct MeshData {
   std::string name;
@@ -49,14 +59,17 @@ aiVector3D to_gltf(const Vec3& p, const Vec3& origin) {
   return aiVector3D(static_cast<float>(d.x()), static_cast<float>(d.z()), static_cast<float>(d.y()));
 }
 
-void add_cuboid(MeshData& m, const Vec3& centre, const Vec3& half, const dataset::Mat3& rot, const Vec3& origin) {
+void add_cuboid(MeshData& m, const Vec3& centre, const Vec3& half, const dataset::Mat3& rot,
+                const Vec3& origin) {
   const unsigned base = static_cast<unsigned>(m.vertices.size());
   for (int i = 0; i < 8; ++i) {
-    const Vec3 local((i & 1) ? half.x() : -half.x(), (i & 2) ? half.y() : -half.y(), (i & 4) ? half.z() : -half.z());
+    const Vec3 local((i & 1) ? half.x() : -half.x(), (i & 2) ? half.y() : -half.y(),
+                     (i & 4) ? half.z() : -half.z());
     m.vertices.push_back(to_gltf(centre + rot * local, origin));
   }
   // Six faces, two triangles each (the material is double-sided).
-  static constexpr unsigned q[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
+  static constexpr unsigned q[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1},
+                                       {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
   for (const auto& f : q) {
     m.faces.push_back({base + f[0], base + f[1], base + f[2]});
     m.faces.push_back({base + f[0], base + f[2], base + f[3]});
@@ -145,8 +158,8 @@ std::unique_ptr<aiScene> build_scene(const std::vector<MeshData>& meshes) {
 
 }  // namespace
 
-GltfStats export_gltf_scene(const dataset::AnnoFrame& frame, const std::vector<Vec3>& future, const BevMap* map,
-                            double range_m, const fs::path& out_gltf) {
+GltfStats export_gltf_scene(const dataset::AnnoFrame& frame, const std::vector<Vec3>& future,
+                            const BevMap* map, double range_m, const fs::path& out_gltf) {
   if (frame.boxes.empty()) throw_data_error(frame.source, "bounding_boxes", "no ego box");
   GltfStats st;
   const Vec3 origin = frame.ego().location;
@@ -159,7 +172,8 @@ GltfStats export_gltf_scene(const dataset::AnnoFrame& frame, const std::vector<V
     m.material = material_of(b);
     Vec3 half = b.extent.cwiseMax(Vec3(0.1, 0.1, 0.1));
     if (b.cls == dataset::BoxClass::kTrafficLight && b.extent.isZero()) half = Vec3(0.3, 0.3, 0.6);
-    add_cuboid(m, b.center, half, dataset::carla_rotation(b.rotation.x(), b.rotation.y(), b.rotation.z()), origin);
+    add_cuboid(m, b.center, half, dataset::carla_rotation(b.rotation.x(), b.rotation.y(), b.rotation.z()),
+               origin);
     meshes.push_back(std::move(m));
     ++st.boxes;
   }
@@ -167,8 +181,8 @@ GltfStats export_gltf_scene(const dataset::AnnoFrame& frame, const std::vector<V
   if (map) {
     std::size_t n = 0;
     for (const BevMap::Line& l : map->lines()) {
-      if (l.max_x < origin.x() - range_m || l.min_x > origin.x() + range_m || l.max_y < origin.y() - range_m ||
-          l.min_y > origin.y() + range_m)
+      if (l.max_x < origin.x() - range_m || l.min_x > origin.x() + range_m ||
+          l.max_y < origin.y() - range_m || l.min_y > origin.y() + range_m)
         continue;
       // Runs of points inside the range.
       std::vector<Vec3> run;
@@ -234,7 +248,9 @@ GltfStats export_gltf_scene(const dataset::AnnoFrame& frame, const std::vector<V
   });
   for (const fs::path& p : written) {
     fs::rename(p, dir / p.filename(), ec);
-    if (ec) throw Error(ExitCode::kIoErr, (dir / p.filename()).string(), "--gltf", "cannot rename: " + ec.message());
+    if (ec)
+      throw Error(ExitCode::kIoErr, (dir / p.filename()).string(), "--gltf",
+                  "cannot rename: " + ec.message());
   }
   fs::remove_all(tmp, ec);
   for (auto it = written.rbegin(); it != written.rend(); ++it) st.files.push_back(it->filename().string());

@@ -34,7 +34,8 @@ void parse_multi_label(std::string text, const std::string& source, const HeadSp
   const json::Document doc = json::Document::parse(std::move(text), source);
   const json::Value root = doc.root();
   if (!root.is_object())
-    throw_data_error(source, "<root>", std::string("expected an object, got ") + json::type_name(root.type()));
+    throw_data_error(source, "<root>",
+                     std::string("expected an object, got ") + json::type_name(root.type()));
   out.codes.reserve(root.size());
   for (std::size_t i = 0; i < root.size(); ++i) {
     const std::string want = std::to_string(i);
@@ -43,7 +44,8 @@ void parse_multi_label(std::string text, const std::string& source, const HeadSp
                        "expected key \"" + want + "\" (keys must be 0..N-1 in order)");
     const json::Value v = root.value_at(i);
     if (!v.is_array())
-      throw_data_error(source, "value of " + want, std::string("expected a list, got ") + json::type_name(v.type()));
+      throw_data_error(source, "value of " + want,
+                       std::string("expected a list, got ") + json::type_name(v.type()));
     std::uint16_t mask = 0;
     bool bad = false;
     for (std::size_t k = 0; k < v.size(); ++k) {
@@ -130,7 +132,8 @@ void read_provenance(const fs::path& path, ClipProvenance& out, std::string& sha
       if (line.empty()) continue;
       doc.reparse(std::move(line), src + ":" + std::to_string(line_no));
       const json::Value root = doc.root();
-      if (!root.is_object()) throw_data_error(src, "line " + std::to_string(line_no), "expected a JSON object");
+      if (!root.is_object())
+        throw_data_error(src, "line " + std::to_string(line_no), "expected a JSON object");
       if (line_no == 1) {
         if (str_field(root, "format") != "dmoe-annotate-provenance")
           throw_data_error(src, "line 1: format", "expected \"dmoe-annotate-provenance\"");
@@ -141,7 +144,8 @@ void read_provenance(const fs::path& path, ClipProvenance& out, std::string& sha
       }
       ProvFrame f;
       const std::string rule = str_field(root, "rule");
-      const auto rid = rule == "none" ? std::optional<rules::RuleId>(rules::RuleId::kNone) : rules::rule_from_name(rule);
+      const auto rid =
+          rule == "none" ? std::optional<rules::RuleId>(rules::RuleId::kNone) : rules::rule_from_name(rule);
       if (!rid)
         throw_data_error(src, "line " + std::to_string(line_no) + ": rule", "unknown rule '" + rule + "'");
       f.winner = static_cast<std::uint8_t>(*rid);
@@ -207,9 +211,11 @@ const std::vector<HeadSpec>& head_specs() {
   static const std::vector<HeadSpec> specs = [] {
     std::vector<HeadSpec> v;
     HeadSpec cam{"camera", "camera_labels", false, true, {}};
-    for (rules::CameraLabel l : rules::kAllCameraLabels) cam.classes.emplace_back(rules::camera_label_name(l));
+    for (rules::CameraLabel l : rules::kAllCameraLabels)
+      cam.classes.emplace_back(rules::camera_label_name(l));
     v.push_back(cam);
-    v.push_back({"drivemoe7", "scenario_labels", false, true, scheme_class_names(rules::SkillScheme::kDriveMoE7)});
+    v.push_back(
+        {"drivemoe7", "scenario_labels", false, true, scheme_class_names(rules::SkillScheme::kDriveMoE7)});
     for (rules::SkillScheme s : {rules::SkillScheme::kB2d5, rules::SkillScheme::kDriveMoE6,
                                  rules::SkillScheme::kScenario13, rules::SkillScheme::kScenario44}) {
       const std::string n = rules::scheme_name(s);
@@ -250,7 +256,8 @@ const HeadFile* LabelSet::find(std::string_view head, std::string_view clip) con
 }
 
 void parallel_for(std::size_t n, int workers, const std::function<void(std::size_t)>& fn) {
-  std::size_t w = workers > 0 ? static_cast<std::size_t>(workers) : std::max(1u, std::thread::hardware_concurrency());
+  std::size_t w =
+      workers > 0 ? static_cast<std::size_t>(workers) : std::max(1u, std::thread::hardware_concurrency());
   w = std::min(w, n);
   if (w <= 1) {
     for (std::size_t i = 0; i < n; ++i) fn(i);
@@ -314,8 +321,9 @@ LabelSet load_label_set(const fs::path& root, const LabelSetOptions& options) {
       tasks.push_back({&head_specs()[0], stem_without(p, ".json"), p, p.filename().string()});
     }
     if (tasks.empty())
-      throw_no_input(root.string(),
-                     "no label folder (camera_labels/, scenario_labels/, skill_labels/<scheme>/) and no *.json");
+      throw_no_input(
+          root.string(),
+          "no label folder (camera_labels/, scenario_labels/, skill_labels/<scheme>/) and no *.json");
     set.flat = true;
     set.heads.push_back("camera");
     set.files["camera"];
@@ -339,7 +347,8 @@ LabelSet load_label_set(const fs::path& root, const LabelSetOptions& options) {
   std::string labels_index, prov_index;
   std::vector<std::size_t> order(tasks.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return tasks[a].rel < tasks[b].rel; });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return tasks[a].rel < tasks[b].rel; });
   for (std::size_t i : order) {
     std::string& idx = i < label_tasks ? labels_index : prov_index;
     idx += tasks[i].rel + "\t" + (shas[i].empty() ? std::string("unreadable") : shas[i]) + "\n";

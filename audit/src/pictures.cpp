@@ -15,16 +15,21 @@ using dataset::Vec2;
 using dataset::Vec3;
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kLaneWidth = 3.5;  // drawn road strip per centre line, metres (rules_v1 camera.lane.lane_width)
+constexpr double kLaneWidth =
+    3.5;  // drawn road strip per centre line, metres (rules_v1 camera.lane.lane_width)
 
-bool draws_view(const std::string& camera) { return !camera.empty() && camera != "NULL" && camera != "CAM_FRONT"; }
+bool draws_view(const std::string& camera) {
+  return !camera.empty() && camera != "NULL" && camera != "CAM_FRONT";
+}
 
 struct EgoView {
   dataset::Mat4 w2e;
   double scale;  // px per metre
   int size;
   cv::Point2d px(const Vec3& world) const { return from_ego(dataset::transform_point(w2e, world)); }
-  cv::Point2d from_ego(const Vec3& e) const { return {size / 2.0 + e.y() * scale, size / 2.0 - e.x() * scale}; }
+  cv::Point2d from_ego(const Vec3& e) const {
+    return {size / 2.0 + e.y() * scale, size / 2.0 - e.x() * scale};
+  }
 };
 
 cv::Scalar box_colour(const dataset::BoundingBox& b) {
@@ -77,7 +82,8 @@ bool camera_pose(const dataset::AnnoFrame& f, const std::string& name, Vec3& pos
   return true;
 }
 
-void put_text(cv::Mat& img, const std::string& text, cv::Point at, const cv::Scalar& colour, double scale = 0.45) {
+void put_text(cv::Mat& img, const std::string& text, cv::Point at, const cv::Scalar& colour,
+              double scale = 0.45) {
   cv::putText(img, text, at + cv::Point(1, 1), cv::FONT_HERSHEY_SIMPLEX, scale, {0, 0, 0}, 2, cv::LINE_AA);
   cv::putText(img, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
 }
@@ -138,9 +144,11 @@ cv::Mat draw_bev(const dataset::AnnoFrame& frame, const std::vector<Vec3>& futur
     }
     const int strip = std::max(1, static_cast<int>(std::lround(kLaneWidth * v.scale)));
     for (const auto& [pts, junction] : polys)
-      cv::polylines(img, pts, false, junction ? cv::Scalar(78, 70, 66) : cv::Scalar(70, 66, 62), strip, cv::LINE_AA);
+      cv::polylines(img, pts, false, junction ? cv::Scalar(78, 70, 66) : cv::Scalar(70, 66, 62), strip,
+                    cv::LINE_AA);
     for (const auto& [pts, junction] : polys)
-      cv::polylines(img, pts, false, junction ? cv::Scalar(120, 150, 170) : cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
+      cv::polylines(img, pts, false, junction ? cv::Scalar(120, 150, 170) : cv::Scalar(150, 150, 150), 1,
+                    cv::LINE_AA);
   } else {
     put_text(img, "no HD map", {10, W - 12}, {180, 180, 180}, 0.4);
   }
@@ -189,13 +197,15 @@ cv::Mat draw_bev(const dataset::AnnoFrame& frame, const std::vector<Vec3>& futur
 
   // Ego future.
   std::vector<cv::Point> path;
-  path.emplace_back(static_cast<int>(std::lround(v.px(ego.location).x)), static_cast<int>(std::lround(v.px(ego.location).y)));
+  path.emplace_back(static_cast<int>(std::lround(v.px(ego.location).x)),
+                    static_cast<int>(std::lround(v.px(ego.location).y)));
   for (const Vec3& p : future) {
     const cv::Point2d q = v.px(p);
     path.emplace_back(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y)));
   }
   if (path.size() > 1) cv::polylines(img, path, false, {120, 255, 160}, 2, cv::LINE_AA);
-  for (std::size_t i = 10; i < path.size(); i += 10) cv::circle(img, path[i], 3, {120, 255, 160}, cv::FILLED, cv::LINE_AA);
+  for (std::size_t i = 10; i < path.size(); i += 10)
+    cv::circle(img, path[i], 3, {120, 255, 160}, cv::FILLED, cv::LINE_AA);
 
   put_text(img, caption, {8, 18}, {255, 255, 255});
   int y = 38;
@@ -230,8 +240,10 @@ cv::Mat contact_sheet(const dataset::Clip& clip, long long frame_number, const s
       for (std::size_t n = 0; n < marks.size(); ++n) {
         if (marks[n].camera != name || !draws_view(name)) continue;
         const int inset = 2 + static_cast<int>(n) * 6;
-        cv::rectangle(tile, cv::Rect(inset, inset, tw - 2 * inset, th - 2 * inset), mark_colour(marks[n].source), 4);
-        put_text(tile, marks[n].source, {tw - 80, 18 + static_cast<int>(n) * 16}, mark_colour(marks[n].source), 0.42);
+        cv::rectangle(tile, cv::Rect(inset, inset, tw - 2 * inset, th - 2 * inset),
+                      mark_colour(marks[n].source), 4);
+        put_text(tile, marks[n].source, {tw - 80, 18 + static_cast<int>(n) * 16},
+                 mark_colour(marks[n].source), 0.42);
       }
     }
   cv::Mat b = sheet(cv::Rect(0, 2 * th, 3 * tw, bar));

@@ -2,9 +2,9 @@
 // against counts computed here from the label files, planted errors caught
 // with the right clips listed, a threshold breach giving exit code 3, the
 // HTML rendered by headless Chromium, the glTF export.
-#include <assimp/Importer.hpp>
 #include <assimp/scene.h>
 #include <gtest/gtest.h>
+#include <assimp/Importer.hpp>
 
 #include <cmath>
 #include <cstdlib>
@@ -22,11 +22,16 @@ using dmoe::test::run_dmoe;
 
 // The comparable sidecar maneuvers (rules/README.md "Agreement with the synthetic world"),
 // written out here independently of the audit's config.
-const std::set<std::string> kCompared = {
-    "turn_left_in_junction",          "turn_right_in_junction",          "parking_exit",
-    "yield_emergency_from_back_left", "yield_emergency_from_back_right", "lane_change_left_opposite_direction",
-    "exit_highway",                   "merge_into_highway",              "cut_in_from_left",
-    "cut_in_from_right"};
+const std::set<std::string> kCompared = {"turn_left_in_junction",
+                                         "turn_right_in_junction",
+                                         "parking_exit",
+                                         "yield_emergency_from_back_left",
+                                         "yield_emergency_from_back_right",
+                                         "lane_change_left_opposite_direction",
+                                         "exit_highway",
+                                         "merge_into_highway",
+                                         "cut_in_from_left",
+                                         "cut_in_from_right"};
 
 const std::vector<std::string> kCameraClasses = {"NULL",     "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
                                                  "CAM_BACK", "CAM_BACK_LEFT",  "CAM_BACK_RIGHT"};
@@ -73,8 +78,8 @@ double kappa(const std::vector<std::string>& a, const std::vector<std::string>& 
 
 std::string audit_cmd(const std::string& extra, const fs::path& out) {
   const World& w = world();
-  return "audit " + w.labels.string() + " --data " + w.data.string() + " --out " + out.string() + " --compact " +
-         extra;
+  return "audit " + w.labels.string() + " --data " + w.data.string() + " --out " + out.string() +
+         " --compact " + extra;
 }
 
 TEST(AuditCli, FiguresMatchCountsComputedFromTheLabelFiles) {
@@ -307,11 +312,10 @@ TEST(AuditCli, ThresholdBreachGivesExitCode3) {
   dmoe::test::TempDir tmp;
   const Planted p = plant_errors(tmp / "planted");
   const fs::path cfg = tmp / "strict.yaml";
-  dmoe::write_file_atomic(cfg,
-                          "schema_version: 1\nthresholds:\n  min_agreement_against: 0.9999\n  max_flip_rate: 0.0\n");
-  const auto r = run_dmoe(audit_cmd("--no-pictures --against " + (tmp / "planted").string() + " --config " +
-                                        cfg.string(),
-                                    tmp / "r"));
+  dmoe::write_file_atomic(
+      cfg, "schema_version: 1\nthresholds:\n  min_agreement_against: 0.9999\n  max_flip_rate: 0.0\n");
+  const auto r = run_dmoe(audit_cmd(
+      "--no-pictures --against " + (tmp / "planted").string() + " --config " + cfg.string(), tmp / "r"));
   ASSERT_EQ(r.exit_code, 3) << r.out << r.err;
   const Json s = Json::parse(r.out);
   EXPECT_EQ(s["exit_code"], 3);
@@ -336,8 +340,8 @@ TEST(AuditCli, ThresholdBreachGivesExitCode3) {
 
 TEST(AuditCli, BadInputsGiveSysexitsCodes) {
   dmoe::test::TempDir tmp;
-  const auto missing = run_dmoe("audit " + (tmp / "nope").string() + " --data " + tmp.path().string() + " --out " +
-                                (tmp / "r").string());
+  const auto missing = run_dmoe("audit " + (tmp / "nope").string() + " --data " + tmp.path().string() +
+                                " --out " + (tmp / "r").string());
   EXPECT_EQ(missing.exit_code, 66) << missing.err;
   EXPECT_NE(missing.err.find("nope"), std::string::npos) << missing.err;
   const auto usage = run_dmoe("audit " + tmp.path().string() + " --out " + (tmp / "r").string());
@@ -415,8 +419,8 @@ TEST(AuditCli, GltfExportIsValidGltf2) {
   EXPECT_EQ(doc["asset"]["version"], "2.0");
   EXPECT_EQ(doc["meshes"].size(), g["meshes"].get<std::size_t>());
   EXPECT_EQ(doc["nodes"].size(), g["nodes"].get<std::size_t>());
-  EXPECT_GT(g["boxes"].get<std::size_t>(), 1u);   // the ego and more
-  EXPECT_GT(g["lanes"].get<std::size_t>(), 0u);   // the mini world ships HD maps
+  EXPECT_GT(g["boxes"].get<std::size_t>(), 1u);  // the ego and more
+  EXPECT_GT(g["lanes"].get<std::size_t>(), 0u);  // the mini world ships HD maps
   // Boxes in the frame within range = cuboids.
   for (const Json& b : doc["buffers"]) {
     const fs::path bin = tmp / "r" / b["uri"].get<std::string>();

@@ -56,7 +56,8 @@ TEST(AuditConfig, UnknownKeysAndBadValuesNameTheKey) {
 }
 
 TEST(AuditConfig, NullDisablesAThresholdAndMissingFileIs66) {
-  const AuditConfig c = parse_audit_config("thresholds:\n  max_flip_rate: null\n  min_kappa_truth: 0.5\n", "t");
+  const AuditConfig c =
+      parse_audit_config("thresholds:\n  max_flip_rate: null\n  min_kappa_truth: 0.5\n", "t");
   EXPECT_FALSE(c.thresholds.max_flip_rate.has_value());
   ASSERT_TRUE(c.thresholds.min_kappa_truth.has_value());
   EXPECT_DOUBLE_EQ(*c.thresholds.min_kappa_truth, 0.5);
@@ -74,7 +75,8 @@ TEST(AuditStats, EntropyAndBalancedWeights) {
   EXPECT_NEAR(normalized_entropy(uniform), 1.0, 1e-12);
   EXPECT_NEAR(normalized_entropy(one), 0.0, 1e-12);
   // H = -(1/4 ln 1/4 + 3/4 ln 3/4) over ln 3 (three classes, one empty).
-  EXPECT_NEAR(normalized_entropy(two), (0.25 * std::log(4.0) + 0.75 * std::log(4.0 / 3.0)) / std::log(3.0), 1e-12);
+  EXPECT_NEAR(normalized_entropy(two), (0.25 * std::log(4.0) + 0.75 * std::log(4.0 / 3.0)) / std::log(3.0),
+              1e-12);
   // sklearn "balanced": n / (k * count), k = classes present.
   const auto w = balanced_class_weights(two);
   ASSERT_EQ(w.size(), 3u);
@@ -143,8 +145,9 @@ TEST(AuditLabelSet, ReadsHeadsRecordsBadFilesAndFlatFolders) {
   const fs::path L = dir / "labels";
   fs::create_directories(L / "camera_labels");
   fs::create_directories(L / "skill_labels/b2d5");
-  dmoe::write_file_atomic(L / "camera_labels/A_Town01_Route1_Weather1.json",
-                          "{\n    \"0\": \"NULL\",\n    \"1\": \"CAM_BACK_LEFT\",\n    \"2\": \"CAM_SIDEWAYS\"\n}");
+  dmoe::write_file_atomic(
+      L / "camera_labels/A_Town01_Route1_Weather1.json",
+      "{\n    \"0\": \"NULL\",\n    \"1\": \"CAM_BACK_LEFT\",\n    \"2\": \"CAM_SIDEWAYS\"\n}");
   dmoe::write_file_atomic(L / "camera_labels/B_Town01_Route2_Weather1.json", "{\"1\": \"NULL\"}");
   dmoe::write_file_atomic(L / "skill_labels/b2d5/A_Town01_Route1_Weather1.json",
                           "{\"0\": [\"Merging\", \"Traffic_Signs\"], \"1\": []}");

@@ -38,12 +38,16 @@ struct AuditConfig {
     std::vector<std::string> heads = {"camera", "drivemoe7"};
   } temporal;
   struct Truth {
-    std::vector<std::string> compare_maneuvers = {
-        "turn_left_in_junction",          "turn_right_in_junction",
-        "parking_exit",                   "yield_emergency_from_back_left",
-        "yield_emergency_from_back_right", "lane_change_left_opposite_direction",
-        "exit_highway",                   "merge_into_highway",
-        "cut_in_from_left",               "cut_in_from_right"};
+    std::vector<std::string> compare_maneuvers = {"turn_left_in_junction",
+                                                  "turn_right_in_junction",
+                                                  "parking_exit",
+                                                  "yield_emergency_from_back_left",
+                                                  "yield_emergency_from_back_right",
+                                                  "lane_change_left_opposite_direction",
+                                                  "exit_highway",
+                                                  "merge_into_highway",
+                                                  "cut_in_from_left",
+                                                  "cut_in_from_right"};
     // Only frames whose sidecar critical_camera names a side view (not CAM_FRONT) count for the
     // thresholds, as the annotate agreement test does (rules/README.md: 514/539 = 95.4 %).
     bool side_views_only = true;
@@ -74,7 +78,7 @@ AuditConfig parse_audit_config(std::string_view yaml_text, const std::string& so
 // Range checks (Error(kConfig, source, key)).
 void validate(const AuditConfig& cfg, const std::string& source);
 
-cli::Json to_json(const AuditConfig& cfg);          // canonical values, fixed key order
-std::string config_hash(const AuditConfig& cfg);    // sha256 of to_json(cfg).dump()
+cli::Json to_json(const AuditConfig& cfg);        // canonical values, fixed key order
+std::string config_hash(const AuditConfig& cfg);  // sha256 of to_json(cfg).dump()
 
 }  // namespace dmoe::audit

@@ -25,8 +25,9 @@ std::string render_markdown(const cli::Json& audit);
 std::string svg_bar_chart(const std::vector<std::string>& labels, const std::vector<double>& values,
                           const std::string& title, const std::string& value_suffix = "");
 // A k x k heat map with counts; rows = audited labels, columns = reference.
-std::string svg_confusion(const std::vector<std::string>& classes, const std::vector<std::vector<double>>& matrix,
-                          const std::string& title, const std::string& row_title, const std::string& col_title);
+std::string svg_confusion(const std::vector<std::string>& classes,
+                          const std::vector<std::vector<double>>& matrix, const std::string& title,
+                          const std::string& row_title, const std::string& col_title);
 
 std::string html_escape(std::string_view s);
 std::string base64_encode(std::string_view bytes);

@@ -2,8 +2,8 @@
 // read for an audit:
 //   LABELS/camera_labels/<clip>.json           head "camera"
 //   LABELS/scenario_labels/<clip>.json         head "drivemoe7"
-//   LABELS/skill_labels/<scheme>/<clip>.json   heads "b2d5" (multi-label), "drivemoe6", "scenario13", "scenario44"
-//   LABELS/provenance/<clip>.jsonl             per-frame rule, reasons, smoothing
+//   LABELS/skill_labels/<scheme>/<clip>.json   heads "b2d5" (multi-label), "drivemoe6", "scenario13",
+//   "scenario44" LABELS/provenance/<clip>.jsonl             per-frame rule, reasons, smoothing
 //   LABELS/manifest.json                       config hash, skipped clips with reasons
 // or a flat folder of camera label files (the upstream release,
 // ../shared/fixtures/drivemoe-camera-labels/). Single-label files go through
@@ -69,10 +69,10 @@ struct ClipProvenance {
 
 struct LabelSet {
   std::filesystem::path root;
-  bool flat = false;                 // a flat folder of camera label files
+  bool flat = false;                  // a flat folder of camera label files
   std::optional<cli::Json> manifest;  // manifest.json when present
   std::string manifest_sha256;
-  std::vector<std::string> heads;  // heads with a folder, head_specs() order
+  std::vector<std::string> heads;                                // heads with a folder, head_specs() order
   std::map<std::string, std::map<std::string, HeadFile>> files;  // head -> clip -> file
   std::map<std::string, ClipProvenance> provenance;              // clip -> provenance
   std::string labels_sha256;      // sha256 over "<relative path>\t<sha256 of the file>\n", sorted
@@ -84,8 +84,8 @@ struct LabelSet {
 };
 
 struct LabelSetOptions {
-  int workers = 0;          // 0: hardware concurrency
-  bool provenance = true;   // read provenance/*.jsonl
+  int workers = 0;         // 0: hardware concurrency
+  bool provenance = true;  // read provenance/*.jsonl
 };
 
 // Error(kNoInput) when `root` is no directory or holds no label folder and
