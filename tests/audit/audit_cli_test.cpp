@@ -442,3 +442,57 @@ TEST(AuditCli, GltfExportIsValidGltf2) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(AuditCli, IntegrityFindingsAreListedAndGateTheExitCode) {
+  const World& w = world();
+  dmoe::test::TempDir tmp;
+  const fs::path copy = tmp / "labels";
+  fs::copy(w.labels, copy, fs::copy_options::recursive);
+  // A camera file 10 frames short, an unreadable drivemoe6 file, a missing scenario_labels file,
+  // and a clip the manifest lists as skipped (with no labels at all).
+  const std::string a = w.clips[1], b = w.clips[2], c = w.clips[3], d = w.clips[4];
+  std::vector<std::string> v = read_labels(copy / "camera_labels" / (a + ".json"));
+  v.resize(v.size() - 10);
+  write_labels(copy / "camera_labels" / (a + ".json"), v);
+  dmoe::write_file_atomic(copy / "skill_labels/drivemoe6" / (b + ".json"), "{\"0\": ");
+  fs::remove(copy / "scenario_labels" / (c + ".json"));
+  for (const fs::path& dir :
+       {copy / "camera_labels", copy / "scenario_labels", copy / "skill_labels/b2d5",
+        copy / "skill_labels/drivemoe6", copy / "skill_labels/scenario13", copy / "skill_labels/scenario44"})
+    fs::remove(dir / (d + ".json"));
+  fs::remove(copy / "provenance" / (d + ".jsonl"));
+  Json m = read_json(copy / "manifest.json");
+  m["skipped"].push_back({{"clip", d}, {"reason", "frame gaps: 3 missing"}});
+  dmoe::write_file_atomic(copy / "manifest.json", m.dump(2));
+
+  const auto r = run_dmoe("audit " + copy.string() + " --data " + w.data.string() + " --out " +
+                          (tmp / "r").string() + " --compact --no-pictures");
+  ASSERT_EQ(r.exit_code, 3) << r.out << r.err;
+  const Json au = read_json(tmp / "r/audit.json");
+  const Json& in = au["integrity"];
+  EXPECT_EQ(in["clips_scanned"], 6);
+  EXPECT_EQ(in["clips_labelled"], 5);
+  ASSERT_EQ(in["clips_skipped"].size(), 1u);
+  EXPECT_EQ(in["clips_skipped"][0]["clip"], d);
+  EXPECT_EQ(in["skipped_by_reason"]["frame gaps"], 1);
+  EXPECT_EQ(in["clips_unlabelled_count"], 0);  // the skipped clip is accounted for
+  ASSERT_EQ(in["length_mismatch"].size(), 1u);
+  EXPECT_EQ(in["length_mismatch"][0]["head"], "camera");
+  EXPECT_EQ(in["length_mismatch"][0]["clip"], a);
+  EXPECT_EQ(in["length_mismatch"][0]["label_frames"].get<std::size_t>() + 10,
+            in["length_mismatch"][0]["anno_frames"].get<std::size_t>());
+  ASSERT_EQ(in["unreadable_label_files"].size(), 1u);
+  EXPECT_EQ(in["unreadable_label_files"][0]["clip"], b);
+  EXPECT_EQ(in["unreadable_label_files"][0]["head"], "drivemoe6");
+  ASSERT_EQ(in["missing_head_files"].size(), 1u);
+  EXPECT_EQ(in["missing_head_files"][0]["clip"], c);
+  EXPECT_EQ(in["missing_head_files"][0]["head"], "drivemoe7");
+  // The short camera file no longer matches its provenance either.
+  EXPECT_EQ(in["provenance"]["length_mismatch_count"], 1);
+  EXPECT_EQ(in["errors"], 4);
+  EXPECT_EQ(au["checks"]["failed"], Json::parse("[\"max_integrity_errors\"]"));
+}
+
+}  // namespace
