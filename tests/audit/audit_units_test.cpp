@@ -10,8 +10,10 @@
 #include "dmoe/audit/html_report.h"
 #include "dmoe/audit/label_set.h"
 #include "dmoe/audit/label_stats.h"
+#include "dmoe/audit/pictures.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
+#include "dmoe/dataset/anno_reader.h"
 #include "test_support.h"
 
 namespace {
@@ -200,6 +202,44 @@ TEST(AuditHtml, SvgChartsAndEscaping) {
   EXPECT_EQ(base64_encode("Ma"), "TWE=");
   EXPECT_EQ(base64_encode("M"), "TQ==");
   EXPECT_EQ(base64_encode(""), "");
+}
+
+}  // namespace
+
+namespace {
+
+TEST(AuditPictures, BevAndContactSheetOfTheRealFrame) {
+  const dmoe::dataset::AnnoFrame f = dmoe::dataset::read_anno_frame(dmoe::test::real_frame_json());
+  std::vector<dmoe::dataset::Vec3> future;
+  for (int k = 1; k <= 20; ++k) future.push_back(f.ego().location + dmoe::dataset::Vec3(0.5 * k, 0, 0));
+  const std::vector<ViewMark> marks = {{"labels", "CAM_BACK_LEFT"}, {"truth", "CAM_FRONT"}};
+  BevOptions o;
+  const cv::Mat bev = draw_bev(f, future, nullptr, marks, o, "real frame");
+  ASSERT_EQ(bev.rows, o.pixels);
+  ASSERT_EQ(bev.cols, o.pixels);
+  // The wedge of the labelled camera is drawn in the labels' colour (orange), behind-left of the ego.
+  const cv::Scalar orange = mark_colour("labels");
+  std::size_t left_back = 0, right_front = 0;
+  for (int y = 0; y < bev.rows; ++y)
+    for (int x = 0; x < bev.cols; ++x) {
+      const cv::Vec3b p = bev.at<cv::Vec3b>(y, x);
+      if (p[0] != orange[0] || p[1] != orange[1] || p[2] != orange[2]) continue;
+      if (x < bev.cols / 2 && y > bev.rows / 2) ++left_back;
+      if (x > bev.cols / 2 && y < bev.rows / 2) ++right_front;
+    }
+  EXPECT_GT(left_back, 50u);
+  EXPECT_EQ(right_front, 0u);
+
+  dmoe::test::TempDir dir;
+  dmoe::dataset::Clip clip;
+  clip.path = dir.path();
+  const cv::Mat sheet = contact_sheet(clip, 0, marks, 160, "no images");
+  EXPECT_EQ(sheet.cols, 3 * 160);
+  EXPECT_EQ(sheet.rows, 2 * 90 + 26);
+  // Grey "missing image" tiles, an orange outline around CAM_BACK_LEFT (bottom-left tile).
+  const cv::Vec3b edge = sheet.at<cv::Vec3b>(90 + 3, 40);
+  EXPECT_EQ(edge, cv::Vec3b(static_cast<uchar>(orange[0]), static_cast<uchar>(orange[1]),
+                            static_cast<uchar>(orange[2])));
 }
 
 }  // namespace
