@@ -41,22 +41,12 @@ temporal:
   heads: [camera, drivemoe7]  # per-frame heads analysed
 
 truth:
-  # Sidecar maneuvers whose critical_camera follows the paper's camera rules
-  # (rules/README.md "Agreement with the synthetic world"); only these frames
-  # count for min_agreement_truth / min_kappa_truth. Every frame is reported.
-  compare_maneuvers:
-    - turn_left_in_junction
-    - turn_right_in_junction
-    - parking_exit
-    - yield_emergency_from_back_left
-    - yield_emergency_from_back_right
-    - lane_change_left_opposite_direction
-    - exit_highway
-    - merge_into_highway
-    - cut_in_from_left
-    - cut_in_from_right
-  # Only frames whose sidecar critical_camera names a side view (not CAM_FRONT)
-  # count for the thresholds, as tests/annotate/synth_agreement_test.cpp does.
+  # Sidecar maneuvers compared for min_agreement_truth / min_kappa_truth;
+  # [] = every maneuver (the sidecar's critical_camera follows the paper's
+  # camera rules for all of them, synth/README.md). Every frame is reported.
+  compare_maneuvers: []
+  # Only frames whose sidecar critical_camera names a view (not NULL) count for
+  # the thresholds, as tests/annotate/synth_agreement_test.cpp does.
   side_views_only: true
   # The sidecar names CAM_FRONT when no side view matters; the labels write NULL.
   front_view_label: "NULL"

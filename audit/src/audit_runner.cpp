@@ -1233,7 +1233,9 @@ bool AuditInputs::labelled(const std::string& clip) const {
     if (files.count(clip)) return true;
   return false;
 }
-bool AuditInputs::comparable(const std::string& maneuver) const { return compare_set.count(maneuver) > 0; }
+bool AuditInputs::comparable(const std::string& maneuver) const {
+  return compare_set.empty() || compare_set.count(maneuver) > 0;
+}
 bool AuditInputs::compared(const TruthFrame& t) const {
   if (!comparable(t.maneuver)) return false;
   return !config.truth.side_views_only || (t.camera_name != "CAM_FRONT" && t.camera_name != "NULL");

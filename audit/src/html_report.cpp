@@ -312,7 +312,8 @@ void agreement_html(Html& h, const Json& a) {
   }
   if (!ag["truth"].is_null() && ag["truth"]["available"].get<bool>()) {
     const Json& t = ag["truth"]["heads"]["camera"];
-    h << "<h3>vs the synthetic truth (camera)</h3><p>Compared on the maneuvers of truth.compare_maneuvers; "
+    h << "<h3>vs the synthetic truth (camera)</h3><p>Compared on the frames where the sidecar names a view "
+         "(truth.compare_maneuvers, truth.side_views_only); "
          "CAM_FRONT "
          "counts as "
       << esc(ag["truth"]["front_view_label"]) << ".</p>";

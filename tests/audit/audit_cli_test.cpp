@@ -20,18 +20,6 @@ using namespace dmoe::audit_test;
 using dmoe::test::run_command;
 using dmoe::test::run_dmoe;
 
-// The comparable sidecar maneuvers (rules/README.md "Agreement with the synthetic world"),
-// written out here independently of the audit's config.
-const std::set<std::string> kCompared = {"turn_left_in_junction",
-                                         "turn_right_in_junction",
-                                         "parking_exit",
-                                         "yield_emergency_from_back_left",
-                                         "yield_emergency_from_back_right",
-                                         "lane_change_left_opposite_direction",
-                                         "exit_highway",
-                                         "merge_into_highway",
-                                         "cut_in_from_left",
-                                         "cut_in_from_right"};
 
 const std::vector<std::string> kCameraClasses = {"NULL",     "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
                                                  "CAM_BACK", "CAM_BACK_LEFT",  "CAM_BACK_RIGHT"};
@@ -168,17 +156,16 @@ TEST(AuditCli, FiguresMatchCountsComputedFromTheLabelFiles) {
   for (const Json& t : rules["table"]) won += t["won"].get<std::uint64_t>();
   EXPECT_EQ(won + none, frames);
 
-  // Truth agreement on the compared maneuvers, recomputed from the sidecars.
+  // Truth agreement on every frame whose sidecar names a critical view, recomputed from the sidecars.
   std::uint64_t tf = 0, ta = 0;
   for (const std::string& c : w.clips) {
     const auto cam = read_labels(w.labels / "camera_labels" / (c + ".json"));
     const Json t = read_json(w.data / c / "synth_truth.json");
     for (const Json& e : t["labels"]) {
-      if (!kCompared.count(e["maneuver"].get<std::string>())) continue;
-      // Only frames whose sidecar names a side view count (truth.side_views_only, as
+      // Only frames whose sidecar names a view count (truth.side_views_only, as
       // tests/annotate/synth_agreement_test.cpp does).
       const std::string want = e["critical_camera"];
-      if (want == "CAM_FRONT") continue;
+      if (want == "NULL" || want == "CAM_FRONT") continue;
       ++tf;
       ta += cam.at(e["frame"].get<std::size_t>()) == want ? 1 : 0;
     }

@@ -38,18 +38,10 @@ struct AuditConfig {
     std::vector<std::string> heads = {"camera", "drivemoe7"};
   } temporal;
   struct Truth {
-    std::vector<std::string> compare_maneuvers = {"turn_left_in_junction",
-                                                  "turn_right_in_junction",
-                                                  "parking_exit",
-                                                  "yield_emergency_from_back_left",
-                                                  "yield_emergency_from_back_right",
-                                                  "lane_change_left_opposite_direction",
-                                                  "exit_highway",
-                                                  "merge_into_highway",
-                                                  "cut_in_from_left",
-                                                  "cut_in_from_right"};
-    // Only frames whose sidecar critical_camera names a side view (not CAM_FRONT) count for the
-    // thresholds, as the annotate agreement test does (rules/README.md: 514/539 = 95.4 %).
+    // Sidecar maneuvers compared for the thresholds; empty: every maneuver.
+    std::vector<std::string> compare_maneuvers;
+    // Only frames whose sidecar critical_camera names a view (not NULL / CAM_FRONT) count for the
+    // thresholds, as the annotate agreement test does (rules/README.md: 886/896 = 98.9 % on mini).
     bool side_views_only = true;
     std::string front_view_label = "NULL";
   } truth;
