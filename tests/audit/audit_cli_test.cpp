@@ -20,7 +20,6 @@ using namespace dmoe::audit_test;
 using dmoe::test::run_command;
 using dmoe::test::run_dmoe;
 
-
 const std::vector<std::string> kCameraClasses = {"NULL",     "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
                                                  "CAM_BACK", "CAM_BACK_LEFT",  "CAM_BACK_RIGHT"};
 
