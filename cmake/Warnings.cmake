@@ -9,4 +9,8 @@ if(DMOE_SANITIZE)
   target_compile_options(dmoe_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                                               -fno-sanitize-recover=undefined)
   target_link_options(dmoe_flags INTERFACE -fsanitize=address,undefined)
+  # GCC 12's -Wmaybe-uninitialized gives false positives inside Eigen and
+  # libstdc++ once ASan instruments the code (e.g. synth/src/render_style.cpp);
+  # the Release build keeps the warning as an error.
+  target_compile_options(dmoe_flags INTERFACE -Wno-maybe-uninitialized)
 endif()
