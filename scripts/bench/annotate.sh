@@ -122,8 +122,13 @@ extra = s["map_s"] + s["rules_s"] + s["write_s"]
 print(f"python single process: {py['frames']} frames in {py['seconds']:.2f} s = {py['frames_per_s']:,.0f} frames/s")
 print(f"ingest floor (anno_ingest_bench BM_AnnoReaderRead, 1 core): {ing_us:.1f} us/frame = "
       f"{2e6 / ing_us:,.0f} frames/s on 2 cores")
-steady = prof["frames"] / max(1e-9, prof["wall_s"] - prof["sync_s"] - prof["map_load_s"] / prof["workers"])
-print(f"steady state (without the one-off HD-map loading and final sync): {steady:,.0f} frames/s")
+# Steady state: the per-frame stages only (thread seconds spread over the
+# workers), i.e. without the once-per-town HD-map loading and the final sync,
+# which a 13,638-clip run amortizes over 12 towns.
+stage_s = sum(prof["split_s"].values())
+steady = prof["frames"] / max(1e-9, stage_s / prof["workers"])
+print(f"steady state (per-frame stages only, {stage_s:.2f} thread-s over {prof['workers']} workers): "
+      f"{steady:,.0f} frames/s")
 r_py = fps / py["frames_per_s"]
 r_extra = extra / ingest if ingest > 0 else 0
 ok = [fps >= 5000, r_py >= 5, r_extra <= 0.30]
