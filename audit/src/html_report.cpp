@@ -1,5 +1,7 @@
 #include "dmoe/audit/html_report.h"
 
+#include "dmoe/core/markup.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -23,7 +25,7 @@ std::string pct(const Json& v) {
   if (!v.is_number()) return "–";
   return fmt::format("{:.1f}%", 100.0 * v.get<double>());
 }
-std::string esc(const Json& v) { return html_escape(v.is_string() ? v.get<std::string>() : num(v)); }
+std::string esc(const Json& v) { return xml_escape(v.is_string() ? v.get<std::string>() : num(v)); }
 std::string short_class(const std::string& s) { return s.rfind("CAM_", 0) == 0 ? s.substr(4) : s; }
 
 const Json& at(const Json& j, std::initializer_list<const char*> path) {
@@ -49,7 +51,7 @@ struct Html {
 
 void table_open(Html& h, std::initializer_list<std::string> head) {
   h << "<table><thead><tr>";
-  for (const std::string& c : head) h << "<th>" << html_escape(c) << "</th>";
+  for (const std::string& c : head) h << "<th>" << xml_escape(c) << "</th>";
   h << "</tr></thead><tbody>";
 }
 void row(Html& h, const std::vector<std::string>& cells) {
@@ -135,7 +137,7 @@ void balance_html(Html& h, const Json& a) {
   const Json& b = a["balance"];
   h << "<h2 id=\"balance\">Class balance</h2>";
   for (const auto& [head, hj] : b["heads"].items()) {
-    h << "<h3>" << html_escape(head) << (hj["multi_label"].get<bool>() ? " (multi-label)" : "") << "</h3>";
+    h << "<h3>" << xml_escape(head) << (hj["multi_label"].get<bool>() ? " (multi-label)" : "") << "</h3>";
     const Json& all = hj["by_split"]["all"];
     std::vector<std::string> labels;
     std::vector<double> values;
@@ -146,7 +148,7 @@ void balance_html(Html& h, const Json& a) {
     h << "<div class=\"chart\">" << svg_bar_chart(labels, values, head + ": frames per class (all)")
       << "</div>";
     for (const auto& [split, s] : hj["by_split"].items()) {
-      h << "<p><b>" << html_escape(split) << "</b>: " << num(s["clips"]) << " clips, " << num(s["frames"])
+      h << "<p><b>" << xml_escape(split) << "</b>: " << num(s["clips"]) << " clips, " << num(s["frames"])
         << " frames; normalized entropy " << num(s["normalized_entropy"]) << "; majority "
         << esc(s["majority_class"]) << " (baseline " << pct(s["majority_baseline"]) << "); max/min "
         << num(s["max_min_ratio"], 1) << "</p>";
@@ -155,20 +157,20 @@ void balance_html(Html& h, const Json& a) {
     table_open(h, {"class", "frames (all)", "share", "balanced weight"});
     for (const Json& c : hj["classes"]) {
       const std::string k = c.get<std::string>();
-      row(h, {html_escape(k), num(all["counts"][k]), pct(all["share"][k]), num(all["class_weights"][k], 4)});
+      row(h, {xml_escape(k), num(all["counts"][k]), pct(all["share"][k]), num(all["class_weights"][k], 4)});
     }
     table_close(h);
   }
 }
 
 void crosstab_html(Html& h, const std::string& title, const Json& classes, const Json& rows) {
-  h << "<h4>" << html_escape(title)
+  h << "<h4>" << xml_escape(title)
     << "</h4><table class=\"x\"><thead><tr><th></th><th>clips</th><th>frames</th>";
-  for (const Json& c : classes) h << "<th>" << html_escape(short_class(c.get<std::string>())) << "</th>";
+  for (const Json& c : classes) h << "<th>" << xml_escape(short_class(c.get<std::string>())) << "</th>";
   h << "</tr></thead><tbody>";
   for (const auto& [key, r] : rows.items()) {
     const bool degenerate = r.contains("degenerate") && r["degenerate"].get<bool>();
-    h << "<tr" << (degenerate ? " class=\"degenerate\"" : "") << "><td>" << html_escape(key)
+    h << "<tr" << (degenerate ? " class=\"degenerate\"" : "") << "><td>" << xml_escape(key)
       << (degenerate ? " ⚠" : "") << "</td><td>" << num(r["clips"]) << "</td><td>" << num(r["frames"])
       << "</td>";
     const double frames = r["frames"].get<double>();
@@ -186,7 +188,7 @@ void crosstab_html(Html& h, const std::string& title, const Json& classes, const
 void breakdowns_html(Html& h, const Json& a) {
   h << "<h2 id=\"breakdowns\">Breakdowns</h2><p>Rows flagged ⚠ carry one class on every frame.</p>";
   for (const auto& [head, hj] : a["breakdowns"].items()) {
-    h << "<h3>" << html_escape(head) << "</h3>";
+    h << "<h3>" << xml_escape(head) << "</h3>";
     crosstab_html(h, "scenario type × label", hj["classes"], hj["scenario_type"]);
     crosstab_html(h, "town × label", hj["classes"], hj["town"]);
     crosstab_html(h, "weather × label", hj["classes"], hj["weather"]);
@@ -217,10 +219,9 @@ void rules_html(Html& h, const Json& a) {
                      [](const auto& x, const auto& y) { return x.first > y.first; });
     std::string rs;
     for (std::size_t i = 0; i < reasons.size() && i < 3; ++i)
-      rs +=
-          (rs.empty() ? "" : ", ") + html_escape(reasons[i].second) + " " + std::to_string(reasons[i].first);
+      rs += (rs.empty() ? "" : ", ") + xml_escape(reasons[i].second) + " " + std::to_string(reasons[i].first);
     row(h,
-        {esc(t["rule"]), html_escape(pol), pct(t["coverage"]), pct(t["overlaps"]), num(t["won"]),
+        {esc(t["rule"]), xml_escape(pol), pct(t["coverage"]), pct(t["overlaps"]), num(t["won"]),
          num(t["overridden"]), t["accuracy_against"].is_null() ? "–" : pct(t["accuracy_against"]["accuracy"]),
          t["accuracy_truth"].is_null() ? "–" : pct(t["accuracy_truth"]["accuracy"]), rs});
   }
@@ -233,8 +234,8 @@ void rules_html(Html& h, const Json& a) {
       for (const auto& [k, v] : p["decided_by"].items())
         dec += (dec.empty() ? "" : ", ") + k + " " + v.dump();
       for (const Json& e : p["examples"]) ex += (ex.empty() ? "" : ", ") + e.get<std::string>();
-      row(h, {esc(p["rules"][0]) + " + " + esc(p["rules"][1]), num(p["frames"]), html_escape(dec),
-              html_escape(ex)});
+      row(h, {esc(p["rules"][0]) + " + " + esc(p["rules"][1]), num(p["frames"]), xml_escape(dec),
+              xml_escape(ex)});
     }
     table_close(h);
   }
@@ -245,7 +246,7 @@ void temporal_html(Html& h, const Json& a) {
   h << "<h2 id=\"temporal\">Temporal consistency</h2><p>Isolated segments: at most "
     << num(t["short_segment_frames"]) << " frames with a neighbour segment on both sides.</p>";
   for (const auto& [head, hj] : t["heads"].items()) {
-    h << "<h3>" << html_escape(head) << "</h3><p>" << num(hj["flips"]) << " flips over "
+    h << "<h3>" << xml_escape(head) << "</h3><p>" << num(hj["flips"]) << " flips over "
       << num(hj["transitions"]) << " transitions (flip rate " << pct(hj["flip_rate"]) << ", "
       << num(hj["flips_per_clip"], 2) << " per clip); " << num(hj["isolated_segments"])
       << " isolated segments (" << pct(hj["isolated_frame_share"]) << " of the frames) in "
@@ -265,7 +266,7 @@ void temporal_html(Html& h, const Json& a) {
         for (const Json& s : w["isolated_segments"])
           iso += (iso.empty() ? "" : ", ") + s["first"].dump() + ":" + s["length"].dump() + " " +
                  short_class(s["label"].get<std::string>());
-        row(h, {esc(w["clip"]), num(w["frames"]), num(w["flips"]), pct(w["flip_rate"]), html_escape(iso)});
+        row(h, {esc(w["clip"]), num(w["frames"]), num(w["flips"]), pct(w["flip_rate"]), xml_escape(iso)});
       }
       table_close(h);
     }
@@ -273,7 +274,7 @@ void temporal_html(Html& h, const Json& a) {
 }
 
 void agreement_block(Html& h, const std::string& head, const Json& m, const std::string& ref) {
-  h << "<p><b>" << html_escape(head) << "</b>: " << num(m["frames"]) << " frames, raw agreement "
+  h << "<p><b>" << xml_escape(head) << "</b>: " << num(m["frames"]) << " frames, raw agreement "
     << pct(m["raw_agreement"]) << ", Cohen's κ " << num(m["kappa"]) << "</p>";
   std::vector<std::string> classes;
   for (const Json& c : m["classes"]) classes.push_back(short_class(c.get<std::string>()));
@@ -322,7 +323,7 @@ void agreement_html(Html& h, const Json& a) {
       << num(t["all_frames"]["kappa"]) << "</p>";
     table_open(h, {"maneuver", "frames", "agreement", "compared"});
     for (const auto& [k, v] : t["by_maneuver"].items())
-      row(h, {html_escape(k), num(v["frames"]), pct(v["agreement"]), num(v["compared"])});
+      row(h, {xml_escape(k), num(v["frames"]), pct(v["agreement"]), num(v["compared"])});
     table_close(h);
   }
 }
@@ -338,7 +339,7 @@ void samples_html(Html& h, const Json& a, const std::vector<SampleImages>& image
   for (const Json& f : s["frames"]) {
     h << "<div class=\"sample\"><p><b>" << esc(f["clip"]) << "</b> frame " << num(f["frame"]) << " — "
       << esc(f["what"]);
-    for (const auto& [k, v] : f["labels"].items()) h << "; " << html_escape(k) << ": " << esc(v);
+    for (const auto& [k, v] : f["labels"].items()) h << "; " << xml_escape(k) << ": " << esc(v);
     h << "</p>";
     const auto it = by_id.find(f["id"].get<std::string>());
     if (it != by_id.end()) {
@@ -357,30 +358,6 @@ void samples_html(Html& h, const Json& a, const std::vector<SampleImages>& image
 }
 
 }  // namespace
-
-std::string html_escape(std::string_view s) {
-  std::string o;
-  o.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
 
 std::string base64_encode(std::string_view in) {
   static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -416,7 +393,7 @@ std::string svg_bar_chart(const std::vector<std::string>& labels, const std::vec
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" viewBox=\"0 0 {} {}\" "
       "role=\"img\">"
       "<title>{}</title><text x=\"4\" y=\"18\" class=\"t\">{}</text>",
-      w, h, w, h, html_escape(title), html_escape(title));
+      w, h, w, h, xml_escape(title), xml_escape(title));
   for (std::size_t i = 0; i < labels.size(); ++i) {
     const int y = top + static_cast<int>(i) * row_h;
     const double len = mx > 0 ? values[i] / mx * bar_w : 0;
@@ -424,8 +401,8 @@ std::string svg_bar_chart(const std::vector<std::string>& labels, const std::vec
         "<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>"
         "<rect x=\"{}\" y=\"{}\" width=\"{:.1f}\" height=\"{}\" fill=\"{}\"/>"
         "<text x=\"{:.1f}\" y=\"{}\">{:.0f}{}</text>",
-        label_w - 6, y + 15, html_escape(labels[i]), label_w, y + 3, std::max(len, values[i] > 0 ? 1.0 : 0.0),
-        row_h - 6, kPalette[i % 10], label_w + len + 4, y + 15, values[i], html_escape(suffix));
+        label_w - 6, y + 15, xml_escape(labels[i]), label_w, y + 3, std::max(len, values[i] > 0 ? 1.0 : 0.0),
+        row_h - 6, kPalette[i % 10], label_w + len + 4, y + 15, values[i], xml_escape(suffix));
   }
   s += "</svg>";
   return s;
@@ -443,18 +420,18 @@ std::string svg_confusion(const std::vector<std::string>& classes, const std::ve
       "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" class=\"axis\">{} →</text>"
       "<text x=\"12\" y=\"{}\" class=\"axis\" transform=\"rotate(-90 12 {})\" text-anchor=\"middle\">{} "
       "→</text>",
-      w, h, w, h, html_escape(title), html_escape(title), left + k * cell / 2, 40, html_escape(col_title),
-      top + k * cell / 2, top + k * cell / 2, html_escape(row_title));
+      w, h, w, h, xml_escape(title), xml_escape(title), left + k * cell / 2, 40, xml_escape(col_title),
+      top + k * cell / 2, top + k * cell / 2, xml_escape(row_title));
   for (int c = 0; c < k; ++c) {
     const int x = left + c * cell + cell / 2;
     s += fmt::format("<text x=\"{}\" y=\"{}\" transform=\"rotate(-50 {} {})\">{}</text>", x, top - 6, x,
-                     top - 6, html_escape(classes[static_cast<std::size_t>(c)]));
+                     top - 6, xml_escape(classes[static_cast<std::size_t>(c)]));
   }
   for (int r = 0; r < k; ++r) {
     double row_sum = 0;
     for (double v : m[static_cast<std::size_t>(r)]) row_sum += v;
     s += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>", left - 6,
-                     top + r * cell + cell / 2 + 5, html_escape(classes[static_cast<std::size_t>(r)]));
+                     top + r * cell + cell / 2 + 5, xml_escape(classes[static_cast<std::size_t>(r)]));
     for (int c = 0; c < k; ++c) {
       const double v = m[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
       const double f = row_sum > 0 ? v / row_sum : 0;

@@ -7,9 +7,11 @@
 #include <mutex>
 #include <thread>
 
+#include "dmoe/core/cli.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/json.h"
+#include "dmoe/core/parallel.h"
 #include "dmoe/core/sha256.h"
 #include "dmoe/rules/label_file.h"
 #include "dmoe/rules/rule_types.h"
@@ -255,39 +257,6 @@ const HeadFile* LabelSet::find(std::string_view head, std::string_view clip) con
   return c == h->second.end() ? nullptr : &c->second;
 }
 
-void parallel_for(std::size_t n, int workers, const std::function<void(std::size_t)>& fn) {
-  std::size_t w =
-      workers > 0 ? static_cast<std::size_t>(workers) : std::max(1u, std::thread::hardware_concurrency());
-  w = std::min(w, n);
-  if (w <= 1) {
-    for (std::size_t i = 0; i < n; ++i) fn(i);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::exception_ptr first;
-  std::mutex mu;
-  std::vector<std::thread> threads;
-  threads.reserve(w);
-  for (std::size_t t = 0; t < w; ++t)
-    threads.emplace_back([&] {
-      for (;;) {
-        if (stop.load()) return;
-        const std::size_t i = next.fetch_add(1);
-        if (i >= n) return;
-        try {
-          fn(i);
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(mu);
-          if (!first) first = std::current_exception();
-          stop = true;
-        }
-      }
-    });
-  for (std::thread& t : threads) t.join();
-  if (first) std::rethrow_exception(first);
-}
-
 LabelSet load_label_set(const fs::path& root, const LabelSetOptions& options) {
   std::error_code ec;
   if (!fs::is_directory(root, ec)) throw_no_input(root.string(), "labels folder not found");
@@ -336,7 +305,7 @@ LabelSet load_label_set(const fs::path& root, const LabelSetOptions& options) {
   std::vector<HeadFile> head_files(label_tasks);
   std::vector<ClipProvenance> provs(tasks.size() - label_tasks);
   std::vector<std::string> shas(tasks.size());
-  parallel_for(tasks.size(), options.workers, [&](std::size_t i) {
+  parallel_for(tasks.size(), cli::resolve_workers(options.workers, tasks.size()), [&](std::size_t i) {
     const Task& t = tasks[i];
     if (t.head)
       read_head_file(t.path, *t.head, head_files[i], shas[i]);

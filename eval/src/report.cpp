@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "dmoe/core/error.h"
+#include "dmoe/core/markup.h"
 #include "dmoe/core/py_json.h"
 
 namespace dmoe::eval {
@@ -354,33 +355,6 @@ std::string ability_json(const EvalReport& r) {
   out += "\n}";
   return out;
 }
-
-namespace {
-
-std::string xml_escape(std::string_view s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
-
-}  // namespace
 
 std::string ability_chart_svg(const EvalReport& r) {
   constexpr int kWidth = 760, kLeft = 170, kBarMax = 420, kRowH = 44, kTop = 96;

@@ -29,7 +29,6 @@ std::string svg_confusion(const std::vector<std::string>& classes,
                           const std::vector<std::vector<double>>& matrix, const std::string& title,
                           const std::string& row_title, const std::string& col_title);
 
-std::string html_escape(std::string_view s);
 std::string base64_encode(std::string_view bytes);
 
 }  // namespace dmoe::audit

@@ -92,8 +92,5 @@ struct LabelSetOptions {
 // no *.json; Error(kDataErr, manifest.json, ...) for a manifest that is not JSON.
 LabelSet load_label_set(const std::filesystem::path& root, const LabelSetOptions& options = {});
 
-// Runs fn(i) for i in [0, n) on `workers` threads (0: hardware concurrency);
-// the first exception is rethrown after all threads stopped.
-void parallel_for(std::size_t n, int workers, const std::function<void(std::size_t)>& fn);
 
 }  // namespace dmoe::audit
