@@ -3,7 +3,8 @@
 # (a frame, the route file, the split) with `dmoe inspect`, synthesizes the mini
 # world (`dmoe synth --preset mini`), inspects it, annotates it (`dmoe annotate`:
 # router labels under $OUT/labels) and builds and verifies the training shards
-# (`dmoe dataset build|verify`: $OUT/shards).
+# (`dmoe dataset build|verify`: $OUT/shards) and audits the labels (`dmoe audit`:
+# $OUT/audit/index.html).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -27,5 +28,7 @@ CLIP=$(ls -d "$OUT"/synth/*_Route*_Weather* | head -n 1)
 # Training shards (issue 5): WebDataset tars + manifest + normalization stats, then verified.
 "$DMOE" dataset build "$OUT/synth" --labels "$OUT/labels" --out "$OUT/shards" --no-progress >"$OUT/dataset.json"
 "$DMOE" dataset verify "$OUT/shards" >"$OUT/verify.json"
+# Label audit (issue 7): balance, rules, consistency, agreement with the truth; open audit/index.html.
+"$DMOE" audit "$OUT/labels" --data "$OUT/synth" --truth --out "$OUT/audit" >"$OUT/audit.json"
 echo "run: summaries written to $OUT/ (frame.json, routes.json, split.json, synth*.json, annotate.json," \
-  "dataset.json, verify.json; labels/, shards/)" >&2
+  "dataset.json, verify.json, audit.json; labels/, shards/, audit/index.html)" >&2
