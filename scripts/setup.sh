@@ -19,7 +19,7 @@ PKGS=(
   # 3D export for audits
   libassimp-dev
   # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev python3 python3-numpy
+  libgtest-dev libgmock-dev libbenchmark-dev python3 python3-numpy python3-yaml
 )
 
 missing=()
