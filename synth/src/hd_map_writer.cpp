@@ -111,17 +111,6 @@ std::string pickle_hd_map(const Town& town) {
   std::size_t points = 0;
   for (const Lane& l : town.lanes) points += l.pts.size();
   pw.reserve(points * 3 * 76 + (1 << 20));  // ~76 bytes per pickled point, 3 segments per lane
-  // ndarray.__reduce__: _reconstruct(ndarray, (0,), b'b') then BUILD with the state.
-  pw.global("numpy.core.multiarray", "_reconstruct");
-  pw.begin_tuple();
-  pw.global("numpy", "ndarray");
-  pw.begin_tuple();
-  pw.int_(0);
-  pw.end_tuple();
-  pw.bytes("b");
-  pw.end_tuple();
-  pw.reduce();
-  // state = (1, shape, dtype('O'), is_fortran, [elements])
   std::size_t rows = 0;
   for (const Road& r : town.roads) {
     bool any = false;
@@ -131,32 +120,7 @@ std::string pickle_hd_map(const Town& town) {
     }
     if (any) ++rows;
   }
-  pw.begin_tuple();
-  pw.int_(1);
-  pw.begin_tuple();
-  pw.int_(static_cast<std::int64_t>(rows));
-  pw.int_(2);
-  pw.end_tuple();
-  pw.global("numpy", "dtype");
-  pw.begin_tuple();
-  pw.str("O8");
-  pw.bool_(false);
-  pw.bool_(true);
-  pw.end_tuple();
-  pw.reduce();
-  pw.begin_tuple();
-  pw.int_(3);
-  pw.str("|");
-  pw.none();
-  pw.none();
-  pw.none();
-  pw.int_(-1);
-  pw.int_(-1);
-  pw.int_(63);
-  pw.end_tuple();
-  pw.build();
-  pw.bool_(false);
-  pw.begin_list();
+  pw.begin_object_array(rows, 2);
   for (const Road& r : town.roads) {
     std::vector<const Lane*> lanes;
     for (int id : r.lane_ids) {
@@ -206,9 +170,7 @@ std::string pickle_hd_map(const Town& town) {
     }
     pw.end_dict();
   }
-  pw.end_list();
-  pw.end_tuple();
-  pw.build();
+  pw.end_object_array();
   return pw.finish();
 }
 
@@ -233,12 +195,14 @@ std::string npy_object_array(std::string_view pickle, std::size_t rows, std::siz
 }
 
 std::string zip_single(std::string_view member_name, std::string_view data, int level) {
-  if (data.size() >= 0xffffffffULL) throw Error(ExitCode::kSoftware, std::string(member_name), "", "zip member above 4 GiB");
+  if (data.size() >= 0xffffffffULL)
+    throw Error(ExitCode::kSoftware, std::string(member_name), "", "zip member above 4 GiB");
   struct Del {
     void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
   };
   std::unique_ptr<libdeflate_compressor, Del> comp(libdeflate_alloc_compressor(level));
-  if (!comp) throw Error(ExitCode::kSoftware, std::string(member_name), "", "libdeflate_alloc_compressor failed");
+  if (!comp)
+    throw Error(ExitCode::kSoftware, std::string(member_name), "", "libdeflate_alloc_compressor failed");
   std::string deflated(libdeflate_deflate_compress_bound(comp.get(), data.size()), '\0');
   const std::size_t csize =
       libdeflate_deflate_compress(comp.get(), data.data(), data.size(), deflated.data(), deflated.size());
@@ -275,10 +239,10 @@ std::string zip_single(std::string_view member_name, std::string_view data, int 
   put32(out, static_cast<std::uint32_t>(csize));
   put32(out, static_cast<std::uint32_t>(data.size()));
   put16(out, static_cast<std::uint32_t>(member_name.size()));
-  put16(out, 0);  // extra
-  put16(out, 0);  // comment
-  put16(out, 0);  // disk
-  put16(out, 0);  // internal attributes
+  put16(out, 0);               // extra
+  put16(out, 0);               // comment
+  put16(out, 0);               // disk
+  put16(out, 0);               // internal attributes
   put32(out, 0100644u << 16);  // external: regular file rw-r--r--
   put32(out, 0);               // local header offset
   out.append(member_name);

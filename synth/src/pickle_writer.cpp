@@ -9,10 +9,10 @@ namespace dmoe::synth {
 namespace {
 // Opcodes (CPython Lib/pickle.py).
 constexpr char kMark = '(', kStop = '.', kBinInt = 'J', kBinInt1 = 'K', kBinInt2 = 'M', kNone = 'N',
-               kBinUnicode = 'X', kAppend = 'a', kAppends = 'e', kBuild = 'b', kGlobal = 'c', kEmptyDict = '}',
-               kBinGet = 'h', kLongBinGet = 'j', kEmptyList = ']', kBinPut = 'q', kLongBinPut = 'r',
-               kReduce = 'R', kSetItem = 's', kSetItems = 'u', kTuple = 't', kEmptyTuple = ')', kBinFloat = 'G',
-               kShortBinBytes = 'C', kBinBytes = 'B';
+               kBinUnicode = 'X', kAppend = 'a', kAppends = 'e', kBuild = 'b', kGlobal = 'c',
+               kEmptyDict = '}', kBinGet = 'h', kLongBinGet = 'j', kEmptyList = ']', kBinPut = 'q',
+               kLongBinPut = 'r', kReduce = 'R', kSetItem = 's', kSetItems = 'u', kTuple = 't',
+               kEmptyTuple = ')', kBinFloat = 'G', kShortBinBytes = 'C', kBinBytes = 'B';
 constexpr unsigned char kProto = 0x80, kTuple1 = 0x85, kTuple2 = 0x86, kTuple3 = 0x87, kNewTrue = 0x88,
                         kNewFalse = 0x89, kLong1 = 0x8a;
 constexpr int kBatch = 1000;  // pickle._BATCHSIZE
@@ -74,7 +74,8 @@ void PickleWriter::int_(std::int64_t v) {
     // LONG1: little-endian two's complement, minimal length.
     std::string bytes;
     std::int64_t x = v;
-    for (int i = 0; i < 8; ++i) bytes.push_back(static_cast<char>((static_cast<std::uint64_t>(x) >> (8 * i)) & 0xff));
+    for (int i = 0; i < 8; ++i)
+      bytes.push_back(static_cast<char>((static_cast<std::uint64_t>(x) >> (8 * i)) & 0xff));
     while (bytes.size() > 1) {
       const auto last = static_cast<unsigned char>(bytes.back());
       const auto prev = static_cast<unsigned char>(bytes[bytes.size() - 2]);
@@ -163,10 +164,18 @@ void PickleWriter::end_tuple() {
   const Frame f = stack_.back();
   stack_.pop_back();
   switch (f.total) {
-    case 0: out_.push_back(kEmptyTuple); return;  // not memoised (pickle.save_tuple)
-    case 1: out_.push_back(static_cast<char>(kTuple1)); break;
-    case 2: out_.push_back(static_cast<char>(kTuple2)); break;
-    case 3: out_.push_back(static_cast<char>(kTuple3)); break;
+    case 0:
+      out_.push_back(kEmptyTuple);
+      return;  // not memoised (pickle.save_tuple)
+    case 1:
+      out_.push_back(static_cast<char>(kTuple1));
+      break;
+    case 2:
+      out_.push_back(static_cast<char>(kTuple2));
+      break;
+    case 3:
+      out_.push_back(static_cast<char>(kTuple3));
+      break;
     default:
       out_.insert(out_.begin() + static_cast<std::ptrdiff_t>(f.start), kMark);
       out_.push_back(kTuple);
@@ -189,7 +198,7 @@ void PickleWriter::begin_dict() {
 }
 
 void PickleWriter::flush_batch(Frame& f, bool final) {
-  (void)final;
+  (void) final;
   const int one = f.kind == 'l' ? 1 : 2;
   if (f.items > one)
     out_.push_back(f.kind == 'l' ? kAppends : kSetItems);
@@ -246,6 +255,50 @@ std::string PickleWriter::finish() {
   str_memo_.clear();
   memo_ = 0;
   return r;
+}
+
+void PickleWriter::begin_object_array(std::size_t rows, std::size_t cols) {
+  global("numpy.core.multiarray", "_reconstruct");
+  begin_tuple();
+  global("numpy", "ndarray");
+  begin_tuple();
+  int_(0);
+  end_tuple();
+  bytes("b");
+  end_tuple();
+  reduce();
+  begin_tuple();  // state
+  int_(1);
+  begin_tuple();
+  int_(static_cast<std::int64_t>(rows));
+  int_(static_cast<std::int64_t>(cols));
+  end_tuple();
+  global("numpy", "dtype");
+  begin_tuple();
+  str("O8");
+  bool_(false);
+  bool_(true);
+  end_tuple();
+  reduce();
+  begin_tuple();  // dtype state: (3, '|', None, None, None, -1, -1, 63)
+  int_(3);
+  str("|");
+  none();
+  none();
+  none();
+  int_(-1);
+  int_(-1);
+  int_(63);
+  end_tuple();
+  build();
+  bool_(false);  // is_fortran
+  begin_list();
+}
+
+void PickleWriter::end_object_array() {
+  end_list();
+  end_tuple();
+  build();
 }
 
 }  // namespace dmoe::synth

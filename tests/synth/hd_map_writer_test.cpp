@@ -27,41 +27,7 @@ std::string hex(std::string_view s) {
 TEST(PickleWriter, MatchesCPythonProtocol3ForAnObjectArray) {
   // The same structure as the Python below: a 2x2 object array of (road_id, road_dict).
   PickleWriter pw;
-  pw.global("numpy.core.multiarray", "_reconstruct");
-  pw.begin_tuple();
-  pw.global("numpy", "ndarray");
-  pw.begin_tuple();
-  pw.int_(0);
-  pw.end_tuple();
-  pw.bytes("b");
-  pw.end_tuple();
-  pw.reduce();
-  pw.begin_tuple();
-  pw.int_(1);
-  pw.begin_tuple();
-  pw.int_(2);
-  pw.int_(2);
-  pw.end_tuple();
-  pw.global("numpy", "dtype");
-  pw.begin_tuple();
-  pw.str("O8");
-  pw.bool_(false);
-  pw.bool_(true);
-  pw.end_tuple();
-  pw.reduce();
-  pw.begin_tuple();
-  pw.int_(3);
-  pw.str("|");
-  pw.none();
-  pw.none();
-  pw.none();
-  pw.int_(-1);
-  pw.int_(-1);
-  pw.int_(63);
-  pw.end_tuple();
-  pw.build();
-  pw.bool_(false);
-  pw.begin_list();
+  pw.begin_object_array(2, 2);
   pw.int_(7);
   pw.begin_dict();
   pw.int_(-1);
@@ -118,9 +84,7 @@ TEST(PickleWriter, MatchesCPythonProtocol3ForAnObjectArray) {
   pw.int_(5000000000LL);
   pw.begin_dict();
   pw.end_dict();
-  pw.end_list();
-  pw.end_tuple();
-  pw.build();
+  pw.end_object_array();
   const std::string mine = pw.finish();
 
   const std::string py = R"PY(
@@ -142,8 +106,9 @@ sys.stdout.write(pickle.dumps(arr, protocol=3).hex())
   std::size_t i = 0;
   while (i < got.size() && i < r.out.size() && got[i] == r.out[i]) ++i;
   EXPECT_EQ(got.size(), r.out.size());
-  EXPECT_EQ(i, got.size()) << "first difference at byte " << i / 2 << ": mine ..." << got.substr(i > 40 ? i - 40 : 0, 100)
-                           << " python ..." << r.out.substr(i > 40 ? i - 40 : 0, 100);
+  EXPECT_EQ(i, got.size()) << "first difference at byte " << i / 2 << ": mine ..."
+                           << got.substr(i > 40 ? i - 40 : 0, 100) << " python ..."
+                           << r.out.substr(i > 40 ? i - 40 : 0, 100);
 }
 
 TEST(HdMapWriter, NumpyLoadsATownWithTheBench2DriveStructure) {
@@ -218,8 +183,8 @@ assert c['Right'] == (parking_road, -3), c['Right']   # the parking lane is a ne
 assert -3 not in m[probe_road]
 print('ok')
 )PY";
-  auto r = test::run_python(py, path.string() + " " + std::to_string(roads) + " " + std::to_string(driving) + " " +
-                                    std::to_string(tvs) + " " + std::to_string(probe.key.road) + " " +
+  auto r = test::run_python(py, path.string() + " " + std::to_string(roads) + " " + std::to_string(driving) +
+                                    " " + std::to_string(tvs) + " " + std::to_string(probe.key.road) + " " +
                                     std::to_string(probe.pts.size()) + " " + std::to_string(probe.key.road));
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   EXPECT_EQ(r.out, "ok\n");

@@ -43,6 +43,12 @@ class PickleWriter {
   // REDUCE (callable and args tuple already on the stack), BUILD (state on the stack).
   void reduce();
   void build();
+  // A numpy object ndarray of shape (rows, cols) as ndarray.__reduce__ pickles
+  // it: _reconstruct(ndarray, (0,), b'b'), then the state (1, shape,
+  // dtype('O'), False, [...]) with the list left open for the rows*cols
+  // elements in C order; end_object_array() closes the list, the state and BUILDs.
+  void begin_object_array(std::size_t rows, std::size_t cols);
+  void end_object_array();
   // STOP and return the stream. The writer is empty afterwards.
   std::string finish();
 
@@ -51,10 +57,10 @@ class PickleWriter {
 
  private:
   struct Frame {
-    char kind;              // 't' tuple, 'l' list, 'd' dict
-    std::size_t start;      // tuple: byte offset where its items begin
-    int items = 0;          // items (dict: keys + values) since the last batch
-    int total = 0;          // all items of a tuple
+    char kind;                 // 't' tuple, 'l' list, 'd' dict
+    std::size_t start;         // tuple: byte offset where its items begin
+    int items = 0;             // items (dict: keys + values) since the last batch
+    int total = 0;             // all items of a tuple
     std::size_t mark_pos = 0;  // list/dict: offset of the pending MARK of this batch
   };
   void before_item();
