@@ -13,6 +13,8 @@ find_package(nanoflann REQUIRED)
 
 # libdeflate (Debian 1.14) ships a .pc file but no CMake config.
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+# jemalloc (Debian 5.3): the allocator of the `dmoe` binary, see app/main.cpp.
+pkg_check_modules(JEMALLOC REQUIRED IMPORTED_TARGET jemalloc)
 
 if(DMOE_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -8,7 +8,7 @@ PKGS=(
   # toolchain
   cmake ninja-build g++ pkg-config git ca-certificates
   # core libraries
-  zlib1g-dev libdeflate-dev libzstd-dev libarchive-dev libssl-dev
+  zlib1g-dev libdeflate-dev libzstd-dev libarchive-dev libssl-dev libjemalloc-dev
   nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev libtbb-dev libyaml-cpp-dev
   libeigen3-dev libnanoflann-dev libpugixml-dev
   # images

@@ -25,6 +25,8 @@ dmoe_add_test_dir(synth dmoe_synth dmoe_dataset dmoe_core)
 dmoe_add_test_dir(eval dmoe_eval dmoe_dataset dmoe_core)
 dmoe_add_test_dir(rules dmoe_rules dmoe_dataset dmoe_core)
 dmoe_add_test_dir(annotate dmoe_annotate dmoe_rules dmoe_dataset dmoe_core)
+# The annotate tests also cover its internal work scheduler (annotate/src).
+target_include_directories(dmoe_annotate_tests PRIVATE ${CMAKE_SOURCE_DIR}/annotate/src)
 dmoe_add_test_dir(shards dmoe_shards dmoe_dataset dmoe_core)
 dmoe_add_test_dir(loader dmoe_loader dmoe_shards dmoe_dataset dmoe_core)
 dmoe_add_test_dir(audit dmoe_audit dmoe_annotate dmoe_rules dmoe_dataset dmoe_core assimp::assimp)

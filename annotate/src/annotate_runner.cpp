@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -19,6 +20,7 @@
 #include "dmoe/dataset/clip.h"
 #include "dmoe/dataset/clip_name.h"
 #include "map_cache.h"
+#include "town_scheduler.h"
 
 namespace dmoe::annotate {
 namespace fs = std::filesystem;
@@ -167,35 +169,31 @@ Json run_annotate(const AnnotateOptions& opt) {
   if (!fs::is_directory(opt.out / "provenance", ec))
     throw Error(ExitCode::kCantCreate, opt.out.string(), "", "cannot create the output folders");
 
-  // Work order: by town, then name (maps stay hot); results go back to sorted order.
-  std::vector<std::size_t> order(mine.size());
+  // Work order: by town (maps stay hot, workers load different towns at
+  // once, see TownScheduler); results go back to sorted order.
   std::vector<std::string> towns(mine.size());
-  for (std::size_t i = 0; i < mine.size(); ++i) {
-    order[i] = i;
+  for (std::size_t i = 0; i < mine.size(); ++i)
     if (const auto n =
             dataset::try_parse_clip_name(mine[i].filename().string(), dataset::ParseMode::kTolerant))
       towns[i] = n->town;
-  }
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return towns[a] < towns[b]; });
 
   const int workers = cli::resolve_workers(opt.workers, mine.size());
   Progress progress("annotate", mine.size(), 0, "frames", static_cast<ProgressMode>(opt.progress));
 
   std::vector<ClipOutcome> outcomes(mine.size());
-  std::atomic<std::size_t> next{0};
+  TownScheduler schedule(towns, workers);
   std::atomic<bool> stop{false};
   std::mutex mu;
   std::size_t reused = 0, fresh_frames = 0;
   StageTimes total;
 
-  auto worker = [&] {
+  auto worker = [&](int w) {
     ClipLabeller lab(ctx);
     for (;;) {
       if (stop.load()) return;
-      const std::size_t k = next.fetch_add(1);
-      if (k >= order.size()) return;
-      const std::size_t i = order[k];
+      const std::optional<std::size_t> next = schedule.next(w);
+      if (!next) return;
+      const std::size_t i = *next;
       ClipOutcome o = lab.run(mine[i]);
       std::lock_guard<std::mutex> lock(mu);
       reused += o.reused ? 1 : 0;
@@ -207,8 +205,8 @@ Json run_annotate(const AnnotateOptions& opt) {
     }
   };
   std::vector<std::thread> pool;
-  for (int w = 1; w < workers; ++w) pool.emplace_back(worker);
-  worker();
+  for (int w = 1; w < workers; ++w) pool.emplace_back(worker, w);
+  worker(0);
   for (auto& t : pool) t.join();
   const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
 

@@ -272,7 +272,9 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
     const auto t_write = Clock::now();
     cli::Json sizes = cli::Json::object();
     auto put = [&](const std::string& rel, const std::string& text) {
-      write_file_atomic(ctx_.out / rel, text, ctx_.durability);
+      // A rerun (--force, or a new config that leaves a file's labels as they
+      // were) keeps identical files instead of replacing them.
+      write_file_if_changed(ctx_.out / rel, text, ctx_.durability, scratch_);
       sizes[rel] = text.size();
     };
     {
@@ -377,7 +379,7 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
     buf_ += header.dump();
     buf_.push_back('\n');
     buf_ += body_;
-    write_file_atomic(ctx_.out / provenance_path(out.name), buf_, ctx_.durability);
+    write_file_if_changed(ctx_.out / provenance_path(out.name), buf_, ctx_.durability, scratch_);
     t.write += since(t_write);
     t.cpu = thread_cpu_s() - cpu0;
     out.record = std::move(rec);

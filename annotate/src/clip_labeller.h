@@ -75,7 +75,7 @@ class ClipLabeller {
   std::string file_, text_;
   json::Document doc_;
   dataset::AnnoFrame frame_;
-  std::string buf_, body_;
+  std::string buf_, body_, scratch_;
 };
 
 // Messages with DATA_ROOT stripped from paths (outputs must not depend on where the data is mounted).

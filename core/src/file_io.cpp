@@ -30,8 +30,9 @@ void read_file_into(const std::filesystem::path& path, std::string& out, std::ui
   }
   if (static_cast<std::uint64_t>(st.st_size) > max_bytes) {
     ::close(fd);
-    throw_data_error(name, "", "file is " + std::to_string(st.st_size) + " bytes, above the limit of " +
-                                   std::to_string(max_bytes));
+    throw_data_error(
+        name, "",
+        "file is " + std::to_string(st.st_size) + " bytes, above the limit of " + std::to_string(max_bytes));
   }
   out.resize(static_cast<std::size_t>(st.st_size));
   std::size_t got = 0;
@@ -54,13 +55,40 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view data)
   write_file_atomic(path, data, Durability::kFsync);
 }
 
+bool write_file_if_changed(const std::filesystem::path& path, std::string_view data, Durability durability,
+                           std::string& scratch) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    struct stat st {};
+    bool same =
+        ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && static_cast<std::uint64_t>(st.st_size) == data.size();
+    if (same) {
+      scratch.resize(data.size());
+      std::size_t got = 0;
+      while (got < data.size()) {
+        const ssize_t n = ::read(fd, scratch.data() + got, data.size() - got);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;
+        got += static_cast<std::size_t>(n);
+      }
+      same = got == data.size() && std::string_view(scratch.data(), got) == data;
+    }
+    ::close(fd);
+    if (same) return false;
+  }
+  write_file_atomic(path, data, durability);
+  return true;
+}
+
 void sync_filesystem(const std::filesystem::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw Error(ExitCode::kIoErr, path.string(), "", std::string("cannot open: ") + std::strerror(errno));
+  if (fd < 0)
+    throw Error(ExitCode::kIoErr, path.string(), "", std::string("cannot open: ") + std::strerror(errno));
   const int rc = ::syncfs(fd);
   const int e = errno;
   ::close(fd);
-  if (rc != 0) throw Error(ExitCode::kIoErr, path.string(), "", std::string("syncfs failed: ") + std::strerror(e));
+  if (rc != 0)
+    throw Error(ExitCode::kIoErr, path.string(), "", std::string("syncfs failed: ") + std::strerror(e));
 }
 
 void write_file_atomic(const std::filesystem::path& path, std::string_view data, Durability durability) {
@@ -75,7 +103,8 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view data,
   std::random_device rd;
   std::string tmp = name + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(rd());
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw Error(ExitCode::kCantCreate, name, "", std::string("cannot create: ") + std::strerror(errno));
+  if (fd < 0)
+    throw Error(ExitCode::kCantCreate, name, "", std::string("cannot create: ") + std::strerror(errno));
   std::size_t put = 0;
   while (put < data.size()) {
     ssize_t n = ::write(fd, data.data() + put, data.size() - put);

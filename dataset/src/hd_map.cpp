@@ -403,7 +403,7 @@ HdMap hd_map_from_pickle(PickleDoc& doc, const std::string& source, const MapLoa
 HdMap load_hd_map(const std::filesystem::path& path, const MapLoadOptions& options) {
   ZipArchive zip(path, options.zip);
   NpyHeader header;
-  PickleDoc doc = read_npz_object_member(zip, options.member, options.pickle, &header);
+  PickleDoc doc = read_npz_object_member(zip, options.member, options.pickle, &header, options.in_memory_max);
   const std::string field = printable_name(options.member);
   const bool ok_shape = (header.shape.size() == 2 && header.shape[1] == 2) ||
                         (header.shape.size() == 1 && header.shape[0] == 0);

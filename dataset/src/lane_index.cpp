@@ -192,7 +192,8 @@ struct LaneIndex::Impl {
     if (c.edge + c.nedges == n - 1 && c.sub + 1 >= c.nsub) fn(n - 1);
   }
 
-  void add_chunk(std::uint32_t s, std::uint32_t edge, std::uint32_t nedges, std::uint16_t sub, std::uint16_t nsub) {
+  void add_chunk(std::uint32_t s, std::uint32_t edge, std::uint32_t nedges, std::uint16_t sub,
+                 std::uint16_t nsub) {
     const auto& P = segs[s].seg->points;
     // Geometry of the chunk: its vertices, or a sub-edge's two ends.
     double lo_x = std::numeric_limits<double>::infinity(), lo_y = lo_x, hi_x = -lo_x, hi_y = -lo_x;
@@ -267,7 +268,8 @@ struct LaneIndex::Impl {
     h.y = c.py;
     const std::uint32_t n = static_cast<std::uint32_t>(s.points.size());
     const bool has_next = c.edge + 1 < n;
-    h.z = has_next ? s.points[c.edge].z + c.t * (s.points[c.edge + 1].z - s.points[c.edge].z) : s.points[c.edge].z;
+    h.z = has_next ? s.points[c.edge].z + c.t * (s.points[c.edge + 1].z - s.points[c.edge].z)
+                   : s.points[c.edge].z;
     h.point_index = (has_next && c.t > 0.5) ? c.edge + 1 : c.edge;
     h.is_junction = h.point_index < s.is_junction.size() && s.is_junction[h.point_index] != 0;
     edge_dir(c.seg, c.edge, h.dir_x, h.dir_y, h.heading_deg);
@@ -356,7 +358,8 @@ LaneIndex::LaneIndex(const HdMap& map, const LaneIndexOptions& options)
         }
         if (options.dedupe) {
           bool dup = false;
-          for (std::size_t j = lane_first; j < im.segs.size() && !dup; ++j) dup = segments_identical(*im.segs[j].seg, s);
+          for (std::size_t j = lane_first; j < im.segs.size() && !dup; ++j)
+            dup = segments_identical(*im.segs[j].seg, s);
           if (dup) {
             ++im.skipped;
             continue;
@@ -470,12 +473,15 @@ std::vector<LanePointHit> LaneIndex::points_within(double x, double y, double r)
 std::vector<LaneHit> LaneIndex::lanes_within(double x, double y, double r) const {
   std::vector<LaneHit> out;
   if (!std::isfinite(x) || !std::isfinite(y)) return out;
-  std::unordered_map<std::uint32_t, Cand> best;
+  // The best candidate per segment; a query sees a handful of segments, so a
+  // flat list searched linearly beats a hash map here.
+  std::vector<std::pair<std::uint32_t, Cand>> best;
   const Filter none;
   for (std::uint32_t ci : impl_->chunks_within(x, y, r)) {
     const Chunk& c = impl_->chunks[ci];
-    Cand& b = best[c.seg];
-    impl_->eval_chunk(c, x, y, none, b);
+    auto it = std::find_if(best.begin(), best.end(), [&](const auto& kv) { return kv.first == c.seg; });
+    if (it == best.end()) it = best.insert(best.end(), {c.seg, Cand{}});
+    impl_->eval_chunk(c, x, y, none, it->second);
   }
   std::vector<Cand> cands;
   for (const auto& kv : best)

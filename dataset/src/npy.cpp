@@ -43,7 +43,8 @@ class Literal {
   }
   std::string str() {
     ws();
-    if (i_ >= s_.size() || (s_[i_] != '\'' && s_[i_] != '"')) bad(source_, "expected a quoted string in the header");
+    if (i_ >= s_.size() || (s_[i_] != '\'' && s_[i_] != '"'))
+      bad(source_, "expected a quoted string in the header");
     const char q = s_[i_++];
     std::string out;
     while (i_ < s_.size() && s_[i_] != q) {
@@ -94,7 +95,8 @@ class Literal {
   std::size_t i_ = 0;
 };
 
-NpyHeader parse_dict(std::string_view text, int major, int minor, std::size_t total, std::string_view source) {
+NpyHeader parse_dict(std::string_view text, int major, int minor, std::size_t total,
+                     std::string_view source) {
   NpyHeader h;
   h.major = major;
   h.minor = minor;
@@ -130,7 +132,8 @@ std::size_t prefix_len(int major) { return major == 1 ? kMagicLen + 2 + 2 : kMag
 
 void check_prefix(const unsigned char* p, std::size_t n, std::string_view source, int& major, int& minor,
                   std::size_t& hlen) {
-  if (n < kMagicLen + 2 || std::memcmp(p, kMagic, kMagicLen) != 0) bad(source, "not a .npy payload (bad magic)");
+  if (n < kMagicLen + 2 || std::memcmp(p, kMagic, kMagicLen) != 0)
+    bad(source, "not a .npy payload (bad magic)");
   major = p[6];
   minor = p[7];
   if (major < 1 || major > 3 || minor != 0)
@@ -176,7 +179,8 @@ double half_to_double(std::uint16_t h) {
   const int m = h & 0x3FF;
   const double sign = (h & 0x8000) ? -1.0 : 1.0;
   if (e == 0) return sign * std::ldexp(m, -24);
-  if (e == 31) return m ? std::numeric_limits<double>::quiet_NaN() : sign * std::numeric_limits<double>::infinity();
+  if (e == 31)
+    return m ? std::numeric_limits<double>::quiet_NaN() : sign * std::numeric_limits<double>::infinity();
   return sign * std::ldexp(m + 1024, e - 25);
 }
 
@@ -281,7 +285,8 @@ NpyArray read_npy(ByteSource& in, std::string_view source) {
   if (count > std::numeric_limits<std::uint64_t>::max() / a.itemsize) bad(source, "array too large");
   const std::uint64_t bytes = count * a.itemsize;
   if (in.size_hint() != UINT64_MAX && bytes > in.size_hint())
-    throw Error(ExitCode::kDataErr, std::string(source), "npy data", "payload shorter than the shape requires");
+    throw Error(ExitCode::kDataErr, std::string(source), "npy data",
+                "payload shorter than the shape requires");
   // Grow in chunks so a lying header cannot force a huge allocation up front.
   constexpr std::size_t kChunk = std::size_t{1} << 24;
   std::uint64_t left = bytes;
@@ -299,20 +304,32 @@ NpyArray read_npy(ByteSource& in, std::string_view source) {
 }
 
 PickleDoc read_npz_object_member(const ZipArchive& zip, std::string_view member, const PickleLimits& limits,
-                                 NpyHeader* header_out) {
-  std::unique_ptr<ByteSource> first = zip.open(member);
+                                 NpyHeader* header_out, std::uint64_t in_memory_max) {
   const std::string field = printable_name(member);
-  NpyHeader h;
-  try {
-    h = read_npy_header(*first, zip.path());
-  } catch (const Error& e) {
-    if (e.field() == "npy header") throw Error(e.code(), zip.path(), field + ": npy header", e.message());
-    throw;
+  auto check_header = [&](ByteSource& src) {
+    NpyHeader h;
+    try {
+      h = read_npy_header(src, zip.path());
+    } catch (const Error& e) {
+      if (e.field() == "npy header") throw Error(e.code(), zip.path(), field + ": npy header", e.message());
+      throw;
+    }
+    if (!h.is_object())
+      throw Error(ExitCode::kDataErr, zip.path(), field,
+                  "expected an object array (descr '|O'), got descr '" + h.descr + "'");
+    if (header_out) *header_out = h;
+    return h;
+  };
+  PickleDecoder dec(zip.path(), limits);
+  const ZipEntry* entry = zip.find(member);
+  if (entry && entry->uncompressed_size <= in_memory_max) {
+    const BigBuffer bytes = zip.read_whole(member);  // size and CRC-32 verified
+    MemorySource src(bytes.view());
+    const NpyHeader h = check_header(src);
+    return dec.decode(bytes.view().substr(static_cast<std::size_t>(h.header_bytes)));
   }
-  if (!h.is_object())
-    throw Error(ExitCode::kDataErr, zip.path(), field,
-                "expected an object array (descr '|O'), got descr '" + h.descr + "'");
-  if (header_out) *header_out = h;
+  std::unique_ptr<ByteSource> first = zip.open(member);
+  const NpyHeader h = check_header(*first);
   auto open = [&]() -> std::unique_ptr<ByteSource> {
     if (first) return std::move(first);  // the header is already consumed
     std::unique_ptr<ByteSource> s = zip.open(member);
@@ -320,7 +337,6 @@ PickleDoc read_npz_object_member(const ZipArchive& zip, std::string_view member,
     read_exact(*s, skip.data(), skip.size(), zip.path(), "npy header");
     return s;
   };
-  PickleDecoder dec(zip.path(), limits);
   return dec.decode(open);
 }
 

@@ -1,6 +1,7 @@
 #include "dmoe/dataset/zip_archive.h"
 
 #include <fcntl.h>
+#include <libdeflate.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -30,6 +31,15 @@ constexpr std::size_t kZip64LocatorSize = 20;
 constexpr std::size_t kMaxComment = 0xFFFF;
 constexpr std::uint16_t kZip64ExtraId = 0x0001;
 constexpr std::size_t kInChunk = 256 * 1024;
+
+struct DecompressorFree {
+  void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+};
+libdeflate_decompressor* zip_decompressor() {
+  thread_local std::unique_ptr<libdeflate_decompressor, DecompressorFree> d(libdeflate_alloc_decompressor());
+  if (!d) throw Error(ExitCode::kSoftware, "", "", "libdeflate_alloc_decompressor failed");
+  return d.get();
+}
 
 std::uint16_t le16(const unsigned char* p) { return static_cast<std::uint16_t>(p[0] | (p[1] << 8)); }
 std::uint32_t le32(const unsigned char* p) {
@@ -90,8 +100,7 @@ void ZipArchive::fail(const std::string& field, const std::string& message) cons
   throw Error(ExitCode::kDataErr, path_, field, message);
 }
 
-void ZipArchive::pread_exact(std::uint64_t offset, void* dst, std::size_t n,
-                             const std::string& field) const {
+void ZipArchive::pread_exact(std::uint64_t offset, void* dst, std::size_t n, const std::string& field) const {
   if (offset > file_size_ || n > file_size_ - offset) fail(field, "data runs past the end of the file");
   auto* p = static_cast<char*>(dst);
   while (n > 0) {
@@ -109,7 +118,8 @@ void ZipArchive::pread_exact(std::uint64_t offset, void* dst, std::size_t n,
 
 void ZipArchive::parse(const ZipLimits& limits) {
   const std::string zf = "zip";
-  if (file_size_ < kEocdSize) fail(zf, "not a zip archive (file too small for an end-of-central-directory record)");
+  if (file_size_ < kEocdSize)
+    fail(zf, "not a zip archive (file too small for an end-of-central-directory record)");
 
   // End of central directory: the last signature in the final 64 KiB + 22 bytes
   // whose comment fits inside the file.
@@ -120,8 +130,7 @@ void ZipArchive::parse(const ZipLimits& limits) {
   std::int64_t eocd_rel = -1;
   for (std::int64_t i = static_cast<std::int64_t>(tail_len - kEocdSize); i >= 0; --i) {
     const unsigned char* p = tail.data() + i;
-    if (le32(p) == kEocdSig &&
-        static_cast<std::uint64_t>(i) + kEocdSize + le16(p + 20) <= tail_len) {
+    if (le32(p) == kEocdSig && static_cast<std::uint64_t>(i) + kEocdSize + le16(p + 20) <= tail_len) {
       eocd_rel = i;
       break;
     }
@@ -218,7 +227,8 @@ void ZipArchive::parse(const ZipLimits& limits) {
     if (entries_.size() >= limits.max_entries) fail(zf, "too many entries");
     if (ent.flags & 0x1) fail(field, "encrypted members are not supported");
     if (ent.method != 0 && ent.method != 8)
-      fail(field, "unsupported compression method " + std::to_string(ent.method) + " (only stored and deflate)");
+      fail(field,
+           "unsupported compression method " + std::to_string(ent.method) + " (only stored and deflate)");
     if (ent.method == 0 && ent.compressed_size != ent.uncompressed_size)
       fail(field, "stored member with different compressed and uncompressed sizes");
     if (ent.uncompressed_size > limits.max_member_size)
@@ -235,7 +245,8 @@ void ZipArchive::parse(const ZipLimits& limits) {
     if (total_declared > limits.max_total_size)
       fail(field, "archive declares more than " + std::to_string(limits.max_total_size) +
                       " uncompressed bytes in total");
-    if (ent.local_header_offset > cd_offset) fail(field, "local header offset points past the central directory");
+    if (ent.local_header_offset > cd_offset)
+      fail(field, "local header offset points past the central directory");
     ent.local_header_offset += base;
     if (!by_name_.emplace(ent.name, entries_.size()).second) fail(field, "duplicate member name");
     entries_.push_back(std::move(ent));
@@ -250,8 +261,9 @@ void ZipArchive::parse(const ZipLimits& limits) {
   std::vector<const ZipEntry*> by_offset;
   by_offset.reserve(entries_.size());
   for (const auto& en : entries_) by_offset.push_back(&en);
-  std::sort(by_offset.begin(), by_offset.end(),
-            [](const ZipEntry* a, const ZipEntry* b) { return a->local_header_offset < b->local_header_offset; });
+  std::sort(by_offset.begin(), by_offset.end(), [](const ZipEntry* a, const ZipEntry* b) {
+    return a->local_header_offset < b->local_header_offset;
+  });
   for (std::size_t i = 0; i < by_offset.size(); ++i) {
     const ZipEntry& en = *by_offset[i];
     const std::uint64_t next = i + 1 < by_offset.size() ? by_offset[i + 1]->local_header_offset : cd_start_;
@@ -286,25 +298,59 @@ std::unique_ptr<ZipMemberReader> ZipArchive::open(std::string_view name) const {
   return std::unique_ptr<ZipMemberReader>(new ZipMemberReader(*this, *e, data));
 }
 
-std::string ZipArchive::read(std::string_view name) const {
+BigBuffer ZipArchive::read_whole(std::string_view name) const {
   auto r = open(name);
-  const std::uint64_t declared = r->entry().uncompressed_size;
-  // Grow as data actually arrives: a lying size never allocates up front.
-  std::string out;
+  const ZipEntry& e = r->entry();
+  const std::uint64_t declared = e.uncompressed_size;
+  const std::string field = printable_name(e.name);
+  // The declared size is bounded before anything is allocated: by
+  // max_member_size (checked when the directory was parsed), by the file size
+  // for stored members and by max_ratio x the compressed size for deflated ones.
+  if (declared > limits_.ratio_min_size &&
+      static_cast<double>(declared) >
+          limits_.max_ratio * static_cast<double>(std::max<std::uint64_t>(e.compressed_size, 1)))
+    fail(field,
+         "compression ratio exceeds the limit of " + std::to_string(limits_.max_ratio) + " (zip bomb?)");
+  if (declared >= std::numeric_limits<std::size_t>::max() / 2)
+    fail(field, "member too large for this machine");
+  // One spare byte: a stream that inflates beyond its declared size is caught
+  // instead of silently filling the buffer exactly.
+  BigBuffer out(static_cast<std::size_t>(declared) + 1);
+  if (e.method == 8) {
+    // One call of libdeflate (about twice zlib's streaming speed).
+    const std::uint64_t total = inflated_total_.fetch_add(declared) + declared;
+    if (total > limits_.max_total_size)
+      fail(field,
+           "archive inflates beyond the total limit of " + std::to_string(limits_.max_total_size) + " bytes");
+    BigBuffer in(static_cast<std::size_t>(e.compressed_size));
+    pread_exact(r->next_in_offset_, in.data(), in.size(), field);
+    std::size_t got = 0;
+    const libdeflate_result res = libdeflate_deflate_decompress_ex(zip_decompressor(), in.data(), in.size(),
+                                                                   out.data(), out.size(), nullptr, &got);
+    if (res == LIBDEFLATE_BAD_DATA) fail(field, "corrupt deflate data");
+    if (res == LIBDEFLATE_INSUFFICIENT_SPACE || got > declared)
+      fail(field, "inflates beyond its declared size of " + std::to_string(declared) + " bytes (zip bomb?)");
+    if (res != LIBDEFLATE_SUCCESS) fail(field, "truncated deflate stream");
+    if (got != declared)
+      fail(field, "truncated: inflated to " + std::to_string(got) + " bytes, the header declares " +
+                      std::to_string(declared));
+    out.truncate(got);
+    if (libdeflate_crc32(0, out.data(), out.size()) != e.crc32)
+      fail(field, "CRC-32 mismatch (data is corrupt)");
+    return out;
+  }
+  // Stored: the member reader checks size and CRC-32 as it goes.
   std::size_t got = 0;
   for (;;) {
-    if (got == out.size()) {
-      const std::uint64_t want =
-          std::min<std::uint64_t>(declared + 1, std::max<std::uint64_t>(2 * out.size(), std::uint64_t{1} << 20));
-      out.resize(static_cast<std::size_t>(std::max<std::uint64_t>(want, got + 1)));
-    }
     const std::size_t k = r->read(out.data() + got, out.size() - got);
     if (k == 0) break;
     got += k;
   }
-  out.resize(got);
+  out.truncate(got);
   return out;
 }
+
+std::string ZipArchive::read(std::string_view name) const { return std::string(read_whole(name).view()); }
 
 // ---------------------------------------------------------------- member reader
 
@@ -323,7 +369,8 @@ ZipMemberReader::ZipMemberReader(const ZipArchive& zip, const ZipEntry& entry, s
     z_ = std::make_unique<Inflater>();
     if (inflateInit2(&z_->s, -MAX_WBITS) != Z_OK) fail("zlib inflateInit2 failed");
     z_->init = true;
-    inbuf_.resize(static_cast<std::size_t>(std::min<std::uint64_t>(kInChunk, std::max<std::uint64_t>(in_left_, 1))));
+    inbuf_.resize(
+        static_cast<std::size_t>(std::min<std::uint64_t>(kInChunk, std::max<std::uint64_t>(in_left_, 1))));
   }
 }
 
@@ -365,8 +412,8 @@ std::size_t ZipMemberReader::read(char* dst, std::size_t n) {
   } else {
     // At most one byte beyond the declared size may appear before we fail.
     const std::uint64_t room = declared - produced_ + 1;
-    const std::size_t want = static_cast<std::size_t>(
-        std::min<std::uint64_t>({n, room, std::numeric_limits<uInt>::max()}));
+    const std::size_t want =
+        static_cast<std::size_t>(std::min<std::uint64_t>({n, room, std::numeric_limits<uInt>::max()}));
     z_stream& s = z_->s;
     s.next_out = reinterpret_cast<Bytef*>(dst);
     s.avail_out = static_cast<uInt>(want);
@@ -390,7 +437,8 @@ std::size_t ZipMemberReader::read(char* dst, std::size_t n) {
     fail("inflates beyond its declared size of " + std::to_string(declared) + " bytes (zip bomb?)");
   const ZipLimits& lim = zip_->limits_;
   if (produced_ > lim.ratio_min_size &&
-      static_cast<double>(produced_) > lim.max_ratio * static_cast<double>(std::max<std::uint64_t>(consumed_, 1)))
+      static_cast<double>(produced_) >
+          lim.max_ratio * static_cast<double>(std::max<std::uint64_t>(consumed_, 1)))
     fail("compression ratio exceeds the limit of " + std::to_string(lim.max_ratio) + " (zip bomb?)");
   const std::uint64_t total = zip_->inflated_total_.fetch_add(got) + got;
   if (total > lim.max_total_size)

@@ -158,21 +158,28 @@ std::optional<LaneProjection> MapContext::project_along(const LaneSegment* seg, 
                                                         double qy, double max_behind,
                                                         double max_ahead) const {
   if (!seg || seg->points.size() < 2) return std::nullopt;
-  std::optional<LaneProjection> best;
-  auto try_edge = [&](const MapPoint& a, const MapPoint& b, double along_a, double sign) {
+  // The closest edge so far; lateral offset and heading are computed once, for
+  // it, at the end. An edge whose start lies farther from the query than the
+  // best distance plus the edge's length cannot be closer (triangle
+  // inequality), so it is skipped without projecting.
+  struct Best {
+    const MapPoint* a = nullptr;
+    const MapPoint* b = nullptr;
+    double d = std::numeric_limits<double>::infinity();
+    double t = 0, t_raw = 0, along_a = 0;
+  } best;
+  auto try_edge = [&](const MapPoint& a, const MapPoint& b, double len, double along_a) {
+    const double ax = qx - a.x, ay = qy - a.y;
+    const double reach = best.d + len;
+    if (ax * ax + ay * ay > reach * reach) return;
     const double dx = b.x - a.x, dy = b.y - a.y;
     const double l2 = dx * dx + dy * dy;
     if (l2 <= 0) return;
-    const double t_raw = ((qx - a.x) * dx + (qy - a.y) * dy) / l2;
+    const double t_raw = (ax * dx + ay * dy) / l2;
     const double t = std::clamp(t_raw, 0.0, 1.0);
-    const double px = a.x + t * dx, py = a.y + t * dy;
-    const double ex = qx - px, ey = qy - py;
+    const double ex = qx - (a.x + t * dx), ey = qy - (a.y + t * dy);
     const double d = std::sqrt(ex * ex + ey * ey);
-    if (!best || d < best->distance) {
-      const double len = std::sqrt(l2);
-      best = LaneProjection{d, (dx * ey - dy * ex) / len, along_a + sign * t * len,
-                            std::fabs(t_raw - t) * len, std::atan2(dy, dx) * 180.0 / 3.14159265358979323846};
-    }
+    if (d < best.d) best = {&a, &b, d, t, t_raw, along_a};
   };
   const std::size_t start = std::min<std::size_t>(edge, seg->points.size() - 1);
   // Ahead.
@@ -183,8 +190,9 @@ std::optional<LaneProjection> MapContext::project_along(const LaneSegment* seg, 
     int hops = 0;
     while (s && along <= max_ahead) {
       for (; i + 1 < s->points.size() && along <= max_ahead; ++i) {
-        try_edge(s->points[i], s->points[i + 1], along, 1.0);
-        along += dist(s->points[i], s->points[i + 1]);
+        const double len = dist(s->points[i], s->points[i + 1]);
+        try_edge(s->points[i], s->points[i + 1], len, along);
+        along += len;
       }
       if (along > max_ahead) break;
       const auto& nx = successors(s);
@@ -202,7 +210,7 @@ std::optional<LaneProjection> MapContext::project_along(const LaneSegment* seg, 
     while (s && along <= max_behind) {
       for (; i >= 1 && along <= max_behind; --i) {
         const double len = dist(s->points[i - 1], s->points[i]);
-        try_edge(s->points[i - 1], s->points[i], -(along + len), 1.0);
+        try_edge(s->points[i - 1], s->points[i], len, -(along + len));
         along += len;
       }
       if (along > max_behind) break;
@@ -212,7 +220,15 @@ std::optional<LaneProjection> MapContext::project_along(const LaneSegment* seg, 
       i = s->points.empty() ? 0 : s->points.size() - 1;
     }
   }
-  return best;
+  if (!best.a) return std::nullopt;
+  const MapPoint& a = *best.a;
+  const MapPoint& b = *best.b;
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double len = std::sqrt(dx * dx + dy * dy);
+  const double ex = qx - (a.x + best.t * dx), ey = qy - (a.y + best.t * dy);
+  return LaneProjection{best.d, (dx * ey - dy * ex) / len, best.along_a + best.t * len,
+                        std::fabs(best.t_raw - best.t) * len,
+                        std::atan2(dy, dx) * 180.0 / 3.14159265358979323846};
 }
 
 }  // namespace dmoe::rules

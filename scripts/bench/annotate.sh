@@ -94,17 +94,22 @@ find "$DATA" -type f -exec cat {} + >/dev/null
 NFR=$(find "$DATA" -path '*/anno/*.json.gz' | wc -l)
 echo "frames: $NFR in $(find "$DATA" -name anno -type d | wc -l) clips; host: $(nproc) CPUs, load $(cut -d' ' -f1-3 /proc/loadavg)"
 
-$PIN2 "$DMOE" annotate "$DATA" --out "$TMP/labels" --workers 2 --no-progress --force --profile "$TMP/prof.json" >/dev/null
-$PIN2 "$DMOE" annotate "$DATA" --out "$TMP/labels" --workers 2 --no-progress --force --profile "$TMP/prof2.json" >/dev/null
+# Two labelling runs into fresh output folders (the targets apply to these),
+# then a --force rerun over the second one's outputs (identical files are kept,
+# so its write stage is cheaper; reported, not judged).
+$PIN2 "$DMOE" annotate "$DATA" --out "$TMP/labels" --workers 2 --no-progress --profile "$TMP/prof.json" >/dev/null
+$PIN2 "$DMOE" annotate "$DATA" --out "$TMP/labels2" --workers 2 --no-progress --profile "$TMP/prof2.json" >/dev/null
+$PIN2 "$DMOE" annotate "$DATA" --out "$TMP/labels2" --workers 2 --no-progress --force --profile "$TMP/prof3.json" >/dev/null
 $PIN1 "$PY" scripts/bench/annotate_py.py "$DATA" "$TMP/py" >"$TMP/py.json"
 ONE=$(find "$DATA" -path '*/anno/*.json.gz' -print -quit)
 DMOE_BENCH_ANNO_GZ="$ONE" $PIN1 "$BUILD_DIR/bench/anno_ingest_bench" --benchmark_filter='BM_AnnoReaderRead$' \
   --benchmark_min_time=0.5 --benchmark_repetitions=3 --benchmark_format=json >"$TMP/ingest.json" 2>/dev/null
 
-"$PY" - "$TMP/prof.json" "$TMP/prof2.json" "$TMP/py.json" "$TMP/ingest.json" <<'PYEOF'
+"$PY" - "$TMP/prof.json" "$TMP/prof2.json" "$TMP/py.json" "$TMP/ingest.json" "$TMP/prof3.json" <<'PYEOF'
 import json, sys
 profs = [json.load(open(p)) for p in sys.argv[1:3]]
-prof = max(profs, key=lambda p: p["frames_per_s"])  # the better of two runs (shared host)
+prof = max(profs, key=lambda p: p["frames_per_s"])  # the better of two fresh runs (shared host)
+rerun = json.load(open(sys.argv[5]))
 py = json.load(open(sys.argv[3]))
 ing = [b["real_time"] for b in json.load(open(sys.argv[4]))["benchmarks"] if b.get("run_type") == "iteration"]
 ing_us = sorted(ing)[len(ing) // 2] / 1000.0
@@ -129,6 +134,9 @@ stage_s = sum(prof["split_s"].values())
 steady = prof["frames"] / max(1e-9, stage_s / prof["workers"])
 print(f"steady state (per-frame stages only, {stage_s:.2f} thread-s over {prof['workers']} workers): "
       f"{steady:,.0f} frames/s")
+fresh = ", ".join(f"{p['frames_per_s']:,.0f}" for p in profs)
+print(f"fresh runs: {fresh} frames/s; --force rerun: "
+      f"{rerun['frames_per_s']:,.0f} frames/s (write {rerun['split_s']['write_s']:.3f} s, files unchanged are kept)")
 r_py = fps / py["frames_per_s"]
 r_extra = extra / ingest if ingest > 0 else 0
 ok = [fps >= 5000, r_py >= 5, r_extra <= 0.30]

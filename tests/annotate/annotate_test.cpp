@@ -186,7 +186,12 @@ TEST_F(AnnotateTest, StrictStopsWithExit65) {
     FAIL();
   } catch (const dmoe::Error& e) {
     EXPECT_EQ(e.code(), dmoe::ExitCode::kDataErr);
-    EXPECT_NE(std::string(e.what()).find("Route102"), std::string::npos) << e.what();
+    // The data root holds two bad clips (a corrupt frame in Route102, an unknown
+    // scenario); --strict stops at whichever a worker meets first.
+    const std::string what = e.what();
+    EXPECT_TRUE(what.find("Route102") != std::string::npos || what.find("NotAScenario") != std::string::npos)
+        << what;
+    EXPECT_NE(what.find("clip not labelled (--strict)"), std::string::npos) << what;
   }
   const auto r = dmoe::test::run_dmoe("annotate " + data().string() + " --out " + out("strict_cli").string() +
                                       " --strict --no-progress");

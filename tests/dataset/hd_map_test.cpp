@@ -29,8 +29,8 @@ void spit(const fs::path& p, const std::string& s) {
 
 // Runs map-writing python (with the helpers of hd_map_support.h) with argv[1] = dir.
 void write_maps(const test::TempDir& dir, const std::string& body) {
-  const auto r = test::run_python(std::string(testmaps::kMapLib) + "\nout = sys.argv[1]\n" + body,
-                                  dir.path().string());
+  const auto r =
+      test::run_python(std::string(testmaps::kMapLib) + "\nout = sys.argv[1]\n" + body, dir.path().string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
 }
 
@@ -120,13 +120,39 @@ TEST(HdMap, LoadsTheTypedStructure) {
   EXPECT_EQ(j["trigger_volumes"]["total"], 2);
   const std::size_t junction = 20 + 401 + arc_pts;  // x > 99 on road 1, all of roads 2 and 5
   EXPECT_EQ(j["junction_points"], junction);
-  EXPECT_DOUBLE_EQ(j["junction_share"].get<double>(),
-                   static_cast<double>(junction) / static_cast<double>(j["center_points"].get<std::size_t>()));
+  EXPECT_DOUBLE_EQ(
+      j["junction_share"].get<double>(),
+      static_cast<double>(junction) / static_cast<double>(j["center_points"].get<std::size_t>()));
   EXPECT_DOUBLE_EQ(j["bbox"]["min"][0].get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(j["bbox"]["max"][0].get<double>(), 120.0);
   EXPECT_DOUBLE_EQ(j["bbox"]["min"][1].get<double>(), -1.75);
   EXPECT_NEAR(j["bbox"]["max"][1].get<double>(), 11.75, 1e-9);
   EXPECT_EQ(j["duplicate_segments_removed"], 0);
+}
+
+TEST(HdMap, InMemoryAndStreamingDecodesGiveTheSameMap) {
+  // Pickles up to MapLoadOptions::in_memory_max are inflated once (libdeflate)
+  // and decoded in memory; larger ones are streamed twice. Force each path.
+  test::TempDir dir;
+  write_maps(dir, "save(os.path.join(out, 'Town99_HD_map.npz'), town())\n");
+  MapLoadOptions streamed;
+  streamed.in_memory_max = 0;
+  const HdMap a = load_hd_map(dir / "Town99_HD_map.npz");
+  const HdMap b = load_hd_map(dir / "Town99_HD_map.npz", streamed);
+  ASSERT_EQ(a.roads.size(), b.roads.size());
+  std::size_t segments = 0;
+  for (std::size_t r = 0; r < a.roads.size(); ++r) {
+    EXPECT_EQ(a.roads[r].id, b.roads[r].id);
+    ASSERT_EQ(a.roads[r].lanes.size(), b.roads[r].lanes.size());
+    EXPECT_EQ(a.roads[r].trigger_volumes.size(), b.roads[r].trigger_volumes.size());
+    for (std::size_t l = 0; l < a.roads[r].lanes.size(); ++l) {
+      const auto& sa = a.roads[r].lanes[l].segments;
+      const auto& sb = b.roads[r].lanes[l].segments;
+      ASSERT_EQ(sa.size(), sb.size());
+      for (std::size_t k = 0; k < sa.size(); ++k, ++segments) EXPECT_TRUE(segments_identical(sa[k], sb[k]));
+    }
+  }
+  EXPECT_GT(segments, 3u);
 }
 
 TEST(HdMap, DuplicatedLaneListsAreDeduped) {
@@ -217,17 +243,21 @@ np.savez_compressed(os.path.join(out, 'numeric.npz'), arr=np.zeros((2, 2)))
 np.savez_compressed(os.path.join(out, 'other_member.npz'), x=np.array(list({1: {}}.items()), dtype=object))
 )PY");
   const ExitCode D = ExitCode::kDataErr;
-  expect_load_error(dir / "point_list.npz", D, "road 67 lane -2 segment 0: Points[5]", "expected tuple, got list");
+  expect_load_error(dir / "point_list.npz", D, "road 67 lane -2 segment 0: Points[5]",
+                    "expected tuple, got list");
   expect_load_error(dir / "no_flag.npz", D, "road 1 lane -1 segment 0: Points[0]",
                     "expected ((x, y, z), (roll, pitch, yaw), is_junction)");
   expect_load_error(dir / "type_int.npz", D, "road 1 lane -1 segment 0: Type", "expected str, got int");
   expect_load_error(dir / "no_points.npz", D, "road 1 lane -1 segment 0", "missing key 'Points'");
-  expect_load_error(dir / "left_half.npz", D, "road 1 lane -1 segment 0: Left[1]", "expected int lane id, got NoneType");
+  expect_load_error(dir / "left_half.npz", D, "road 1 lane -1 segment 0: Left[1]",
+                    "expected int lane id, got NoneType");
   expect_load_error(dir / "lane_dict.npz", D, "road 1 lane -1", "expected list, got dict");
   expect_load_error(dir / "road_list.npz", D, "road 1", "expected dict, got list");
   expect_load_error(dir / "xyz2.npz", D, "road 1 lane -1 segment 0: Points[3][0]", "expected 3 numbers");
-  expect_load_error(dir / "flag_int.npz", D, "road 1 lane -1 segment 0: Points[0][2]", "expected bool is_junction");
-  expect_load_error(dir / "topo.npz", D, "road 1 lane -1 segment 0: Topology[0][1]", "expected int lane id, got str");
+  expect_load_error(dir / "flag_int.npz", D, "road 1 lane -1 segment 0: Points[0][2]",
+                    "expected bool is_junction");
+  expect_load_error(dir / "topo.npz", D, "road 1 lane -1 segment 0: Topology[0][1]",
+                    "expected int lane id, got str");
   expect_load_error(dir / "trigger.npz", D, "road 1 Trigger_Volumes[0]: Points[1]", "expected 3 numbers");
   expect_load_error(dir / "lane_key.npz", D, "road 1", "got a float");
   expect_load_error(dir / "road_str.npz", D, "arr[0][0]", "expected int road id, got str");

@@ -26,6 +26,13 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view data)
 // (dmoe annotate writes ~7 files per clip; an fsync costs milliseconds).
 enum class Durability { kFsync, kDeferred };
 void write_file_atomic(const std::filesystem::path& path, std::string_view data, Durability durability);
+// Like write_file_atomic, but leaves the file alone when it already holds
+// exactly `data` (compared byte for byte; `scratch` is reused for the read).
+// Returns whether it wrote. For reruns of deterministic batch jobs: replacing a
+// file by rename makes ext4 (auto_da_alloc) flush the new data at once, which
+// tripled the write stage of a `dmoe annotate --force` rerun.
+bool write_file_if_changed(const std::filesystem::path& path, std::string_view data, Durability durability,
+                           std::string& scratch);
 // syncfs(2) of the file system holding `path` (a file or folder). Throws Error(kIoErr).
 void sync_filesystem(const std::filesystem::path& path);
 

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dmoe/core/cli.h"
+#include "dmoe/dataset/npy.h"
 #include "dmoe/dataset/pickle.h"
 #include "dmoe/dataset/zip_archive.h"
 
@@ -115,6 +116,9 @@ struct MapLoadOptions {
   // False keeps lane-marking segments but not their points (less memory when
   // only centre lines are needed).
   bool marking_points = true;
+  // A pickle of at most this many bytes is inflated once into memory and
+  // decoded there (fast); a larger one is streamed twice (little memory).
+  std::uint64_t in_memory_max = kNpzInMemoryMax;
 };
 
 // Loads and validates a map. Errors: missing file -> Error(kNoInput, 66); not a

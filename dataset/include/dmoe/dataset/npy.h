@@ -54,9 +54,13 @@ NpyArray read_npy(std::string_view npy_bytes, std::string_view source);
 NpyArray read_npy(ByteSource& in, std::string_view source);
 
 // An object-array member of an .npz: header checked, payload decoded by the
-// safe pickle decoder in two streaming passes (memo pre-scan, then decode), so
-// the member is never held in memory whole. `source` names the file in errors.
+// safe pickle decoder. A member of at most `in_memory_max` uncompressed bytes
+// is inflated once into memory (libdeflate, one call) and decoded there; a
+// larger one in two streaming passes (memo pre-scan, then decode), so it is
+// never held in memory whole. `source` names the file in errors.
+inline constexpr std::uint64_t kNpzInMemoryMax = std::uint64_t{1} << 30;
 PickleDoc read_npz_object_member(const ZipArchive& zip, std::string_view member,
-                                 const PickleLimits& limits, NpyHeader* header_out = nullptr);
+                                 const PickleLimits& limits, NpyHeader* header_out = nullptr,
+                                 std::uint64_t in_memory_max = kNpzInMemoryMax);
 
 }  // namespace dmoe::dataset

@@ -1,7 +1,7 @@
 // A read-only, bounded zip reader (PKWARE APPNOTE 6.3: end-of-central-directory
 // record, ZIP64 locator/record, central directory, local headers, ZIP64 extra
-// field 0x0001). Methods: 0 (stored) and 8 (raw deflate, inflated with zlib's
-// streaming API). numpy's savez/savez_compressed write with force_zip64=True,
+// field 0x0001). Methods: 0 (stored) and 8 (raw deflate: zlib's streaming API
+// for open(), libdeflate's whole-buffer API for read_whole()). numpy's savez/savez_compressed write with force_zip64=True,
 // so local headers carry a ZIP64 extra field (bench2drive-format.md §4).
 //
 // Nothing read from the file is trusted: every offset and length is
@@ -20,6 +20,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "dmoe/core/big_buffer.h"
 #include "dmoe/dataset/byte_source.h"
 
 namespace dmoe::dataset {
@@ -101,8 +102,10 @@ class ZipArchive {
 
   // A streaming reader for a member (Error(kDataErr, path, name) when absent).
   std::unique_ptr<ZipMemberReader> open(std::string_view name) const;
-  // The whole member in memory.
-  std::string read(std::string_view name) const;
+  // The whole member in memory, size and CRC-32 verified; deflated members are
+  // inflated in one call of libdeflate into a huge-page buffer (see BigBuffer).
+  BigBuffer read_whole(std::string_view name) const;
+  std::string read(std::string_view name) const;  // the same, copied into a string
 
   // Uncompressed bytes produced so far by all readers (the total limit applies to it).
   std::uint64_t inflated_total() const { return inflated_total_.load(); }
