@@ -3,7 +3,9 @@ file(GLOB DMOE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_ben
 foreach(src ${DMOE_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE dmoe_dataset dmoe_core benchmark::benchmark PkgConfig::LIBDEFLATE ZLIB::ZLIB)
+  # dmoe_allocator: the benchmarks run with the dmoe binary's allocator (app/allocator.cpp).
+  target_link_libraries(${name} PRIVATE dmoe_allocator dmoe_dataset dmoe_core benchmark::benchmark PkgConfig::LIBDEFLATE
+                                        ZLIB::ZLIB)
   target_compile_definitions(${name} PRIVATE DMOE_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
 endforeach()
 # The camera renderer benchmark needs the synth library.

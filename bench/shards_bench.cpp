@@ -33,7 +33,9 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 double loader_rate(const fs::path& dir, dmoe::shards::Decoder decoder, int workers, std::size_t& samples) {
   dmoe::shards::LoaderOptions o = dmoe::shards::Loader::for_split(dir, "train");
@@ -65,13 +67,19 @@ int main(int argc, char** argv) {
       --i;
       continue;
     }
-    if (a == "--clips") clips = std::atoi(argv[i + 1]);
-    else if (a == "--frames") frames = std::atoi(argv[i + 1]);
-    else if (a == "--threads") threads = std::atoi(argv[i + 1]);
-    else if (a == "--dir") dir = argv[i + 1];
-    else if (a == "--shard-size") shard_mb = std::atof(argv[i + 1]);
+    if (a == "--clips")
+      clips = std::atoi(argv[i + 1]);
+    else if (a == "--frames")
+      frames = std::atoi(argv[i + 1]);
+    else if (a == "--threads")
+      threads = std::atoi(argv[i + 1]);
+    else if (a == "--dir")
+      dir = argv[i + 1];
+    else if (a == "--shard-size")
+      shard_mb = std::atof(argv[i + 1]);
   }
   spdlog::set_default_logger(spdlog::stderr_color_mt("shards_bench"));  // stdout carries the JSON
+  if (const char* lv = std::getenv("DMOE_BENCH_LOG")) spdlog::set_level(spdlog::level::from_str(lv));
   torch::set_num_threads(threads);  // cpp-stack.md pitfall 3 (the loader itself runs no torch kernels)
   const bool own_dir = dir.empty();
   if (own_dir) dir = fs::temp_directory_path() / ("dmoe-shards-bench-" + std::to_string(::getpid()));
@@ -80,13 +88,14 @@ int main(int argc, char** argv) {
   fs::create_directories(labels / "camera_labels");
 
   const auto tg = Clock::now();
-  const nlohmann::json base = dmoe::test::synth_base_frame(
-      fs::path(DMOE_SHARED_DIR) /
-      "fixtures/bench2drive/KimMinwoo1214_Bench2Drive_dataset_manage/Scenario/Accident_Town03_Route24816_Weather25/00093.json");
-  const char* names[] = {"Accident_Town03_Route101_Weather23", "HighwayCutIn_Town06_Route298_Weather20",
-                         "LaneChange_Town06_Route277_Weather9", "ControlLoss_Town04_Route169_Weather13",
+  const nlohmann::json base =
+      dmoe::test::synth_base_frame(fs::path(DMOE_SHARED_DIR) /
+                                   "fixtures/bench2drive/KimMinwoo1214_Bench2Drive_dataset_manage/Scenario/"
+                                   "Accident_Town03_Route24816_Weather25/00093.json");
+  const char* names[] = {"Accident_Town03_Route101_Weather23",      "HighwayCutIn_Town06_Route298_Weather20",
+                         "LaneChange_Town06_Route277_Weather9",     "ControlLoss_Town04_Route169_Weather13",
                          "EnterActorFlow_Town03_Route132_Weather2", "HardBreakRoute_Town03_Route36_Weather10",
-                         "InvadingTurn_Town02_Route95_Weather9", "HighwayExit_Town06_Route291_Weather5"};
+                         "InvadingTurn_Town02_Route95_Weather9",    "HighwayExit_Town06_Route291_Weather5"};
   // 24 distinct 1600x900 quality-20 images, reused across frames (the build
   // passes bytes through; the decode cost depends on the content, not on which frame).
   std::vector<std::string> pool;
@@ -121,32 +130,69 @@ int main(int argc, char** argv) {
   // Warm the page cache for both contenders.
   std::system(("cat $(find '" + data.string() + "' -type f) > /dev/null").c_str());
 
-  const std::string tar_cmd = "tar cf '" + (dir / "images.tar").string() + "' -P -T '" + (dir / "files.txt").string() + "'";
-  const auto tt = Clock::now();
-  const int tar_rc = std::system(tar_cmd.c_str());
-  const double tar_s = seconds_since(tt);
-  fs::remove(dir / "images.tar");
-  const auto ts = Clock::now();  // the same, durable like the shards (fsync of the archive)
-  const int tar_sync_rc = std::system((tar_cmd + " && sync '" + (dir / "images.tar").string() + "'").c_str());
-  const double tar_sync_s = seconds_since(ts);
-
-  dmoe::shards::BuildConfig cfg;
-  cfg.data_root = data;
-  cfg.labels = labels;
-  cfg.out = out;
-  cfg.threads = threads;
-  cfg.shard_size_mb = shard_mb;
-  const auto tb = Clock::now();
-  const auto summary = dmoe::shards::build_dataset(cfg);
-  const double build_s = seconds_since(tb);
-  const double samples = summary["samples_written"].get<double>();
+  const std::string tar_cmd =
+      "tar cf '" + (dir / "images.tar").string() + "' -P -T '" + (dir / "files.txt").string() + "'";
+  // Three rounds of the contenders, interleaved (the host is shared); best of
+  // each. Nothing is deleted between timed runs (deleting hundreds of MB on a
+  // `discard` mount makes the next runs' journal commits wait for the TRIMs),
+  // and each run starts after a `sync`.
+  double tar_s = 1e30, tar_sync_s = 1e30, build_s = 1e30, build_nosync_s = 1e30;
+  int tar_rc = 0, tar_sync_rc = 0;
+  dmoe::cli::Json summary;
+  for (int round = 0; round < 3; ++round) {
+    const std::string r = std::to_string(round);
+    const std::string tar_to = "tar cf '" + (dir / ("images" + r + ".tar")).string() + "' -P -T '" +
+                               (dir / "files.txt").string() + "'";
+    std::system("sync");
+    const auto tt = Clock::now();
+    tar_rc |= std::system(tar_to.c_str());
+    tar_s = std::min(tar_s, seconds_since(tt));
+    std::system("sync");
+    const std::string tar_sync = "tar cf '" + (dir / ("images_sync" + r + ".tar")).string() + "' -P -T '" +
+                                 (dir / "files.txt").string() + "' && sync '" +
+                                 (dir / ("images_sync" + r + ".tar")).string() + "'";
+    const auto ts = Clock::now();  // the same, durable like the shards (fsync of the archive)
+    tar_sync_rc |= std::system(tar_sync.c_str());
+    tar_sync_s = std::min(tar_sync_s, seconds_since(ts));
+    // The builder's own throughput (the library call: without the ~0.1 s of
+    // dynamic linking a `dmoe` process pays at start-up).
+    dmoe::shards::BuildConfig cfg;
+    cfg.data_root = data;
+    cfg.labels = labels;
+    cfg.threads = threads;
+    cfg.shard_size_mb = shard_mb;
+    std::system("sync");
+    cfg.out = out / ("round" + r);
+    const auto tb = Clock::now();
+    (void)dmoe::shards::build_dataset(cfg);
+    build_s = std::min(build_s, seconds_since(tb));
+    // Like for like with `tar cf`: no fsync (dmoe dataset build --no-fsync).
+    std::system("sync");
+    cfg.out = out / ("nosync" + r);
+    cfg.fsync = false;
+    const auto tn = Clock::now();
+    (void)dmoe::shards::build_dataset(cfg);
+    build_nosync_s = std::min(build_nosync_s, seconds_since(tn));
+  }
+  summary = dmoe::cli::Json::parse(std::ifstream(out / "round0" / "manifest.json"));
+  std::error_code rm_ec;
+  for (int round = 0; round < 3; ++round) {
+    const std::string r = std::to_string(round);
+    fs::remove(dir / ("images" + r + ".tar"), rm_ec);
+    fs::remove(dir / ("images_sync" + r + ".tar"), rm_ec);
+    fs::remove_all(out / ("nosync" + r), rm_ec);
+    if (round > 0) fs::remove_all(out / ("round" + r), rm_ec);
+  }
+  const fs::path shards_dir = out / "round0";
+  double samples = 0;
+  for (const auto& sh : summary["shards"]) samples += sh["samples"].get<double>();
 
   std::size_t n_fast = 0, n_base = 0;
   double fast = 0, basel = 0;
   if (loader) {
-    (void)loader_rate(out, dmoe::shards::Decoder::kTurboScaled, 2, n_fast);  // warm-up
-    fast = loader_rate(out, dmoe::shards::Decoder::kTurboScaled, 2, n_fast);
-    basel = loader_rate(out, dmoe::shards::Decoder::kOpenCvFull, 2, n_base);
+    (void)loader_rate(shards_dir, dmoe::shards::Decoder::kTurboScaled, 2, n_fast);  // warm-up
+    fast = loader_rate(shards_dir, dmoe::shards::Decoder::kTurboScaled, 2, n_fast);
+    basel = loader_rate(shards_dir, dmoe::shards::Decoder::kOpenCvFull, 2, n_base);
   }
 
   dmoe::cli::Json j;
@@ -155,10 +201,15 @@ int main(int argc, char** argv) {
   j["samples"] = samples;
   j["image_files_mb"] = static_cast<double>(image_bytes) / 1e6;
   j["generate_s"] = gen_s;
-  j["build"] = {{"threads", threads}, {"shard_size_mb", shard_mb}, {"shards", summary["shards_in_plan"]},
-                {"seconds", build_s}, {"samples_per_s", samples / build_s}};
+  j["build"] = {{"threads", threads},
+                {"shard_size_mb", shard_mb},
+                {"shards", summary["shards"].size()},
+                {"seconds", build_s},
+                {"samples_per_s", samples / build_s}};
   j["tar_cf"] = {{"rc", tar_rc}, {"seconds", tar_s}, {"samples_per_s", samples / tar_s}};
   j["tar_cf_sync"] = {{"rc", tar_sync_rc}, {"seconds", tar_sync_s}, {"samples_per_s", samples / tar_sync_s}};
+  j["build_no_fsync"] = {{"seconds", build_nosync_s}, {"samples_per_s", samples / build_nosync_s}};
+  j["build_no_fsync_vs_tar"] = tar_s / build_nosync_s;
   j["build_vs_tar"] = tar_s / build_s;
   j["build_vs_tar_sync"] = tar_sync_s / build_s;
   j["loader_224"] = {{"workers", 2}, {"samples", n_fast}, {"samples_per_s", fast}};

@@ -53,6 +53,10 @@ void register_cli(CLI::App& root) {
   b->add_option("--max-boxes", cfg->max_boxes, "at most this many actors per sample")->default_val(32);
   b->add_flag("--strict", cfg->strict,
               "a bad clip (labels, gaps, missing images, bad anno) is an error, not a skip");
+  b->add_flag(
+      "!--no-fsync", cfg->fsync,
+      "scratch storage: do not wait for the disk (shards are still written to a temp name and renamed, "
+      "so a killed build resumes; after a power loss `dmoe dataset verify` finds damaged shards)");
   cli::add_examples(
       *b, {"dmoe dataset build data/bench2drive --labels labels --out shards",
            "dmoe dataset build data/bench2drive --labels labels --out shards --horizon 20 --shard-size 512",

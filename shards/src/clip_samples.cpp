@@ -141,7 +141,8 @@ SampleArrays make_sample(std::span<const FrameState> frames, long long t, const 
       auto it = std::lower_bound(f.actors.begin(), f.actors.end(), near[i].a->id,
                                  [](const FrameState::Actor& a, const std::string& id) { return a.id < id; });
       if (it == f.actors.end() || it->id != near[i].a->id) continue;
-      float* b = s.boxes.data() + (i * static_cast<std::size_t>(H) + static_cast<std::size_t>(h)) * kBoxFields;
+      float* b =
+          s.boxes.data() + (i * static_cast<std::size_t>(H) + static_cast<std::size_t>(h)) * kBoxFields;
       const dataset::Vec2 c = to_ego(it->cx, it->cy);
       b[0] = finite_or_zero(c.x(), s.nonfinite);
       b[1] = finite_or_zero(c.y(), s.nonfinite);

@@ -10,8 +10,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <set>
@@ -24,6 +27,7 @@
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/parallel.h"
 #include "dmoe/core/progress.h"
+#include "dmoe/core/sha256.h"
 #include "dmoe/core/version.h"
 #include "dmoe/dataset/anno_reader.h"
 #include "dmoe/dataset/clip.h"
@@ -35,7 +39,6 @@
 #include "dmoe/shards/npy.h"
 #include "dmoe/shards/rng.h"
 #include "dmoe/shards/sample.h"
-#include "dmoe/core/sha256.h"
 #include "dmoe/shards/stats.h"
 #include "dmoe/shards/tar_writer.h"
 
@@ -274,6 +277,7 @@ Plan make_plan(const BuildConfig& c, const LabelStore& labels, int threads) {
   struct Result {
     std::optional<ClipEntry> entry;
     std::optional<Skip> skip;
+    std::optional<Error> fatal;  // --strict: reported for the first such clip in discovery order
   };
   std::vector<Result> results(dirs.size());
   parallel_for(dirs.size(), threads, [&](std::size_t i) {
@@ -281,7 +285,7 @@ Plan make_plan(const BuildConfig& c, const LabelStore& labels, int threads) {
     const std::string name = dir.filename().string();
     Result& r = results[i];
     auto skip = [&](const std::string& why, bool bad_data) {
-      if (bad_data && c.strict) throw Error(ExitCode::kDataErr, dir.string(), "", why);
+      if (bad_data && c.strict) r.fatal = Error(ExitCode::kDataErr, dir.string(), "", why);
       r.skip = Skip{name, why};
     };
     try {
@@ -347,6 +351,9 @@ Plan make_plan(const BuildConfig& c, const LabelStore& labels, int threads) {
     r.entry = std::move(e);
   });
 
+  // Whatever the thread timing, --strict names the first bad clip in order.
+  for (const Result& r : results)
+    if (r.fatal) throw *r.fatal;
   std::set<std::string> seen;
   for (Result& r : results) {
     if (r.skip) {
@@ -497,8 +504,19 @@ struct ShardContext {
   const LabelStore* labels;
 };
 
-// Writes one shard and its record; returns the record.
-Json write_shard(const ShardContext& ctx, const ShardSpec& spec) {
+// A shard whose samples are all handed to its TarWriter, which is finishing
+// (draining, fsync) in its own thread; complete_shard() waits for it, renames
+// the file to its final name and writes the records.
+struct ShardDraft {
+  std::unique_ptr<TarWriter> tar;
+  fs::path tmp, out;
+  std::string name, split, values;
+  Json rec;
+  double prepare_s = 0, tar_s = 0;
+};
+
+// Writes one shard's samples (the caller completes it with complete_shard).
+ShardDraft write_shard(const ShardContext& ctx, const ShardSpec& spec) {
   const BuildConfig& c = *ctx.config;
   const int H = c.horizon;
   SampleConfig scfg;
@@ -506,6 +524,10 @@ Json write_shard(const ShardContext& ctx, const ShardSpec& spec) {
   scfg.box_radius = c.box_radius;
   scfg.max_boxes = c.max_boxes;
 
+  const auto t_start = std::chrono::steady_clock::now();
+  auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
   std::vector<Pending> samples;
   samples.reserve(static_cast<std::size_t>(spec.samples));
   std::vector<Skip> skipped;
@@ -574,6 +596,8 @@ Json write_shard(const ShardContext& ctx, const ShardSpec& spec) {
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   Rng({c.seed, hash64("samples/" + spec.name)}).shuffle(order);
 
+  const double prepare_s = since(t_start);
+  const auto t_tar = std::chrono::steady_clock::now();
   const fs::path out = c.out / spec.name;
   const fs::path tmp = partial_file(c.out, spec.name);
   fs::create_directories(tmp.parent_path());
@@ -586,10 +610,13 @@ Json write_shard(const ShardContext& ctx, const ShardSpec& spec) {
   for (std::size_t k = 0; k < schemes.size(); ++k) skill_counts[k].assign(schemes[k].classes.size(), 0);
   std::set<std::string> clips_in;
   {
-    TarWriter tar(tmp);
-    std::array<FileBuffer, kMemberCount> files;
+    ShardDraft d;
+    d.tar = std::make_unique<TarWriter>(tmp, c.fsync);
+    TarWriter& tar = *d.tar;
+    std::array<FileBuffer, kMemberCount> files;  // for re-encoding only
     std::array<std::string, kMemberCount> reencoded;
     std::array<std::string_view, kMemberCount> views;
+    std::array<const fs::path*, kMemberCount> pass_through{};  // images copied untouched
     std::unique_ptr<JpegCodec> codec;
     if (c.resize_width > 0) codec = std::make_unique<JpegCodec>();
     cv::Mat decoded, resized;
@@ -600,15 +627,17 @@ Json write_shard(const ShardContext& ctx, const ShardSpec& spec) {
           views[m] = q.arrays[m];
           continue;
         }
-        views[m] = files[m].read(q.images[m]);
-        if (codec) {
-          codec->decode_rgb_into(views[m], q.images[m].string(), c.resize_width, c.resize_height, decoded);
-          cv::resize(decoded, resized, cv::Size(c.resize_width, c.resize_height), 0, 0, cv::INTER_AREA);
-          reencoded[m] = codec->encode_rgb(resized, c.jpeg_quality);
-          views[m] = reencoded[m];
+        if (!codec) {
+          pass_through[m] = &q.images[m];
+          continue;
         }
+        views[m] = files[m].read(q.images[m]);
+        codec->decode_rgb_into(views[m], q.images[m].string(), c.resize_width, c.resize_height, decoded);
+        cv::resize(decoded, resized, cv::Size(c.resize_width, c.resize_height), 0, 0, cv::INTER_AREA);
+        reencoded[m] = codec->encode_rgb(resized, c.jpeg_quality);
+        views[m] = reencoded[m];
       }
-      write_sample(tar, q.key, views);
+      write_sample(tar, q.key, views, pass_through);
       ++cam_counts[static_cast<std::size_t>(q.camera_code)];
       ++id_counts[static_cast<std::size_t>(camera_id_of_code(q.camera_code))];
       for (std::size_t k = 0; k < schemes.size(); ++k) {
@@ -621,14 +650,19 @@ Json write_shard(const ShardContext& ctx, const ShardSpec& spec) {
       if (spec.split == "train") values.add_sample(q.state, q.traj);
       q = Pending{};  // free as we go
     }
-    tar.finish();
-    fs::rename(tmp, out);
-    Json rec;
+    tar.finish_async();
+    d.tar_s = since(t_tar);
+    d.prepare_s = prepare_s;
+    d.tmp = tmp;
+    d.out = out;
+    d.name = spec.name;
+    d.split = spec.split;
+    Json& rec = d.rec;
     rec["name"] = spec.name;
     rec["split"] = spec.split;
     rec["samples"] = samples.size();
     rec["bytes"] = tar.bytes_written();
-    rec["sha256"] = tar.sha256();
+    rec["sha256"] = "";  // known once the writer is done (complete_shard)
     rec["clips"] = clips_in;
     Json cams = Json::object();
     for (std::size_t k = 0; k < kCameraLabels.size(); ++k)
@@ -648,10 +682,28 @@ Json write_shard(const ShardContext& ctx, const ShardSpec& spec) {
     Json sj = Json::array();
     for (const Skip& s : skipped) sj.push_back({{"clip", s.clip}, {"reason", s.reason}});
     rec["skipped_clips"] = sj;
-    if (spec.split == "train") write_file_atomic(values_file(c.out, spec.name), values.serialize());
-    write_file_atomic(done_file(c.out, spec.name), dump(rec));
-    return rec;
+    if (spec.split == "train") d.values = values.serialize();
+    return d;
   }
+}
+
+// Waits for the shard's writer (fsync), gives the file its final name and
+// writes the records; returns the record.
+Json complete_shard(const BuildConfig& c, ShardDraft& d) {
+  const auto t0 = std::chrono::steady_clock::now();
+  d.tar->wait();
+  fs::rename(d.tmp, d.out);
+  d.rec["sha256"] = d.tar->sha256();
+  d.tar.reset();
+  const Durability dur = c.fsync ? Durability::kFsync : Durability::kDeferred;
+  if (d.split == "train") write_file_atomic(values_file(c.out, d.name), d.values, dur);
+  write_file_atomic(done_file(c.out, d.name), dump(d.rec), dur);
+  spdlog::debug(
+      "dataset build: {}: samples prepared in {:.3f} s, tar written in {:.3f} s, completed (fsync) {:.3f} s "
+      "later",
+      d.name, d.prepare_s, d.tar_s,
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return d.rec;
 }
 
 // A shard whose record exists and whose file has the recorded size.
@@ -804,7 +856,10 @@ cli::Json build_dataset(const BuildConfig& c) {
 
   const LabelStore labels = LabelStore::open(c.labels);
   spdlog::info("dataset build: planning ({} threads)", threads);
+  const auto t_plan = std::chrono::steady_clock::now();
   const Plan plan = make_plan(c, labels, threads);
+  spdlog::debug("dataset build: planned in {:.3f} s",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_plan).count());
 
   std::error_code ec;
   fs::create_directories(build_dir(c.out) / "done", ec);
@@ -847,22 +902,73 @@ cli::Json build_dataset(const BuildConfig& c) {
   for (std::size_t g : todo) todo_samples += static_cast<std::size_t>(plan.shards[g].samples);
   Progress progress("dataset build", todo.size(), todo_samples, "samples",
                     static_cast<ProgressMode>(c.progress));
-  parallel_for(todo.size(), threads, [&](std::size_t i) {
-    const ShardSpec& spec = plan.shards[todo[i]];
-    const Json rec = write_shard(ctx, spec);
-    samples_written += rec["samples"].get<long long>();
-    progress.item_done(rec["samples"].get<std::size_t>());
-    const int n = ++written;
-    spdlog::debug("dataset build: wrote {} ({} samples, {:.1f} MB) [{}/{}]", spec.name,
-                  rec["samples"].get<long long>(), rec["bytes"].get<double>() / 1e6, n, todo.size());
-    if (stop_after > 0 && n >= stop_after) {
-      spdlog::warn("dataset build: {}={} reached, exiting with 137", kAbortEnv, stop_after);
-      std::fflush(nullptr);
-      ::_exit(137);
+  // Workers write shards; one finisher thread completes them in the order they
+  // are handed over (waits for each fsync, renames, writes the records), so
+  // that a worker starts its next shard while the disk catches up.
+  std::mutex fin_mu;
+  std::condition_variable fin_cv;
+  std::deque<ShardDraft> fin_queue;
+  bool fin_closing = false;
+  std::exception_ptr fin_error;
+  std::atomic<bool> fin_failed{false};
+  std::thread finisher([&] {
+    for (;;) {
+      ShardDraft d;
+      {
+        std::unique_lock<std::mutex> lock(fin_mu);
+        fin_cv.wait(lock, [&] { return !fin_queue.empty() || fin_closing; });
+        if (fin_queue.empty()) return;
+        d = std::move(fin_queue.front());
+        fin_queue.pop_front();
+      }
+      if (fin_failed) continue;  // drop what is left after an error
+      try {
+        const Json rec = complete_shard(c, d);
+        samples_written += rec["samples"].get<long long>();
+        progress.item_done(rec["samples"].get<std::size_t>());
+        const int n = ++written;
+        spdlog::debug("dataset build: wrote {} ({} samples, {:.1f} MB) [{}/{}]", d.name,
+                      rec["samples"].get<long long>(), rec["bytes"].get<double>() / 1e6, n, todo.size());
+        if (stop_after > 0 && n >= stop_after) {
+          spdlog::warn("dataset build: {}={} reached, exiting with 137", kAbortEnv, stop_after);
+          std::fflush(nullptr);
+          ::_exit(137);
+        }
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(fin_mu);
+        fin_error = std::current_exception();
+        fin_failed = true;
+      }
     }
   });
+  auto stop_finisher = [&] {
+    {
+      std::lock_guard<std::mutex> lock(fin_mu);
+      fin_closing = true;
+    }
+    fin_cv.notify_all();
+    finisher.join();
+  };
+  try {
+    parallel_for(todo.size(), threads, [&](std::size_t i) {
+      if (fin_failed) throw Error(ExitCode::kSoftware, c.out.string(), "", "stopped after an error");
+      ShardDraft d = write_shard(ctx, plan.shards[todo[i]]);
+      std::lock_guard<std::mutex> lock(fin_mu);
+      fin_queue.push_back(std::move(d));
+      fin_cv.notify_all();
+    });
+  } catch (...) {
+    stop_finisher();
+    if (fin_error) std::rethrow_exception(fin_error);  // the first error
+    throw;
+  }
+  stop_finisher();
+  if (fin_error) std::rethrow_exception(fin_error);
 
+  const auto t_final = std::chrono::steady_clock::now();
   const std::vector<std::string> missing = finalize(c.out);
+  spdlog::debug("dataset build: finalized in {:.3f} s",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_final).count());
   Json j;
   j["out"] = c.out.string();
   j["config_hash"] = plan.config_hash;

@@ -39,7 +39,8 @@ AugmentParams draw_augment(Rng& rng) {
 JpegCodec::JpegCodec() {
   dec_ = tjInitDecompress();
   enc_ = tjInitCompress();
-  if (!dec_ || !enc_) throw Error(ExitCode::kSoftware, "", "turbojpeg", "cannot create a libjpeg-turbo handle");
+  if (!dec_ || !enc_)
+    throw Error(ExitCode::kSoftware, "", "turbojpeg", "cannot create a libjpeg-turbo handle");
 }
 
 JpegCodec::~JpegCodec() {
@@ -50,7 +51,8 @@ JpegCodec::~JpegCodec() {
 void JpegCodec::dimensions(std::string_view jpeg, std::string_view source, int& width, int& height) {
   int subsamp = 0, colorspace = 0;
   if (tjDecompressHeader3(static_cast<tjhandle>(dec_), reinterpret_cast<const unsigned char*>(jpeg.data()),
-                          static_cast<unsigned long>(jpeg.size()), &width, &height, &subsamp, &colorspace) != 0)
+                          static_cast<unsigned long>(jpeg.size()), &width, &height, &subsamp,
+                          &colorspace) != 0)
     throw_data_error(std::string(source), "jpeg",
                      std::string("not a readable JPEG: ") + tjGetErrorStr2(static_cast<tjhandle>(dec_)));
   if (width <= 0 || height <= 0 || width > 1 << 15 || height > 1 << 15)
@@ -83,8 +85,8 @@ void JpegCodec::decode_rgb_into(std::string_view jpeg, std::string_view source, 
   }
   out.create(sh, sw, CV_8UC3);  // reuses the buffer when the size is unchanged
   if (tjDecompress2(static_cast<tjhandle>(dec_), reinterpret_cast<const unsigned char*>(jpeg.data()),
-                    static_cast<unsigned long>(jpeg.size()), out.data, sw, static_cast<int>(out.step), sh, TJPF_RGB,
-                    TJFLAG_FASTDCT) != 0) {
+                    static_cast<unsigned long>(jpeg.size()), out.data, sw, static_cast<int>(out.step), sh,
+                    TJPF_RGB, TJFLAG_FASTDCT) != 0) {
     // Warnings (e.g. extraneous bytes) still produce an image; only errors fail.
     if (tjGetErrorCode(static_cast<tjhandle>(dec_)) == TJERR_FATAL)
       throw_data_error(std::string(source), "jpeg",
@@ -95,11 +97,11 @@ void JpegCodec::decode_rgb_into(std::string_view jpeg, std::string_view source, 
 std::string JpegCodec::encode_rgb(const cv::Mat& rgb, int quality) {
   unsigned char* buf = nullptr;
   unsigned long size = 0;
-  if (tjCompress2(static_cast<tjhandle>(enc_), rgb.data, rgb.cols, static_cast<int>(rgb.step), rgb.rows, TJPF_RGB,
-                  &buf, &size, TJSAMP_420, std::clamp(quality, 1, 100), 0) != 0) {
+  if (tjCompress2(static_cast<tjhandle>(enc_), rgb.data, rgb.cols, static_cast<int>(rgb.step), rgb.rows,
+                  TJPF_RGB, &buf, &size, TJSAMP_420, std::clamp(quality, 1, 100), 0) != 0) {
     if (buf) tjFree(buf);
-    throw Error(ExitCode::kSoftware, "", "jpeg", std::string("JPEG encode failed: ") +
-                                                    tjGetErrorStr2(static_cast<tjhandle>(enc_)));
+    throw Error(ExitCode::kSoftware, "", "jpeg",
+                std::string("JPEG encode failed: ") + tjGetErrorStr2(static_cast<tjhandle>(enc_)));
   }
   std::string out(reinterpret_cast<const char*>(buf), size);
   tjFree(buf);

@@ -37,7 +37,8 @@ Manifest Manifest::load(const fs::path& dir) {
       throw_data_error(src, "format", std::string("expected \"") + kManifestFormat + "\"");
     m.horizon_ = j.at("config").at("horizon").get<int>();
     for (const Json& s : j.at("schema").at("schemes"))
-      m.schemes_.push_back({s.at("name").get<std::string>(), s.at("classes").get<std::vector<std::string>>()});
+      m.schemes_.push_back(
+          {s.at("name").get<std::string>(), s.at("classes").get<std::vector<std::string>>()});
     for (const Json& s : j.at("shards")) {
       ShardInfo info;
       info.name = s.at("name").get<std::string>();
@@ -74,9 +75,10 @@ namespace {
 
 // The meta.json fields, in order (dataset_builder.cpp meta_json).
 constexpr std::array<std::string_view, 20> kMetaFields = {
-    "key",      "clip",         "frame",          "split",            "scenario",   "town",    "route",
-    "weather",  "camera_label", "camera_id",      "skills",           "horizon",    "dt",      "history_frames",
-    "prev_front_frame", "ego_extent", "box_ids", "box_classes", "command_far", "command_near"};
+    "key",        "clip",    "frame",       "split",          "scenario",
+    "town",       "route",   "weather",     "camera_label",   "camera_id",
+    "skills",     "horizon", "dt",          "history_frames", "prev_front_frame",
+    "ego_extent", "box_ids", "box_classes", "command_far",    "command_near"};
 constexpr std::size_t kMetaFieldCount = kMetaFields.size();
 
 struct ShardCheck {
@@ -95,7 +97,8 @@ void check_shard(const Manifest& man, const ShardInfo& info, bool decode, ShardC
   std::error_code ec;
   const auto size = fs::file_size(path, ec);
   if (ec) return problem("", "missing shard file");
-  if (size != info.bytes) problem("bytes", std::to_string(size) + " bytes, the manifest says " + std::to_string(info.bytes));
+  if (size != info.bytes)
+    problem("bytes", std::to_string(size) + " bytes, the manifest says " + std::to_string(info.bytes));
   const int H = man.horizon();
   std::array<std::uint64_t, kCameraLabels.size()> cams{};
   std::array<std::uint64_t, kCandidateViews.size()> ids{};
@@ -128,16 +131,20 @@ void check_shard(const Manifest& man, const ShardInfo& info, bool decode, ShardC
       const std::string mfield = s.key + ".meta.json";
       json::Document doc = json::Document::parse(s[Member::kMeta], file + ": " + mfield);
       const json::Value meta = doc.root();
-      if (!meta.is_object() || meta.size() != kMetaFieldCount) throw_data_error(file, mfield, "unexpected field set");
+      if (!meta.is_object() || meta.size() != kMetaFieldCount)
+        throw_data_error(file, mfield, "unexpected field set");
       for (std::size_t i = 0; i < kMetaFieldCount; ++i)
         if (meta.key_at(i) != kMetaFields[i])
-          throw_data_error(file, mfield, "field " + std::to_string(i) + " is '" + std::string(meta.key_at(i)) +
-                                             "', expected '" + std::string(kMetaFields[i]) + "'");
+          throw_data_error(file, mfield,
+                           "field " + std::to_string(i) + " is '" + std::string(meta.key_at(i)) +
+                               "', expected '" + std::string(kMetaFields[i]) + "'");
       if (!meta.find("key").is_string() || meta.find("key").as_string() != s.key)
         throw_data_error(file, mfield + ".key", "does not match the member key");
       const std::string clip = s.key.substr(0, s.key.rfind('/'));
-      if (meta.find("clip").as_string() != clip) throw_data_error(file, mfield + ".clip", "does not match the key");
-      const auto cl = camera_label_code(meta.find("camera_label").is_string() ? meta.find("camera_label").as_string() : "");
+      if (meta.find("clip").as_string() != clip)
+        throw_data_error(file, mfield + ".clip", "does not match the key");
+      const auto cl = camera_label_code(
+          meta.find("camera_label").is_string() ? meta.find("camera_label").as_string() : "");
       if (!cl) throw_data_error(file, mfield + ".camera_label", "unknown camera label");
       const json::Value cid = meta.find("camera_id");
       if (!cid.is_integer() || cid.as_int64() != camera_id_of_code(*cl))
@@ -153,13 +160,16 @@ void check_shard(const Manifest& man, const ShardInfo& info, bool decode, ShardC
         if (!id.is_integer() || id.as_int64() < -1 ||
             id.as_int64() >= static_cast<std::int64_t>(man.schemes()[k].classes.size()))
           throw_data_error(file, mfield + ".skills." + man.schemes()[k].name, "bad id");
-        if (id.as_int64() < 0) ++skill_null[k];
-        else ++skill[k][static_cast<std::size_t>(id.as_int64())];
+        if (id.as_int64() < 0)
+          ++skill_null[k];
+        else
+          ++skill[k][static_cast<std::size_t>(id.as_int64())];
       }
       for (Member m : kViews) {
         const std::string& jpg = s[m];
         const std::string field = s.key + "." + std::string(kMemberExtensions[member_index(m)]);
-        if (jpg.size() < 4 || static_cast<unsigned char>(jpg[0]) != 0xFF || static_cast<unsigned char>(jpg[1]) != 0xD8)
+        if (jpg.size() < 4 || static_cast<unsigned char>(jpg[0]) != 0xFF ||
+            static_cast<unsigned char>(jpg[1]) != 0xD8)
           throw_data_error(file, field, "not a JPEG (no SOI marker)");
         if (codec) (void)codec->decode_rgb(jpg, file + ": " + field, 1, 1);
       }
@@ -172,7 +182,8 @@ void check_shard(const Manifest& man, const ShardInfo& info, bool decode, ShardC
     return;
   }
   if (out.samples != info.samples)
-    problem("samples", std::to_string(out.samples) + " samples, the manifest says " + std::to_string(info.samples));
+    problem("samples",
+            std::to_string(out.samples) + " samples, the manifest says " + std::to_string(info.samples));
   Json c = Json::object();
   for (std::size_t k = 0; k < kCameraLabels.size(); ++k) c[std::string(kCameraLabels[k])] = cams[k];
   if (info.record.contains("camera_labels") && info.record["camera_labels"] != c)
@@ -184,7 +195,8 @@ void check_shard(const Manifest& man, const ShardInfo& info, bool decode, ShardC
     counts["null"] = skill_null[k];
     sj[man.schemes()[k].name] = counts;
   }
-  if (info.record.contains("skills") && info.record["skills"] != sj) problem("skills", "counts differ from the manifest");
+  if (info.record.contains("skills") && info.record["skills"] != sj)
+    problem("skills", "counts differ from the manifest");
 }
 
 }  // namespace
@@ -194,9 +206,11 @@ cli::Json verify_dataset(const fs::path& dir, int threads, bool decode_images) {
   std::vector<ShardCheck> checks(man.shards().size());
   std::atomic<std::size_t> next{0};
   auto work = [&] {
-    for (std::size_t i; (i = next.fetch_add(1)) < checks.size();) check_shard(man, man.shards()[i], decode_images, checks[i]);
+    for (std::size_t i; (i = next.fetch_add(1)) < checks.size();)
+      check_shard(man, man.shards()[i], decode_images, checks[i]);
   };
-  const unsigned t = threads > 0 ? static_cast<unsigned>(threads) : std::max(1u, std::thread::hardware_concurrency());
+  const unsigned t =
+      threads > 0 ? static_cast<unsigned>(threads) : std::max(1u, std::thread::hardware_concurrency());
   std::vector<std::thread> pool;
   for (unsigned i = 1; i < t && i < checks.size(); ++i) pool.emplace_back(work);
   work();
@@ -209,11 +223,13 @@ cli::Json verify_dataset(const fs::path& dir, int threads, bool decode_images) {
     for (const std::string& p : checks[i].problems) problems.push_back(p);
     samples += checks[i].samples;
     for (const std::string& k : checks[i].keys)
-      if (!keys.insert(k).second) problems.push_back((dir / man.shards()[i].name).string() + ": " + k + ": key appears in two samples");
+      if (!keys.insert(k).second)
+        problems.push_back((dir / man.shards()[i].name).string() + ": " + k + ": key appears in two samples");
   }
   try {
     const NormStats st = NormStats::load(dir / kStatsFile);
-    if (st.horizon != man.horizon()) problems.push_back((dir / kStatsFile).string() + ": horizon: does not match the manifest");
+    if (st.horizon != man.horizon())
+      problems.push_back((dir / kStatsFile).string() + ": horizon: does not match the manifest");
   } catch (const Error& e) {
     if (man.samples("train") > 0) problems.push_back(e.what());
   }

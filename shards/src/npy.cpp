@@ -9,18 +9,24 @@ namespace dmoe::shards {
 
 const char* npy_descr(NpyType t) {
   switch (t) {
-    case NpyType::kFloat32: return "<f4";
-    case NpyType::kInt64: return "<i8";
-    case NpyType::kUint8: return "|u1";
+    case NpyType::kFloat32:
+      return "<f4";
+    case NpyType::kInt64:
+      return "<i8";
+    case NpyType::kUint8:
+      return "|u1";
   }
   return "?";
 }
 
 std::size_t npy_item_size(NpyType t) {
   switch (t) {
-    case NpyType::kFloat32: return 4;
-    case NpyType::kInt64: return 8;
-    case NpyType::kUint8: return 1;
+    case NpyType::kFloat32:
+      return 4;
+    case NpyType::kInt64:
+      return 8;
+    case NpyType::kUint8:
+      return 1;
   }
   return 0;
 }
@@ -112,7 +118,8 @@ bool dict_value(std::string_view dict, std::string_view key, std::string_view& o
 NpyView parse_npy(std::string_view bytes, std::string_view source, std::string_view field) {
   const std::string src(source), fld(field);
   auto bad = [&](const std::string& msg) { throw_data_error(src, fld, msg); };
-  if (bytes.size() < 10 || bytes.substr(0, 6) != std::string_view("\x93NUMPY", 6)) bad("not a .npy file (bad magic)");
+  if (bytes.size() < 10 || bytes.substr(0, 6) != std::string_view("\x93NUMPY", 6))
+    bad("not a .npy file (bad magic)");
   const auto major = static_cast<unsigned char>(bytes[6]);
   std::size_t hlen = 0, hstart = 0;
   if (major == 1) {
@@ -133,10 +140,14 @@ NpyView parse_npy(std::string_view bytes, std::string_view source, std::string_v
       !dict_value(dict, "shape", shape))
     bad(".npy header lacks descr, fortran_order or shape");
   NpyView v;
-  if (descr == "'<f4'") v.type = NpyType::kFloat32;
-  else if (descr == "'<i8'") v.type = NpyType::kInt64;
-  else if (descr == "'|u1'" || descr == "'<u1'") v.type = NpyType::kUint8;
-  else bad("unsupported dtype " + std::string(descr) + " (expected '<f4', '<i8' or '|u1')");
+  if (descr == "'<f4'")
+    v.type = NpyType::kFloat32;
+  else if (descr == "'<i8'")
+    v.type = NpyType::kInt64;
+  else if (descr == "'|u1'" || descr == "'<u1'")
+    v.type = NpyType::kUint8;
+  else
+    bad("unsupported dtype " + std::string(descr) + " (expected '<f4', '<i8' or '|u1')");
   if (fortran != "False") bad("Fortran-order arrays are not supported");
   if (shape.size() < 2 || shape.front() != '(' || shape.back() != ')') bad("bad shape " + std::string(shape));
   std::string_view s = shape.substr(1, shape.size() - 2);
@@ -160,7 +171,8 @@ NpyView parse_npy(std::string_view bytes, std::string_view source, std::string_v
   const std::size_t need = n * npy_item_size(v.type);
   const std::size_t data_start = hstart + hlen;
   if (bytes.size() - data_start != need)
-    bad("data is " + std::to_string(bytes.size() - data_start) + " bytes, shape needs " + std::to_string(need));
+    bad("data is " + std::to_string(bytes.size() - data_start) + " bytes, shape needs " +
+        std::to_string(need));
   v.data = bytes.substr(data_start);
   return v;
 }

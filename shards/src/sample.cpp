@@ -15,13 +15,20 @@ std::optional<Member> member_from_extension(std::string_view ext) {
 dataset::Camera member_camera(Member m) {
   switch (m) {
     case Member::kFront:
-    case Member::kFrontPrev: return dataset::Camera::kFront;
-    case Member::kFrontLeft: return dataset::Camera::kFrontLeft;
-    case Member::kFrontRight: return dataset::Camera::kFrontRight;
-    case Member::kBack: return dataset::Camera::kBack;
-    case Member::kBackLeft: return dataset::Camera::kBackLeft;
-    case Member::kBackRight: return dataset::Camera::kBackRight;
-    default: break;
+    case Member::kFrontPrev:
+      return dataset::Camera::kFront;
+    case Member::kFrontLeft:
+      return dataset::Camera::kFrontLeft;
+    case Member::kFrontRight:
+      return dataset::Camera::kFrontRight;
+    case Member::kBack:
+      return dataset::Camera::kBack;
+    case Member::kBackLeft:
+      return dataset::Camera::kBackLeft;
+    case Member::kBackRight:
+      return dataset::Camera::kBackRight;
+    default:
+      break;
   }
   throw Error(ExitCode::kSoftware, "", "member", "not an image member");
 }
@@ -57,14 +64,24 @@ std::string sample_key(std::string_view clip, long long frame) {
   return key;
 }
 
-void write_sample(TarWriter& tar, std::string_view key, const std::array<std::string_view, kMemberCount>& members) {
+void write_sample(TarWriter& tar, std::string_view key,
+                  const std::array<std::string_view, kMemberCount>& members,
+                  const std::array<const std::filesystem::path*, kMemberCount>& files) {
   std::string name;
   for (std::size_t i = 0; i < kMemberCount; ++i) {
     name.assign(key);
     name += '.';
     name += kMemberExtensions[i];
-    tar.add(name, members[i]);
+    if (files[i])
+      tar.add_file(name, *files[i]);
+    else
+      tar.add(name, members[i]);
   }
+}
+
+void write_sample(TarWriter& tar, std::string_view key,
+                  const std::array<std::string_view, kMemberCount>& members) {
+  write_sample(tar, key, members, {});
 }
 
 void write_sample(TarWriter& tar, const RawSample& s) {
@@ -73,7 +90,8 @@ void write_sample(TarWriter& tar, const RawSample& s) {
   write_sample(tar, s.key, views);
 }
 
-SampleReader::SampleReader(const std::filesystem::path& shard, TarReaderOptions options) : tar_(shard, options) {}
+SampleReader::SampleReader(const std::filesystem::path& shard, TarReaderOptions options)
+    : tar_(shard, options) {}
 
 namespace {
 // WebDataset's split: key = up to the first dot of the last path component.
@@ -103,8 +121,9 @@ bool SampleReader::next(RawSample& out, bool images) {
     if (got > 0 && key != out.key) break;  // next sample starts
     if (got == 0) {
       if (const std::string why = key_problem(key); !why.empty()) throw_data_error(file, pending_.name, why);
-      if (seen_.count(key)) throw_data_error(file, pending_.name, "members of sample '" + std::string(key) +
-                                                                       "' are not contiguous (key seen before)");
+      if (seen_.count(key))
+        throw_data_error(file, pending_.name,
+                         "members of sample '" + std::string(key) + "' are not contiguous (key seen before)");
       out.key.assign(key);
     }
     const auto m = member_from_extension(ext);

@@ -177,7 +177,8 @@ void SampleStream::start_epoch(std::uint64_t epoch) {
     wp->thread = std::thread([wp, files, &o, epoch, wseed] {
       auto push = [&](std::unique_ptr<StreamSample> s) {
         std::unique_lock<std::mutex> lock(wp->mu);
-        wp->cv.wait(lock, [&] { return wp->stop || wp->queue.size() < std::max<std::size_t>(1, o.queue_capacity); });
+        wp->cv.wait(
+            lock, [&] { return wp->stop || wp->queue.size() < std::max<std::size_t>(1, o.queue_capacity); });
         if (wp->stop) return false;
         wp->queue.push_back(std::move(s));
         wp->cv.notify_all();
@@ -264,7 +265,8 @@ bool SampleStream::next(StreamSample& out) {
       stop();
       std::rethrow_exception(e);
     }
-    active_.erase(active_.begin() + static_cast<std::ptrdiff_t>(turn_));  // finished: the next one takes its turn
+    active_.erase(active_.begin() +
+                  static_cast<std::ptrdiff_t>(turn_));  // finished: the next one takes its turn
   }
   return false;
 }

@@ -38,7 +38,8 @@ void for_each_chunk(const std::vector<std::filesystem::path>& files, Fn&& fn) {
   for (const auto& p : files) {
     read_file_into(p, data);
     const std::string src = p.string();
-    if (data.size() < 12 || std::memcmp(data.data(), kMagic, 8) != 0) throw_data_error(src, "", "not a values file");
+    if (data.size() < 12 || std::memcmp(data.data(), kMagic, 8) != 0)
+      throw_data_error(src, "", "not a values file");
     std::uint32_t families;
     std::memcpy(&families, data.data() + 8, 4);
     if (families != kFeatureCount) throw_data_error(src, "", "unexpected family count");
@@ -212,7 +213,7 @@ cli::Json stats_json(const std::array<FeatureSummary, kFeatureCount>& s, int hor
   cli::Json fam = cli::Json::object();
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
     dm[kNames[f]] = {num(s[f].p1), num(s[f].p99)};
-    fam[kNames[f]] = {{"count", s[f].count}, {"p1", num(s[f].p1)}, {"p99", num(s[f].p99)},
+    fam[kNames[f]] = {{"count", s[f].count},  {"p1", num(s[f].p1)},   {"p99", num(s[f].p99)},
                       {"min", num(s[f].min)}, {"max", num(s[f].max)}, {"mean", num(s[f].mean)}};
   }
   j["b2d_statistics"] = dm;

@@ -101,7 +101,8 @@ void TarReader::read_exact(char* dst, std::size_t n, const std::string& what) {
       do {
         got = ::read(fd_, buf_.data(), buf_.size());
       } while (got < 0 && errno == EINTR);
-      if (got < 0) throw Error(ExitCode::kIoErr, path_, what, std::string("read failed: ") + std::strerror(errno));
+      if (got < 0)
+        throw Error(ExitCode::kIoErr, path_, what, std::string("read failed: ") + std::strerror(errno));
       buf_.resize(static_cast<std::size_t>(got));
       buf_pos_ = 0;
       if (got == 0) fail(what, "truncated archive (ends at byte " + std::to_string(pos_) + ")");
@@ -190,7 +191,8 @@ bool TarReader::next(TarMember& member) {
       fail(field, "member of " + std::to_string(size) + " bytes, above the limit of " +
                       std::to_string(opt_.max_member_bytes));
     const std::uint64_t pad = (kBlock - size % kBlock) % kBlock;
-    if (pos_ + size > file_size_) fail(field, "truncated archive (member data runs past the end of the file)");
+    if (pos_ + size > file_size_)
+      fail(field, "truncated archive (member data runs past the end of the file)");
     if (type == '5') {  // directory: no data worth reading
       pending_ = size;
       pending_pad_ = pad;

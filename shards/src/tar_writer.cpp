@@ -1,12 +1,19 @@
 #include "dmoe/shards/tar_writer.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
 
 #include "dmoe/core/error.h"
 
@@ -74,90 +81,276 @@ void encode_header(std::string_view name, std::uint64_t size, char out[kBlock]) 
 }  // namespace tar
 
 namespace {
-constexpr std::size_t kBufferBytes = std::size_t{4} << 20;
-constexpr std::size_t kDirectBytes = std::size_t{64} << 10;   // larger members skip the buffer
 constexpr std::uint64_t kWritebackStep = std::uint64_t{8} << 20;  // start writeback every 8 MiB
 }
 
-TarWriter::TarWriter(const std::filesystem::path& path) : path_(path.string()) {
-  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw Error(ExitCode::kCantCreate, path_, "", std::string("cannot create: ") + std::strerror(errno));
-  buf_.reserve(kBufferBytes);
+// The writer thread and its chunks. Chunks cycle between `free` and `full`;
+// the producer fills `current`.
+struct TarWriter::Pipeline {
+  struct Chunk {
+    std::unique_ptr<char[]> data{new char[kChunkBytes]};
+    std::size_t size = 0;
+  };
+  std::string path;
+  int fd = -1;
+  bool durable = true;
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<std::unique_ptr<Chunk>> full, free;
+  std::unique_ptr<Chunk> current;
+  std::size_t chunks = 0;  // allocated so far (at most kQueuedChunks + 2)
+  bool closing = false, abort = false;
+  std::exception_ptr error;
+  Sha256 sha;
+  std::uint64_t on_disk = 0, synced = 0;  // bytes handed to the kernel / whose write-back was started
+  std::thread thread;
+
+  void write_fd(const char* data, std::size_t size) {
+    std::size_t put = 0;
+    while (put < size) {
+      const ssize_t n = ::write(fd, data + put, size - put);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        throw Error(ExitCode::kIoErr, path, "", std::string("write failed: ") + std::strerror(errno));
+      }
+      put += static_cast<std::size_t>(n);
+    }
+    on_disk += size;
+    // Start the write-back of what is written so far, so that the final fsync
+    // has little left to wait for (disk I/O overlaps the rest of the build).
+    if (durable && on_disk - synced >= kWritebackStep) {
+      ::sync_file_range(fd, static_cast<off_t>(synced), static_cast<off_t>(on_disk - synced),
+                        SYNC_FILE_RANGE_WRITE);
+      synced = on_disk;
+    }
+  }
+
+  void run() {
+    for (;;) {
+      std::unique_ptr<Chunk> c;
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        cv.wait(lock, [&] { return !full.empty() || closing || abort; });
+        if (abort) return;
+        if (full.empty() && closing) break;
+        c = std::move(full.front());
+        full.pop_front();
+      }
+      try {
+        sha.update(c->data.get(), c->size);
+        write_fd(c->data.get(), c->size);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        error = std::current_exception();
+        abort = true;
+        cv.notify_all();
+        return;
+      }
+      c->size = 0;
+      std::lock_guard<std::mutex> lock(mu);
+      free.push_back(std::move(c));
+      cv.notify_all();
+    }
+    // Drained: make the file durable and close it, still off the caller's thread.
+    std::string failed;
+    if (durable && ::fsync(fd) != 0) failed = std::string("fsync failed: ") + std::strerror(errno);
+    const int f = fd;
+    fd = -1;
+    if (::close(f) != 0 && failed.empty()) failed = std::string("close failed: ") + std::strerror(errno);
+    if (!failed.empty()) {
+      std::lock_guard<std::mutex> lock(mu);
+      error = std::make_exception_ptr(Error(ExitCode::kIoErr, path, "", failed));
+    }
+  }
+
+  // Hands the current chunk to the writer and takes an empty one (waits while
+  // kQueuedChunks are queued).
+  void rotate() {
+    std::unique_lock<std::mutex> lock(mu);
+    if (current && current->size > 0) {
+      full.push_back(std::move(current));
+      cv.notify_all();
+    }
+    if (current) return;
+    cv.wait(lock, [&] {
+      return abort || !free.empty() || (chunks < kQueuedChunks + 2 && full.size() < kQueuedChunks);
+    });
+    if (abort) return;
+    if (!free.empty()) {
+      current = std::move(free.front());
+      free.pop_front();
+    } else {
+      current = std::make_unique<Chunk>();
+      ++chunks;
+    }
+  }
+
+  // Stops the writer without finishing the archive (an error on the caller's side).
+  void abort_and_join() {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      abort = true;
+      cv.notify_all();
+    }
+    if (thread.joinable()) thread.join();
+  }
+};
+
+TarWriter::TarWriter(const std::filesystem::path& path, bool fsync)
+    : path_(path.string()), pipe_(std::make_unique<Pipeline>()) {
+  pipe_->path = path_;
+  pipe_->durable = fsync;
+  pipe_->fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (pipe_->fd < 0)
+    throw Error(ExitCode::kCantCreate, path_, "", std::string("cannot create: ") + std::strerror(errno));
+  pipe_->thread = std::thread([p = pipe_.get()] { p->run(); });
 }
 
 TarWriter::TarWriter(std::string* memory) : path_("<memory>"), memory_(memory) {}
 
 TarWriter::~TarWriter() {
-  if (fd_ >= 0) ::close(fd_);
+  if (!pipe_) return;
+  pipe_->abort_and_join();
+  if (pipe_->fd >= 0) ::close(pipe_->fd);
 }
 
-void TarWriter::write_fd(const char* data, std::size_t size) {
-  std::size_t put = 0;
-  while (put < size) {
-    const ssize_t n = ::write(fd_, data + put, size - put);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw Error(ExitCode::kIoErr, path_, "", std::string("write failed: ") + std::strerror(errno));
+void TarWriter::check_writer() const {
+  if (!pipe_) return;
+  std::lock_guard<std::mutex> lock(pipe_->mu);
+  if (pipe_->error) std::rethrow_exception(pipe_->error);
+}
+
+char* TarWriter::room(std::size_t& n) {
+  Pipeline& p = *pipe_;
+  if (!p.current || p.current->size == kChunkBytes) {
+    p.rotate();
+    if (!p.current) {  // the writer stopped: its error
+      check_writer();
+      throw Error(ExitCode::kSoftware, path_, "", "the tar writer thread has stopped");
     }
-    put += static_cast<std::size_t>(n);
   }
-  on_disk_ += size;
-  // Start the write-back of what is written so far, so that the final fsync
-  // has little left to wait for (disk I/O overlaps the rest of the build).
-  if (on_disk_ - synced_ >= kWritebackStep) {
-    ::sync_file_range(fd_, static_cast<off_t>(synced_), static_cast<off_t>(on_disk_ - synced_), SYNC_FILE_RANGE_WRITE);
-    synced_ = on_disk_;
-  }
+  n = std::min(n, kChunkBytes - p.current->size);
+  return p.current->data.get() + p.current->size;
 }
 
-void TarWriter::flush() {
-  if (memory_) return;
-  write_fd(buf_.data(), buf_.size());
-  buf_.clear();
+void TarWriter::commit(std::size_t n) {
+  pipe_->current->size += n;
+  written_ += n;
 }
 
 void TarWriter::put(const char* data, std::size_t n) {
-  sha_.update(data, n);
-  written_ += n;
   if (memory_) {
+    sha_.update(data, n);
+    written_ += n;
     memory_->append(data, n);
     return;
   }
-  if (n >= kDirectBytes) {  // large member: written straight from the caller's memory
-    flush();
-    write_fd(data, n);
-    return;
+  while (n > 0) {
+    std::size_t k = n;
+    char* dst = room(k);
+    std::memcpy(dst, data, k);
+    commit(k);
+    data += k;
+    n -= k;
   }
-  if (buf_.size() + n > kBufferBytes) flush();
-  buf_.append(data, n);
 }
 
-void TarWriter::add(std::string_view name, std::string_view data) {
+void TarWriter::header(std::string_view name, std::uint64_t size) {
   if (finished_) throw Error(ExitCode::kSoftware, path_, std::string(name), "add after finish");
-  char header[tar::kBlock];
+  check_writer();
+  char h[tar::kBlock];
   try {
-    tar::encode_header(name, data.size(), header);
+    tar::encode_header(name, size, h);
   } catch (const Error& e) {
     throw Error(e.code(), path_, e.field(), e.message());
   }
-  put(header, tar::kBlock);
-  put(data.data(), data.size());
+  put(h, tar::kBlock);
+}
+
+void TarWriter::pad(std::uint64_t size) {
   static const char kZeros[tar::kBlock] = {};
-  if (const std::size_t rem = data.size() % tar::kBlock; rem != 0) put(kZeros, tar::kBlock - rem);
+  if (const std::size_t rem = size % tar::kBlock; rem != 0) put(kZeros, tar::kBlock - rem);
+}
+
+void TarWriter::add(std::string_view name, std::string_view data) {
+  header(name, data.size());
+  put(data.data(), data.size());
+  pad(data.size());
+}
+
+void TarWriter::add_file(std::string_view name, const std::filesystem::path& file, std::uint64_t max_bytes) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw_no_input(file.string(), std::string("cannot open: ") + std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) throw_no_input(file.string(), "not a regular file");
+  const auto size = static_cast<std::uint64_t>(st.st_size);
+  if (size > max_bytes)
+    throw_data_error(file.string(), "", "file above " + std::to_string(max_bytes >> 20) + " MiB");
+  if (memory_) {
+    std::string data(static_cast<std::size_t>(size), '\0');
+    std::size_t got = 0;
+    while (got < data.size()) {
+      const ssize_t n = ::read(fd, data.data() + got, data.size() - got);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0)
+        throw Error(ExitCode::kIoErr, file.string(), "",
+                    n < 0 ? std::string("read failed: ") + std::strerror(errno)
+                          : std::string("file shrank while reading"));
+      got += static_cast<std::size_t>(n);
+    }
+    add(name, data);
+    return;
+  }
+  header(name, size);
+  std::uint64_t left = size;
+  while (left > 0) {
+    std::size_t k = static_cast<std::size_t>(std::min<std::uint64_t>(left, kChunkBytes));
+    char* dst = room(k);
+    const ssize_t n = ::read(fd, dst, k);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0)
+      throw Error(ExitCode::kIoErr, file.string(), "",
+                  n < 0 ? std::string("read failed: ") + std::strerror(errno)
+                        : std::string("file shrank while reading"));
+    commit(static_cast<std::size_t>(n));
+    left -= static_cast<std::uint64_t>(n);
+  }
+  char extra;
+  if (::read(fd, &extra, 1) > 0) throw Error(ExitCode::kIoErr, file.string(), "", "file grew while reading");
+  pad(size);
+}
+
+void TarWriter::finish_async() {
+  if (finished_) return;
+  static const char kZeros[2 * tar::kBlock] = {};
+  check_writer();
+  put(kZeros, sizeof kZeros);
+  finished_ = true;
+  if (memory_) {
+    sha_hex_ = sha_.hex_digest();
+    return;
+  }
+  std::lock_guard<std::mutex> lock(pipe_->mu);
+  if (pipe_->current && pipe_->current->size > 0) pipe_->full.push_back(std::move(pipe_->current));
+  pipe_->closing = true;
+  pipe_->cv.notify_all();
+}
+
+void TarWriter::wait() {
+  if (!finished_) throw Error(ExitCode::kSoftware, path_, "", "wait before finish_async");
+  if (!pipe_ || !pipe_->thread.joinable()) return;
+  pipe_->thread.join();
+  check_writer();
+  sha_hex_ = pipe_->sha.hex_digest();
 }
 
 void TarWriter::finish() {
-  if (finished_) return;
-  static const char kZeros[2 * tar::kBlock] = {};
-  put(kZeros, sizeof kZeros);
-  sha_hex_ = sha_.hex_digest();
-  finished_ = true;
-  if (memory_) return;
-  flush();
-  if (::fsync(fd_) != 0) throw Error(ExitCode::kIoErr, path_, "", std::string("fsync failed: ") + std::strerror(errno));
-  const int fd = fd_;
-  fd_ = -1;
-  if (::close(fd) != 0) throw Error(ExitCode::kIoErr, path_, "", std::string("close failed: ") + std::strerror(errno));
+  finish_async();
+  wait();
 }
 
 }  // namespace dmoe::shards

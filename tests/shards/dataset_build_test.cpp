@@ -111,8 +111,10 @@ TEST(DatasetBuild, RoundTripOfEveryField) {
       EXPECT_FLOAT_EQ(tok[6], static_cast<float>(c.turn / 0.1));
       EXPECT_NEAR(tok[7], wrap(e.psi(k) - e.psi(t)), 1e-5) << s.key << " token " << j;
       const auto [x0, y0] = e.xy(0);
-      const double fx = x0 + 100.0 * std::cos(c.theta0 - std::numbers::pi / 2) + (k < c.frames / 2 ? 0.0 : 30.0);
-      const double fy = y0 + 100.0 * std::sin(c.theta0 - std::numbers::pi / 2) - (k < c.frames / 2 ? 0.0 : 20.0);
+      const double fx =
+          x0 + 100.0 * std::cos(c.theta0 - std::numbers::pi / 2) + (k < c.frames / 2 ? 0.0 : 30.0);
+      const double fy =
+          y0 + 100.0 * std::sin(c.theta0 - std::numbers::pi / 2) - (k < c.frames / 2 ? 0.0 : 20.0);
       const auto [ex, ey] = e.ego(t, fx, fy);
       EXPECT_NEAR(tok[8], ex, 1e-3);
       EXPECT_NEAR(tok[9], ey, 1e-3);
@@ -140,14 +142,15 @@ TEST(DatasetBuild, RoundTripOfEveryField) {
     EXPECT_EQ(meta["horizon"], 10);
     const std::string cam = test::kSynthCameraLabels[(t + ci) % 6];
     EXPECT_EQ(meta["camera_label"], cam);
-    const std::map<std::string, int> cam_ids = {{"NULL", 2}, {"CAM_FRONT_LEFT", 0}, {"CAM_FRONT_RIGHT", 1},
-                                               {"CAM_BACK", 2}, {"CAM_BACK_LEFT", 3}, {"CAM_BACK_RIGHT", 4}};
+    const std::map<std::string, int> cam_ids = {
+        {"NULL", 2},     {"CAM_FRONT_LEFT", 0}, {"CAM_FRONT_RIGHT", 1},
+        {"CAM_BACK", 2}, {"CAM_BACK_LEFT", 3},  {"CAM_BACK_RIGHT", 4}};
     EXPECT_EQ(meta["camera_id"], cam_ids.at(cam)) << s.key;
     const std::string scen = test::kSynthScenarioLabels[(t / 2 + ci) % 10];
-    const std::map<std::string, int> scen_ids = {{"MERGING", 0}, {"MERGING_HIGHWAY", 0}, {"PARKING_EXIT", 1},
-                                                {"OVERTAKING", 2}, {"EMERGENCY_BRAKE", 3}, {"GIVEWAY", 4},
-                                                {"GIVEWAY_HIGHWAY", 4}, {"TRAFFIC_SIGN", 5}, {"TRAFFIC_LIGHT", 5},
-                                                {"NORMAL", 6}};
+    const std::map<std::string, int> scen_ids = {
+        {"MERGING", 0},         {"MERGING_HIGHWAY", 0}, {"PARKING_EXIT", 1},    {"OVERTAKING", 2},
+        {"EMERGENCY_BRAKE", 3}, {"GIVEWAY", 4},         {"GIVEWAY_HIGHWAY", 4}, {"TRAFFIC_SIGN", 5},
+        {"TRAFFIC_LIGHT", 5},   {"NORMAL", 6}};
     EXPECT_EQ(meta["skills"]["drivemoe7"]["label"], scen);
     EXPECT_EQ(meta["skills"]["drivemoe7"]["id"], scen_ids.at(scen));
     if (c.extra_scheme) {
@@ -171,7 +174,9 @@ TEST(DatasetBuild, RoundTripOfEveryField) {
     EXPECT_EQ(bv.shape[1], 10u);
     EXPECT_EQ(bv.shape[2], 6u);
     const auto boxes = npy_floats(bv);
-    auto box = [&](std::size_t i, int h) { return boxes.data() + (i * 10 + static_cast<std::size_t>(h)) * 6; };
+    auto box = [&](std::size_t i, int h) {
+      return boxes.data() + (i * 10 + static_cast<std::size_t>(h)) * 6;
+    };
     bool saw162 = false, saw159 = false, saw160 = false;
     for (std::size_t i = 0; i < ids.size(); ++i) {
       if (ids[i] == "162") {
@@ -204,10 +209,12 @@ TEST(DatasetBuild, RoundTripOfEveryField) {
       }
       if (ids[i] == "160") {
         saw160 = true;
-        for (int h = 0; h < 10; ++h) EXPECT_EQ(box(i, h)[5], (t + h >= c.frames - 5) ? 0.0f : 1.0f) << s.key << h;
+        for (int h = 0; h < 10; ++h)
+          EXPECT_EQ(box(i, h)[5], (t + h >= c.frames - 5) ? 0.0f : 1.0f) << s.key << h;
       }
       if (i > 0) {  // nearest first
-        EXPECT_LE(std::hypot(box(i - 1, 0)[0], box(i - 1, 0)[1]), std::hypot(box(i, 0)[0], box(i, 0)[1]) + 0.05);
+        EXPECT_LE(std::hypot(box(i - 1, 0)[0], box(i - 1, 0)[1]),
+                  std::hypot(box(i, 0)[0], box(i, 0)[1]) + 0.05);
       }
     }
     EXPECT_TRUE(saw162 && saw159) << s.key;
@@ -217,13 +224,16 @@ TEST(DatasetBuild, RoundTripOfEveryField) {
 
     // Images: the clip's own bytes.
     const fs::path cdir = d.data() / c.name / "camera";
-    const std::pair<Member, std::string> views[] = {
-        {Member::kFront, "rgb_front"},          {Member::kFrontLeft, "rgb_front_left"},
-        {Member::kFrontRight, "rgb_front_right"}, {Member::kBack, "rgb_back"},
-        {Member::kBackLeft, "rgb_back_left"},   {Member::kBackRight, "rgb_back_right"}};
+    const std::pair<Member, std::string> views[] = {{Member::kFront, "rgb_front"},
+                                                    {Member::kFrontLeft, "rgb_front_left"},
+                                                    {Member::kFrontRight, "rgb_front_right"},
+                                                    {Member::kBack, "rgb_back"},
+                                                    {Member::kBackLeft, "rgb_back_left"},
+                                                    {Member::kBackRight, "rgb_back_right"}};
     for (const auto& [m, folder] : views)
       EXPECT_EQ(s[m], read_file(cdir / folder / (test::synth_stem(t) + ".jpg"))) << s.key << " " << folder;
-    EXPECT_EQ(s[Member::kFrontPrev], read_file(cdir / "rgb_front" / (test::synth_stem(std::max(0, t - 1)) + ".jpg")));
+    EXPECT_EQ(s[Member::kFrontPrev],
+              read_file(cdir / "rgb_front" / (test::synth_stem(std::max(0, t - 1)) + ".jpg")));
   }
 }
 
@@ -233,7 +243,8 @@ TEST(DatasetBuild, ManifestRecordsSkipsCountsAndHashes) {
   EXPECT_EQ(m["format"], "dmoe-shards-v1");
   ASSERT_EQ(m["skipped_clips"].size(), 1u);
   EXPECT_EQ(m["skipped_clips"][0]["clip"], "LaneChange_Town06_Route277_Weather9");
-  EXPECT_NE(m["skipped_clips"][0]["reason"].get<std::string>().find("shorter than the window"), std::string::npos);
+  EXPECT_NE(m["skipped_clips"][0]["reason"].get<std::string>().find("shorter than the window"),
+            std::string::npos);
   EXPECT_EQ(m["splits"]["train"]["samples"], 34);
   EXPECT_EQ(m["splits"]["val"]["samples"], 8);
   EXPECT_EQ(m["splits"]["train"]["clips"], 2);
@@ -282,6 +293,14 @@ TEST(DatasetBuild, RebuildIsByteIdenticalWhateverTheThreadCount) {
   EXPECT_EQ(test::tree_hashes(dir / "a"), a);
 }
 
+TEST(DatasetBuild, NoFsyncGivesTheSameBytes) {
+  // --no-fsync changes when the data reaches the disk, not what is written.
+  test::TempDir dir;
+  const auto r = test::build_synth(dir / "a", "--workers 2 --no-fsync");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::tree_hashes(dir / "a"), test::tree_hashes(reference_build()));
+}
+
 TEST(DatasetBuild, AnotherSeedShufflesDifferently) {
   test::TempDir dir;
   const auto r = test::build_synth(dir / "s", "--seed 7");
@@ -327,19 +346,23 @@ TEST(DatasetBuild, TruncatedShardWithoutRecordIsRewritten) {
 TEST(DatasetBuild, PartsPlusMergeEqualOneBuild) {
   test::TempDir dir;
   for (int i = 0; i < 3; ++i) {
-    const auto r = test::build_synth(dir / ("p" + std::to_string(i)), "--num-shards 3 --shard-index " + std::to_string(i));
+    const auto r = test::build_synth(dir / ("p" + std::to_string(i)),
+                                     "--num-shards 3 --shard-index " + std::to_string(i));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_FALSE(nlohmann::json::parse(r.out)["complete"].get<bool>());
   }
   // Merging only two parts reports the missing shards.
-  const auto partial = test::run_dmoe("dataset merge '" + (dir / "p0").string() + "' '" + (dir / "p1").string() + "'");
+  const auto partial =
+      test::run_dmoe("dataset merge '" + (dir / "p0").string() + "' '" + (dir / "p1").string() + "'");
   EXPECT_EQ(partial.exit_code, 66) << partial.err;
   EXPECT_NE(partial.err.find("not built yet"), std::string::npos) << partial.err;
-  const auto m = test::run_dmoe("dataset merge '" + (dir / "p0").string() + "' '" + (dir / "p2").string() + "'");
+  const auto m =
+      test::run_dmoe("dataset merge '" + (dir / "p0").string() + "' '" + (dir / "p2").string() + "'");
   ASSERT_EQ(m.exit_code, 0) << m.err;
   EXPECT_EQ(test::tree_hashes(dir / "p0"), test::tree_hashes(reference_build()));
   // SLURM job-array variables give the default part.
-  const auto s = test::build_synth(dir / "slurm", "", "SLURM_ARRAY_TASK_COUNT=2 SLURM_ARRAY_TASK_ID=1 SLURM_ARRAY_TASK_MIN=0");
+  const auto s = test::build_synth(dir / "slurm", "",
+                                   "SLURM_ARRAY_TASK_COUNT=2 SLURM_ARRAY_TASK_ID=1 SLURM_ARRAY_TASK_MIN=0");
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_EQ(nlohmann::json::parse(s.out)["part"], nlohmann::json({1, 2}));
 }
@@ -371,7 +394,8 @@ TEST(DatasetBuild, CorruptedShardFailsVerify) {
   EXPECT_FALSE(j["ok"].get<bool>());
 
   // A truncated shard, and a missing one.
-  fs::copy_file(reference_build() / "train-000002.tar", dir / "c" / "train-000002.tar", fs::copy_options::overwrite_existing);
+  fs::copy_file(reference_build() / "train-000002.tar", dir / "c" / "train-000002.tar",
+                fs::copy_options::overwrite_existing);
   fs::resize_file(dir / "c" / "val-000000.tar", fs::file_size(dir / "c" / "val-000000.tar") - 1024);
   fs::remove(dir / "c" / "train-000000.tar");
   const auto t = test::run_dmoe("dataset verify '" + (dir / "c").string() + "'");
@@ -386,7 +410,8 @@ TEST(DatasetBuild, CorruptedShardFailsVerify) {
 TEST(DatasetBuild, ValListAndHorizon20) {
   test::TempDir dir;
   write_file_atomic(dir / "val.txt", "# one per line\nv1/Accident_Town03_Route101_Weather23\n");
-  const auto r = test::build_synth(dir / "h20", "--horizon 20 --val-list '" + (dir / "val.txt").string() + "'");
+  const auto r =
+      test::build_synth(dir / "h20", "--horizon 20 --val-list '" + (dir / "val.txt").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json m = nlohmann::json::parse(read_file(dir / "h20" / "manifest.json"));
   EXPECT_EQ(m["splits"]["val"]["samples"], 30 - 20);
@@ -431,14 +456,18 @@ TEST(DatasetBuild, BadLabelsAreSkippedOrFatalWithStrict) {
   s.erase("23");
   write_file_atomic(scen, s.dump());
   const auto& d = SynthDataset::get();
-  const std::string base = "dataset build '" + d.data().string() + "' --labels '" + (dir / "labels").string() + "' --out '";
+  const std::string base =
+      "dataset build '" + d.data().string() + "' --labels '" + (dir / "labels").string() + "' --out '";
   const auto r = test::run_dmoe(base + (dir / "o").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json m = nlohmann::json::parse(read_file(dir / "o" / "manifest.json"));
   std::string reasons;
-  for (const auto& k : m["skipped_clips"]) reasons += k["clip"].get<std::string>() + ": " + k["reason"].get<std::string>() + "\n";
-  EXPECT_NE(reasons.find("Accident_Town03_Route101_Weather23: " + cam.string() + ": \"5\": unknown camera label 'CAM_TOP'"),
-            std::string::npos) << reasons;
+  for (const auto& k : m["skipped_clips"])
+    reasons += k["clip"].get<std::string>() + ": " + k["reason"].get<std::string>() + "\n";
+  EXPECT_NE(reasons.find("Accident_Town03_Route101_Weather23: " + cam.string() +
+                         ": \"5\": unknown camera label 'CAM_TOP'"),
+            std::string::npos)
+      << reasons;
   EXPECT_NE(reasons.find("frames: 23 labels for 24 anno frames"), std::string::npos) << reasons;
   const auto strict = test::run_dmoe(base + (dir / "s").string() + "' --strict");
   EXPECT_EQ(strict.exit_code, 65);

@@ -6,8 +6,8 @@
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
-#include "dmoe/shards/sample.h"
 #include "dmoe/core/sha256.h"
+#include "dmoe/shards/sample.h"
 #include "dmoe/shards/tar_reader.h"
 #include "dmoe/shards/tar_writer.h"
 #include "test_support.h"
@@ -34,15 +34,18 @@ ExitCode code_of(const std::function<void()>& f) {
 }
 
 TEST(TarWriter, DeterministicUstarHeaders) {
-  const std::string t = write_mem({{"a/00001.meta.json", "{}"}, {"a/00001.state.npy", std::string(513, 'x')}});
+  const std::string t =
+      write_mem({{"a/00001.meta.json", "{}"}, {"a/00001.state.npy", std::string(513, 'x')}});
   // header + 1 block, header + 2 blocks, 2 zero blocks
   ASSERT_EQ(t.size(), 512u * (2 + 3 + 2));
   EXPECT_EQ(t.substr(0, 17), "a/00001.meta.json");
-  EXPECT_EQ(t.substr(100, 8), std::string("0000444\0", 8));  // mode
+  EXPECT_EQ(t.substr(100, 8), std::string("0000444\0", 8));        // mode
   EXPECT_EQ(t.substr(124, 12), std::string("00000000002\0", 12));  // size
   EXPECT_EQ(t.substr(136, 12), std::string("00000000000\0", 12));  // mtime 0
   EXPECT_EQ(t[156], '0');
-  EXPECT_EQ(t.substr(257, 8), std::string("ustar\0" "00", 8));
+  EXPECT_EQ(t.substr(257, 8), std::string("ustar\0"
+                                          "00",
+                                          8));
   EXPECT_EQ(t.substr(265, 4), "dmoe");
   EXPECT_EQ(t.substr(t.size() - 1024), std::string(1024, '\0'));
   EXPECT_EQ(write_mem({{"a/00001.meta.json", "{}"}, {"a/00001.state.npy", std::string(513, 'x')}}), t);
@@ -59,11 +62,87 @@ TEST(TarWriter, RejectsBadNames) {
   EXPECT_FALSE(tar::member_name_problem("./x.jpg").empty());
 }
 
+TEST(TarWriter, FilesAndPipelinedChunksGiveTheSameArchiveAsMemory) {
+  // Members that span chunk boundaries, files read straight into the chunks,
+  // finish_async + wait: the file equals the in-memory archive, and its
+  // sha256() is the hash of the file's bytes.
+  test::TempDir dir;
+  std::string big(TarWriter::kChunkBytes + 12345, 'x');
+  for (std::size_t i = 0; i < big.size(); i += 4099) big[i] = static_cast<char>('a' + i % 26);
+  write_file_atomic(dir / "img.jpg", big);
+  write_file_atomic(dir / "small.bin", "tiny");
+  std::string mem;
+  {
+    TarWriter m(&mem);
+    for (int k = 0; k < 3; ++k) {
+      m.add("k" + std::to_string(k) + ".json", std::string(700 * k + 1, 'j'));
+      m.add_file("k" + std::to_string(k) + ".jpg", dir / "img.jpg");
+      m.add_file("k" + std::to_string(k) + ".bin", dir / "small.bin");
+    }
+    m.finish();
+  }
+  TarWriter f(dir / "out.tar");
+  for (int k = 0; k < 3; ++k) {
+    f.add("k" + std::to_string(k) + ".json", std::string(700 * k + 1, 'j'));
+    f.add_file("k" + std::to_string(k) + ".jpg", dir / "img.jpg");
+    f.add_file("k" + std::to_string(k) + ".bin", dir / "small.bin");
+  }
+  f.finish_async();
+  f.wait();
+  const std::string bytes = read_file(dir / "out.tar");
+  EXPECT_EQ(bytes, mem);
+  EXPECT_EQ(f.bytes_written(), bytes.size());
+  EXPECT_EQ(f.sha256(), sha256_hex(bytes));
+  EXPECT_GT(bytes.size(), 3 * TarWriter::kChunkBytes);
+}
+
+TEST(TarWriter, AddFileErrorsNameTheFile) {
+  test::TempDir dir;
+  fs::create_directories(dir / "adir");
+  write_file_atomic(dir / "big.jpg", std::string(3000, 'b'));
+  TarWriter w(dir / "out.tar");
+  EXPECT_EQ(code_of([&] { w.add_file("a.jpg", dir / "missing.jpg"); }), ExitCode::kNoInput);
+  EXPECT_EQ(code_of([&] { w.add_file("a.jpg", dir / "adir"); }), ExitCode::kNoInput);
+  EXPECT_EQ(code_of([&] { w.add_file("a.jpg", dir / "big.jpg", 2000); }), ExitCode::kDataErr);
+  try {
+    w.add_file("a.jpg", dir / "missing.jpg");
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.jpg"), std::string::npos) << e.what();
+  }
+  // The writer is still usable after refused members; nothing of them was written.
+  w.add_file("a.jpg", dir / "big.jpg");
+  w.finish();
+  TarReader r(dir / "out.tar");
+  TarMember m;
+  ASSERT_TRUE(r.next(m));
+  EXPECT_EQ(m.name, "a.jpg");
+  std::string data;
+  r.read(data);
+  EXPECT_EQ(data, std::string(3000, 'b'));
+  EXPECT_FALSE(r.next(m));
+}
+
+TEST(TarWriter, ADestroyedUnfinishedWriterStopsCleanly) {
+  test::TempDir dir;
+  {
+    TarWriter w(dir / "partial.tar");
+    w.add("a.txt", std::string(TarWriter::kChunkBytes * 3, 'a'));  // several chunks in flight
+  }  // no finish(): the writer thread is stopped, the file is closed
+  EXPECT_TRUE(fs::exists(dir / "partial.tar"));
+  {
+    TarWriter w(dir / "async.tar");
+    w.add("a.txt", "x");
+    w.finish_async();
+  }  // finish_async() without wait()
+  EXPECT_TRUE(fs::exists(dir / "async.tar"));
+}
+
 TEST(TarReader, ReadsWhatTheWriterWrote) {
   test::TempDir dir;
   std::string big(300000, '\0');
   for (std::size_t i = 0; i < big.size(); ++i) big[i] = static_cast<char>(i * 7);
-  write_file_atomic(dir / "t.tar", write_mem({{"k/00000.a.txt", "hello"}, {"k/00000.b.bin", big}, {"k/00001.a.txt", ""}}));
+  write_file_atomic(dir / "t.tar",
+                    write_mem({{"k/00000.a.txt", "hello"}, {"k/00000.b.bin", big}, {"k/00001.a.txt", ""}}));
   for (bool hash : {false, true}) {
     TarReaderOptions o;
     o.hash = hash;
@@ -117,7 +196,8 @@ make("big.tar", [("a/x.bin", b"y" * 5000, "reg")])
 make("dir.tar", [("a", b"", "dir"), ("a/x.txt", b"ok", "reg")])
 with tarfile.open(out + "/pax.tar", "w", format=tarfile.PAX_FORMAT) as tf:
     ti = tarfile.TarInfo("a/" + "x" * 120 + ".txt"); ti.size = 1; tf.addfile(ti, io.BytesIO(b"x"))
-)PY", "'" + dir.path().string() + "'");
+)PY",
+                                  "'" + dir.path().string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto read_all = [&](const std::string& name, std::uint64_t max_bytes = 1 << 20) {
     TarReaderOptions o;
@@ -201,7 +281,8 @@ TEST(SampleReader, GroupsMembersAndChecksTheSchema) {
   EXPECT_FALSE(r.next(got));
 
   // Missing member, duplicate, non-contiguous sample, unknown extension.
-  auto expect_error = [&](const std::vector<std::pair<std::string, std::string>>& members, const std::string& what) {
+  auto expect_error = [&](const std::vector<std::pair<std::string, std::string>>& members,
+                          const std::string& what) {
     write_file_atomic(dir / "x.tar", write_mem(members));
     try {
       SampleReader x(dir / "x.tar");

@@ -41,8 +41,8 @@ inline constexpr int kBoxFields = 6;      // x, y, half_length, half_width, yaw,
 inline constexpr double kFrameDt = 0.1;   // bench2drive-format.md §1.3
 
 struct SampleConfig {
-  int horizon = 10;           // H: 10 (closed loop) or 20 (open loop), §4
-  double box_radius = 50.0;   // metres, for the evaluation boxes
+  int horizon = 10;          // H: 10 (closed loop) or 20 (open loop), §4
+  double box_radius = 50.0;  // metres, for the evaluation boxes
   int max_boxes = 32;
 };
 
@@ -72,7 +72,7 @@ long long first_frame_needed(long long t);
 long long last_frame_needed(long long t, int horizon);
 
 struct SampleArrays {
-  long long frame = 0;                                   // t
+  long long frame = 0;                                    // t
   std::array<float, kHistoryFrames * kStateDim> state{};  // [5][10]
   std::array<float, 2> nav{};
   std::vector<float> traj;   // [H][2]

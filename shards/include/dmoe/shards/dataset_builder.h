@@ -57,6 +57,12 @@ struct BuildConfig {
   double box_radius = 50.0;
   int max_boxes = 32;
   bool strict = false;  // a bad clip is an error instead of a recorded skip
+  // fsync each shard before it gets its final name (the default: nothing
+  // half-written under a final name, even after a power loss). false is for
+  // scratch storage: the same temp-file + rename (safe against a crashed or
+  // killed process) without waiting for the disk; after a power loss
+  // `dmoe dataset verify` finds a damaged shard by its sha256.
+  bool fsync = true;
 };
 
 // Runs (or resumes) a build. Returns a summary: shards written / reused,

@@ -42,7 +42,8 @@ class JpegCodec {
   // whose output is at least min_width x min_height (both 0 = full size).
   cv::Mat decode_rgb(std::string_view jpeg, std::string_view source, int min_width = 0, int min_height = 0);
   // Same, into `out` (its buffer reused when the size matches).
-  void decode_rgb_into(std::string_view jpeg, std::string_view source, int min_width, int min_height, cv::Mat& out);
+  void decode_rgb_into(std::string_view jpeg, std::string_view source, int min_width, int min_height,
+                       cv::Mat& out);
   // Encodes RGB (CV_8UC3) at `quality` with 4:2:0 subsampling.
   std::string encode_rgb(const cv::Mat& rgb, int quality);
 

@@ -36,21 +36,32 @@ namespace dmoe::shards {
 
 inline constexpr std::size_t kMemberCount = 12;
 enum class Member : std::uint8_t {
-  kBoxes, kMeta, kNav, kBack, kBackLeft, kBackRight, kFront, kFrontLeft, kFrontPrev, kFrontRight, kState, kTraj
+  kBoxes,
+  kMeta,
+  kNav,
+  kBack,
+  kBackLeft,
+  kBackRight,
+  kFront,
+  kFrontLeft,
+  kFrontPrev,
+  kFrontRight,
+  kState,
+  kTraj
 };
 inline constexpr std::array<std::string_view, kMemberCount> kMemberExtensions = {
-    "boxes.npy",         "meta.json",          "nav.npy",            "rgb_back.jpg",
-    "rgb_back_left.jpg", "rgb_back_right.jpg", "rgb_front.jpg",      "rgb_front_left.jpg",
-    "rgb_front_prev.jpg", "rgb_front_right.jpg", "state.npy",        "traj.npy"};
+    "boxes.npy",          "meta.json",           "nav.npy",       "rgb_back.jpg",
+    "rgb_back_left.jpg",  "rgb_back_right.jpg",  "rgb_front.jpg", "rgb_front_left.jpg",
+    "rgb_front_prev.jpg", "rgb_front_right.jpg", "state.npy",     "traj.npy"};
 constexpr std::size_t member_index(Member m) { return static_cast<std::size_t>(m); }
 std::optional<Member> member_from_extension(std::string_view ext);
 
 // The seven images in model order (DM dataset.py: current front, previous
 // front, then the five candidate views FL, FR, B, BL, BR, §2.1/§4).
 inline constexpr std::size_t kViewCount = 7;
-inline constexpr std::array<Member, kViewCount> kViews = {Member::kFront,     Member::kFrontPrev, Member::kFrontLeft,
-                                                          Member::kFrontRight, Member::kBack,     Member::kBackLeft,
-                                                          Member::kBackRight};
+inline constexpr std::array<Member, kViewCount> kViews = {
+    Member::kFront, Member::kFrontPrev, Member::kFrontLeft, Member::kFrontRight,
+    Member::kBack,  Member::kBackLeft,  Member::kBackRight};
 // The camera folder of an image member, and whether it is the t-1 frame.
 dataset::Camera member_camera(Member image);
 bool is_image(Member m);
@@ -71,7 +82,13 @@ struct RawSample {
 
 void write_sample(TarWriter& tar, const RawSample& s);
 // Same from views (member bytes in kMemberExtensions order).
-void write_sample(TarWriter& tar, std::string_view key, const std::array<std::string_view, kMemberCount>& members);
+void write_sample(TarWriter& tar, std::string_view key,
+                  const std::array<std::string_view, kMemberCount>& members);
+// Same, where a member with a non-null `files[i]` is that file's bytes, read
+// straight into the shard (TarWriter::add_file), and the others are members[i].
+void write_sample(TarWriter& tar, std::string_view key,
+                  const std::array<std::string_view, kMemberCount>& members,
+                  const std::array<const std::filesystem::path*, kMemberCount>& files);
 
 // Reads samples back from a shard: groups consecutive members by key (the
 // name up to the first dot of its last component, as WebDataset does).

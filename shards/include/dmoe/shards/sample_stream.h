@@ -36,9 +36,9 @@
 namespace dmoe::shards {
 
 enum class ImageOutput : std::uint8_t {
-  kNone,       // no decode (arrays and labels only)
-  kUint8HWC,   // views × H × W × 3, RGB bytes
-  kFloatCHW,   // views × 3 × H × W, x / 127.5 - 1 (DM: /255 then (x - 0.5) / 0.5)
+  kNone,      // no decode (arrays and labels only)
+  kUint8HWC,  // views × H × W × 3, RGB bytes
+  kFloatCHW,  // views × 3 × H × W, x / 127.5 - 1 (DM: /255 then (x - 0.5) / 0.5)
 };
 enum class Decoder : std::uint8_t {
   kTurboScaled,  // libjpeg-turbo with DCT scaling (default)
@@ -57,7 +57,7 @@ struct StreamOptions {
   Decoder decoder = Decoder::kTurboScaled;
   bool augment = false;
   std::vector<Member> views{kViews.begin(), kViews.end()};  // which images, in this order
-  std::size_t queue_capacity = 8;  // decoded samples queued per worker
+  std::size_t queue_capacity = 8;                           // decoded samples queued per worker
 };
 
 struct StreamSample {
@@ -69,7 +69,7 @@ struct StreamSample {
   std::size_t box_count = 0;
   int horizon = 0;
   int camera_id = 0;
-  std::vector<int> skill_ids;  // meta.json "skills" in order (manifest scheme order)
+  std::vector<int> skill_ids;        // meta.json "skills" in order (manifest scheme order)
   std::vector<std::uint8_t> pixels;  // kUint8HWC
   std::vector<float> fpixels;        // kFloatCHW
   std::string meta;                  // meta.json text

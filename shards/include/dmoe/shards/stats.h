@@ -30,7 +30,14 @@
 namespace dmoe::shards {
 
 enum class Feature : std::uint8_t {
-  kSpeed, kAcceleration, kAngularVelocity, kTheta, kFurX, kFurY, kCommandFarX, kCommandFarY
+  kSpeed,
+  kAcceleration,
+  kAngularVelocity,
+  kTheta,
+  kFurX,
+  kFurY,
+  kCommandFarX,
+  kCommandFarY
 };
 inline constexpr std::size_t kFeatureCount = 8;
 // DM b2d_statistics.json keys.

@@ -61,14 +61,14 @@ class TarReader {
   TarReaderOptions opt_;
   int fd_ = -1;
   std::uint64_t file_size_ = 0;
-  std::uint64_t pos_ = 0;           // logical position in the archive
-  std::uint64_t pending_ = 0;       // unread data bytes of the current member
-  std::uint64_t pending_pad_ = 0;   // its padding
+  std::uint64_t pos_ = 0;          // logical position in the archive
+  std::uint64_t pending_ = 0;      // unread data bytes of the current member
+  std::uint64_t pending_pad_ = 0;  // its padding
   std::uint64_t members_ = 0;
   bool at_end_ = false;
-  std::string buf_;                 // read buffer
+  std::string buf_;  // read buffer
   std::size_t buf_pos_ = 0;
-  std::string current_;             // current member name (for messages)
+  std::string current_;  // current member name (for messages)
   Sha256 sha_;
 };
 

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -34,37 +35,61 @@ constexpr std::uint64_t member_bytes(std::uint64_t size) {
 }
 }  // namespace tar
 
+// Writing a file is pipelined: the caller's thread encodes headers and copies
+// member bytes (or reads member files straight) into 4 MiB chunks, and a
+// writer thread of its own hashes (SHA-256) and writes each chunk in order, so
+// that hashing and the kernel's copy run beside the reading of the next
+// members. At most kQueuedChunks chunks wait at a time (16 MiB). Errors of the
+// writer thread are rethrown by the next add/finish.
 class TarWriter {
  public:
-  // Streams into `path` (created or truncated). Error(kCantCreate) when it cannot be opened.
-  explicit TarWriter(const std::filesystem::path& path);
-  // Streams into memory (for tests and small archives).
+  // Streams into `path` (created or truncated). Error(kCantCreate) when it
+  // cannot be opened. `fsync`: finish() makes the file durable (and write-back
+  // is started every 8 MiB on the way); false leaves that to the kernel.
+  explicit TarWriter(const std::filesystem::path& path, bool fsync = true);
+  // Streams into memory (for tests and small archives; no writer thread).
   explicit TarWriter(std::string* memory);
-  ~TarWriter();  // closes without finishing when finish() was not called
+  ~TarWriter();  // stops the writer thread and closes without finishing when finish() was not called
   TarWriter(const TarWriter&) = delete;
   TarWriter& operator=(const TarWriter&) = delete;
 
   // Appends a regular file. Error(kSoftware, path, name, ...) for a bad name.
   void add(std::string_view name, std::string_view data);
+  // Appends the contents of the regular file `file`, read straight into the
+  // archive's buffers. Error(kNoInput, file) when it is missing or not a
+  // regular file, Error(kDataErr, file) above max_bytes, Error(kIoErr, file)
+  // when reading fails or the file changes size while being read.
+  void add_file(std::string_view name, const std::filesystem::path& file,
+                std::uint64_t max_bytes = std::uint64_t{256} << 20);
   // Writes the end-of-archive marker, flushes and (for files) fsyncs and closes.
   void finish();
+  // The same in two steps: finish_async() queues the end of the archive and
+  // returns at once (the writer thread drains, fsyncs and closes); wait()
+  // blocks until that is done and rethrows its errors. finish() = both.
+  void finish_async();
+  void wait();
 
   std::uint64_t bytes_written() const { return written_; }
   // SHA-256 of everything written; valid after finish().
   const std::string& sha256() const { return sha_hex_; }
 
+  static constexpr std::size_t kChunkBytes = std::size_t{4} << 20;
+  static constexpr std::size_t kQueuedChunks = 4;
+
  private:
+  struct Pipeline;
+  void header(std::string_view name, std::uint64_t size);
   void put(const char* data, std::size_t n);
-  void flush();
-  void write_fd(const char* data, std::size_t size);
+  void pad(std::uint64_t size);
+  char* room(std::size_t& n);  // writable space in the current chunk (n: at most that many bytes)
+  void commit(std::size_t n);  // n bytes of room() were filled
+  void check_writer() const;
 
   std::string path_;
-  int fd_ = -1;
   std::string* memory_ = nullptr;
-  std::string buf_;
+  std::unique_ptr<Pipeline> pipe_;
   std::uint64_t written_ = 0;
-  std::uint64_t on_disk_ = 0, synced_ = 0;  // bytes handed to the kernel / whose write-back was started
-  Sha256 sha_;
+  Sha256 sha_;  // memory mode only (the pipeline hashes in its thread)
   std::string sha_hex_;
   bool finished_ = false;
 };
