@@ -1,6 +1,5 @@
 #include "dmoe/core/big_buffer.h"
 
-#include <sys/mman.h>
 
 #include <cstdint>
 #include <new>
@@ -13,20 +12,12 @@ constexpr std::size_t kHuge = std::size_t{2} << 20;  // x86-64 PMD huge page
 
 BigBuffer::BigBuffer(std::size_t size) : size_(size) {
   if (size == 0) return;
-  const std::size_t rounded = (size + kHuge - 1) / kHuge * kHuge;
-  // Over-allocate by one huge page so the data can start on a 2 MiB boundary
-  // (THP backs only aligned 2 MiB ranges).
-  map_size_ = rounded + kHuge;
-  map_ = mmap(nullptr, map_size_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-  if (map_ == MAP_FAILED) {
-    map_ = nullptr;
-    throw std::bad_alloc();
-  }
-  const auto base = reinterpret_cast<std::uintptr_t>(map_);
-  data_ = reinterpret_cast<char*>((base + kHuge - 1) / kHuge * kHuge);
-#ifdef MADV_HUGEPAGE
-  madvise(data_, rounded, MADV_HUGEPAGE);  // advisory: failure only costs speed
-#endif
+  // From the allocator, aligned to the huge page: under jemalloc with
+  // thp:always (the dmoe binary) such blocks sit on huge pages, and a freed
+  // block is reused by the next load without being faulted in again.
+  map_size_ = (size + kHuge - 1) / kHuge * kHuge;
+  map_ = ::operator new(map_size_, std::align_val_t{kHuge});
+  data_ = static_cast<char*>(map_);
 }
 
 BigBuffer::~BigBuffer() { release(); }
@@ -49,7 +40,7 @@ BigBuffer& BigBuffer::operator=(BigBuffer&& o) noexcept {
 }
 
 void BigBuffer::release() noexcept {
-  if (map_) munmap(map_, map_size_);
+  if (map_) ::operator delete(map_, map_size_, std::align_val_t{kHuge});
   map_ = nullptr;
   map_size_ = 0;
   data_ = nullptr;

@@ -8,14 +8,12 @@
 namespace dmoe {
 namespace {
 
-TEST(BigBuffer, ZeroedWritableAlignedAndMovable) {
+TEST(BigBuffer, WritableAlignedAndMovable) {
   const std::size_t n = (std::size_t{5} << 20) + 123;  // not a multiple of the huge page
   BigBuffer b(n);
   ASSERT_EQ(b.size(), n);
   ASSERT_NE(b.data(), nullptr);
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(b.data()) % (std::uintptr_t{2} << 20), 0u);  // THP-able start
-  EXPECT_EQ(b.data()[0], 0);
-  EXPECT_EQ(b.data()[n - 1], 0);
   for (std::size_t i = 0; i < n; i += 4096) b.data()[i] = static_cast<char>(i / 4096);
   b.data()[n - 1] = 'z';
   b.truncate(n + 10);  // never grows

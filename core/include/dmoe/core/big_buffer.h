@@ -1,12 +1,13 @@
 // A large byte buffer (tens to hundreds of MB: an inflated HD-map pickle, a
-// zip member's compressed bytes) in its own anonymous mapping with
-// transparent huge pages requested (madvise MADV_HUGEPAGE, aligned to 2 MiB).
+// zip member's compressed bytes), aligned to 2 MiB and not initialised.
 //
-// Why: first-touch page faults dominate the cost of fresh memory on the VMs
-// we run on (about 3.7 ms per MB with 4 KiB pages, measured: a 43 MB
-// std::string costs 160 ms to create; the same buffer on huge pages 4-8 ms).
-// The memory comes zeroed from the kernel; nothing here fills it again.
-// Where huge pages are unavailable the buffer still works (4 KiB pages).
+// Why not a std::string: resize() writes every byte once more, and on the VMs
+// we run on first-touch page faults dominate the cost of fresh memory (about
+// 3.7 ms per MB with 4 KiB pages, measured: a 43 MB std::string costs 160 ms
+// to create). Aligned blocks from jemalloc with transparent huge pages (the
+// dmoe binary, app/allocator.cpp) sit on huge pages, and a freed block is
+// reused by the next buffer without new faults (a fresh mmap per buffer made
+// the kernel zero ~57 MB of huge pages per HD-map load).
 #pragma once
 
 #include <cstddef>
@@ -33,7 +34,7 @@ class BigBuffer {
 
  private:
   void release() noexcept;
-  void* map_ = nullptr;
+  void* map_ = nullptr;  // the allocation (map_size_ bytes)
   std::size_t map_size_ = 0;
   char* data_ = nullptr;
   std::size_t size_ = 0;
