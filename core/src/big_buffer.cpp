@@ -1,7 +1,5 @@
 #include "dmoe/core/big_buffer.h"
 
-
-#include <cstdint>
 #include <new>
 #include <utility>
 
@@ -15,36 +13,32 @@ BigBuffer::BigBuffer(std::size_t size) : size_(size) {
   // From the allocator, aligned to the huge page: under jemalloc with
   // thp:always (the dmoe binary) such blocks sit on huge pages, and a freed
   // block is reused by the next load without being faulted in again.
-  map_size_ = (size + kHuge - 1) / kHuge * kHuge;
-  map_ = ::operator new(map_size_, std::align_val_t{kHuge});
-  data_ = static_cast<char*>(map_);
+  capacity_ = (size + kHuge - 1) / kHuge * kHuge;
+  data_ = static_cast<char*>(::operator new(capacity_, std::align_val_t{kHuge}));
 }
 
 BigBuffer::~BigBuffer() { release(); }
 
 BigBuffer::BigBuffer(BigBuffer&& o) noexcept
-    : map_(std::exchange(o.map_, nullptr)),
-      map_size_(std::exchange(o.map_size_, 0)),
-      data_(std::exchange(o.data_, nullptr)),
-      size_(std::exchange(o.size_, 0)) {}
+    : data_(std::exchange(o.data_, nullptr)),
+      size_(std::exchange(o.size_, 0)),
+      capacity_(std::exchange(o.capacity_, 0)) {}
 
 BigBuffer& BigBuffer::operator=(BigBuffer&& o) noexcept {
   if (this != &o) {
     release();
-    map_ = std::exchange(o.map_, nullptr);
-    map_size_ = std::exchange(o.map_size_, 0);
     data_ = std::exchange(o.data_, nullptr);
     size_ = std::exchange(o.size_, 0);
+    capacity_ = std::exchange(o.capacity_, 0);
   }
   return *this;
 }
 
 void BigBuffer::release() noexcept {
-  if (map_) ::operator delete(map_, map_size_, std::align_val_t{kHuge});
-  map_ = nullptr;
-  map_size_ = 0;
+  if (data_) ::operator delete(data_, capacity_, std::align_val_t{kHuge});
   data_ = nullptr;
   size_ = 0;
+  capacity_ = 0;
 }
 
 }  // namespace dmoe

@@ -29,7 +29,7 @@ TEST(BigBuffer, WritableAlignedAndMovable) {
   BigBuffer d;
   d = std::move(c);
   EXPECT_EQ(d.data()[4096 * 3], 3);
-  EXPECT_EQ(d.data()[n - 1], 'z');  // the mapping keeps bytes past the visible size
+  EXPECT_EQ(d.data()[n - 1], 'z');  // the allocation keeps bytes past the visible size
 
   BigBuffer empty(0);
   EXPECT_EQ(empty.size(), 0u);

@@ -18,7 +18,7 @@ namespace dmoe {
 class BigBuffer {
  public:
   BigBuffer() = default;
-  explicit BigBuffer(std::size_t size);  // throws std::bad_alloc when mmap fails
+  explicit BigBuffer(std::size_t size);  // throws std::bad_alloc
   ~BigBuffer();
   BigBuffer(BigBuffer&& o) noexcept;
   BigBuffer& operator=(BigBuffer&& o) noexcept;
@@ -28,16 +28,15 @@ class BigBuffer {
   char* data() noexcept { return data_; }
   const char* data() const noexcept { return data_; }
   std::size_t size() const noexcept { return size_; }
-  // Shortens the visible size (the mapping stays as large as it was).
+  // Shortens the visible size (the allocation stays as large as it was).
   void truncate(std::size_t size) noexcept { size_ = size < size_ ? size : size_; }
   std::string_view view() const noexcept { return {data_, size_}; }
 
  private:
   void release() noexcept;
-  void* map_ = nullptr;  // the allocation (map_size_ bytes)
-  std::size_t map_size_ = 0;
   char* data_ = nullptr;
   std::size_t size_ = 0;
+  std::size_t capacity_ = 0;  // bytes allocated at data_ (size rounded up to 2 MiB)
 };
 
 }  // namespace dmoe
