@@ -1,6 +1,5 @@
 #include "dmoe/shards/dataset_builder.h"
 
-#include <fcntl.h>
 #include <spdlog/spdlog.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -60,50 +59,6 @@ std::uint64_t file_size_or_zero(const fs::path& p) {
 
 // A growable read buffer: unlike std::string::resize, growing it does not
 // zero-fill (a shard build reads hundreds of MB of JPEG bytes).
-class FileBuffer {
- public:
-  ~FileBuffer() { std::free(data_); }
-  std::string_view read(const fs::path& p) {
-    const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw_no_input(p.string(), std::string("cannot open: ") + std::strerror(errno));
-    struct stat st {};
-    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-      ::close(fd);
-      throw_no_input(p.string(), "not a regular file");
-    }
-    const auto size = static_cast<std::size_t>(st.st_size);
-    if (size > (std::size_t{256} << 20)) {
-      ::close(fd);
-      throw_data_error(p.string(), "", "image file above 256 MiB");
-    }
-    if (size > cap_) {
-      std::free(data_);
-      cap_ = std::max(size, cap_ * 2);
-      data_ = static_cast<char*>(std::malloc(cap_));
-      if (!data_) throw std::bad_alloc();
-    }
-    std::size_t got = 0;
-    while (got < size) {
-      const ssize_t n = ::read(fd, data_ + got, size - got);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        const int e = errno;
-        ::close(fd);
-        throw Error(ExitCode::kIoErr, p.string(), "",
-                    n < 0 ? std::string("read failed: ") + std::strerror(e)
-                          : std::string("file shrank while reading"));
-      }
-      got += static_cast<std::size_t>(n);
-    }
-    ::close(fd);
-    return {data_, size};
-  }
-
- private:
-  char* data_ = nullptr;
-  std::size_t cap_ = 0;
-};
-
 bool split_name_ok(std::string_view s) {
   if (s.empty() || s.size() > 32) return false;
   for (char c : s)
@@ -613,7 +568,7 @@ ShardDraft write_shard(const ShardContext& ctx, const ShardSpec& spec) {
     ShardDraft d;
     d.tar = std::make_unique<TarWriter>(tmp, c.fsync);
     TarWriter& tar = *d.tar;
-    std::array<FileBuffer, kMemberCount> files;  // for re-encoding only
+    std::array<std::string, kMemberCount> files;  // for re-encoding only (capacity reused)
     std::array<std::string, kMemberCount> reencoded;
     std::array<std::string_view, kMemberCount> views;
     std::array<const fs::path*, kMemberCount> pass_through{};  // images copied untouched
@@ -631,7 +586,8 @@ ShardDraft write_shard(const ShardContext& ctx, const ShardSpec& spec) {
           pass_through[m] = &q.images[m];
           continue;
         }
-        views[m] = files[m].read(q.images[m]);
+        read_file_into(q.images[m], files[m], std::uint64_t{256} << 20);
+        views[m] = files[m];
         codec->decode_rgb_into(views[m], q.images[m].string(), c.resize_width, c.resize_height, decoded);
         cv::resize(decoded, resized, cv::Size(c.resize_width, c.resize_height), 0, 0, cv::INTER_AREA);
         reencoded[m] = codec->encode_rgb(resized, c.jpeg_quality);

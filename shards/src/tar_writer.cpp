@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "dmoe/core/error.h"
+#include "dmoe/core/file_io.h"
 
 namespace dmoe::shards {
 namespace tar {
@@ -279,6 +280,12 @@ void TarWriter::add(std::string_view name, std::string_view data) {
 }
 
 void TarWriter::add_file(std::string_view name, const std::filesystem::path& file, std::uint64_t max_bytes) {
+  if (memory_) {
+    std::string data;
+    read_file_into(file, data, max_bytes);
+    add(name, data);
+    return;
+  }
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw_no_input(file.string(), std::string("cannot open: ") + std::strerror(errno));
   struct Closer {
@@ -290,21 +297,6 @@ void TarWriter::add_file(std::string_view name, const std::filesystem::path& fil
   const auto size = static_cast<std::uint64_t>(st.st_size);
   if (size > max_bytes)
     throw_data_error(file.string(), "", "file above " + std::to_string(max_bytes >> 20) + " MiB");
-  if (memory_) {
-    std::string data(static_cast<std::size_t>(size), '\0');
-    std::size_t got = 0;
-    while (got < data.size()) {
-      const ssize_t n = ::read(fd, data.data() + got, data.size() - got);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0)
-        throw Error(ExitCode::kIoErr, file.string(), "",
-                    n < 0 ? std::string("read failed: ") + std::strerror(errno)
-                          : std::string("file shrank while reading"));
-      got += static_cast<std::size_t>(n);
-    }
-    add(name, data);
-    return;
-  }
   header(name, size);
   std::uint64_t left = size;
   while (left > 0) {
@@ -319,8 +311,6 @@ void TarWriter::add_file(std::string_view name, const std::filesystem::path& fil
     commit(static_cast<std::size_t>(n));
     left -= static_cast<std::uint64_t>(n);
   }
-  char extra;
-  if (::read(fd, &extra, 1) > 0) throw Error(ExitCode::kIoErr, file.string(), "", "file grew while reading");
   pad(size);
 }
 

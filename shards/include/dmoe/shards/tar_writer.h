@@ -58,7 +58,7 @@ class TarWriter {
   // Appends the contents of the regular file `file`, read straight into the
   // archive's buffers. Error(kNoInput, file) when it is missing or not a
   // regular file, Error(kDataErr, file) above max_bytes, Error(kIoErr, file)
-  // when reading fails or the file changes size while being read.
+  // when reading fails or the file shrinks while being read.
   void add_file(std::string_view name, const std::filesystem::path& file,
                 std::uint64_t max_bytes = std::uint64_t{256} << 20);
   // Writes the end-of-archive marker, flushes and (for files) fsyncs and closes.
