@@ -105,7 +105,17 @@ TEST(ParallelFor, EveryIndexOnceAndTheFirstErrorWins) {
                               if (i == 10) throw std::runtime_error("boom");
                             }),
                std::runtime_error);
-  EXPECT_LT(ran.load(), 1000);  // stopped handing out work
+  // Stops handing out work after the error. With one worker this is exact;
+  // with several, the others may finish tiny tasks before they see the flag
+  // (asserting ran < 1000 there failed once under load).
+  ran = 0;
+  EXPECT_THROW(parallel_for(1000, 1,
+                            [&](std::size_t i) {
+                              ++ran;
+                              if (i == 10) throw std::runtime_error("boom");
+                            }),
+               std::runtime_error);
+  EXPECT_EQ(ran.load(), 11);
 }
 
 }  // namespace
