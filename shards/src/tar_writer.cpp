@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <condition_variable>
 #include <cstdio>
@@ -14,6 +15,7 @@
 #include <exception>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
@@ -83,74 +85,212 @@ void encode_header(std::string_view name, std::uint64_t size, char out[kBlock]) 
 
 namespace {
 constexpr std::uint64_t kWritebackStep = std::uint64_t{8} << 20;  // start writeback every 8 MiB
-}
+// O_DIRECT wants buffer address, length and file offset aligned to the
+// device's logical block (512 or 4096 bytes); 4096 covers both.
+constexpr std::size_t kDirectAlign = 4096;
+static_assert(TarWriter::kChunkBytes % kDirectAlign == 0);
 
-// The writer thread and its chunks. Chunks cycle between `free` and `full`;
-// the producer fills `current`.
-struct TarWriter::Pipeline {
-  struct Chunk {
-    std::unique_ptr<char[]> data{new char[kChunkBytes]};
-    std::size_t size = 0;
+struct Chunk {
+  struct Free {
+    void operator()(char* p) const { ::operator delete(p, std::align_val_t{kDirectAlign}); }
   };
+  std::unique_ptr<char, Free> data{
+      static_cast<char*>(::operator new(TarWriter::kChunkBytes, std::align_val_t{kDirectAlign}))};
+  std::size_t size = 0;
+};
+
+// Chunks outlive their writer: the next shard takes them already faulted in
+// (a fresh 4 MiB buffer costs the kernel a huge-page clear, and on a VM the
+// host's backing of new memory).
+class ChunkPool {
+ public:
+  static ChunkPool& instance() {
+    static ChunkPool pool;
+    return pool;
+  }
+  std::unique_ptr<Chunk> take() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (!free_.empty()) {
+        std::unique_ptr<Chunk> c = std::move(free_.back());
+        free_.pop_back();
+        return c;
+      }
+    }
+    return std::make_unique<Chunk>();
+  }
+  void give(std::unique_ptr<Chunk> c) {
+    c->size = 0;
+    std::lock_guard<std::mutex> lock(mu_);
+    if (free_.size() < kKeep) free_.push_back(std::move(c));
+  }
+
+ private:
+  static constexpr std::size_t kKeep = 32;  // 128 MiB
+  std::mutex mu_;
+  std::vector<std::unique_ptr<Chunk>> free_;
+};
+
+}  // namespace
+
+// The caller fills chunks; a hasher thread hashes them in order (SHA-256) and
+// a writer thread writes them, then fsyncs and closes the file. A chunk goes
+// current (the caller's) -> to_hash -> to_write -> spare -> current.
+struct TarWriter::Pipeline {
   std::string path;
   int fd = -1;
   bool durable = true;
+  bool direct = false;  // fd has O_DIRECT (durable mode): chunks go from our buffers to the disk
+  // One lock; a condition variable per waiting party, each told only what it
+  // waits for (a wake-up costs a lot on a VM).
   std::mutex mu;
-  std::condition_variable cv;
-  std::deque<std::unique_ptr<Chunk>> full, free;
-  std::unique_ptr<Chunk> current;
-  std::size_t chunks = 0;  // allocated so far (at most kQueuedChunks + 2)
-  bool closing = false, abort = false;
+  std::condition_variable caller_cv, hasher_cv, writer_cv;
+  std::deque<std::unique_ptr<Chunk>> to_hash, to_write, spare;
+  std::unique_ptr<Chunk> current;  // the caller's
+  std::size_t chunks = 0;          // taken from the pool so far (at most kQueuedChunks + 2)
+  bool closing = false, hashed_all = false, abort = false;
   std::exception_ptr error;
   Sha256 sha;
   std::uint64_t on_disk = 0, synced = 0;  // bytes handed to the kernel / whose write-back was started
-  std::thread thread;
+  std::thread hasher, writer;
+
+  ~Pipeline() {
+    ChunkPool& pool = ChunkPool::instance();
+    if (current) pool.give(std::move(current));
+    for (auto* q : {&to_hash, &to_write, &spare})
+      for (auto& c : *q) pool.give(std::move(c));
+  }
+
+  void notify_all() {
+    caller_cv.notify_all();
+    hasher_cv.notify_all();
+    writer_cv.notify_all();
+  }
+
+  void fail(std::exception_ptr e) {
+    std::lock_guard<std::mutex> lock(mu);
+    if (!error) error = e;
+    abort = true;
+    notify_all();
+  }
+
+  // ------------------------------------------------------------ caller side
+
+  // Hands the current chunk on and takes an empty one (waits while
+  // kQueuedChunks are on their way).
+  void rotate() {
+    std::unique_lock<std::mutex> lock(mu);
+    if (current && current->size > 0) {
+      to_hash.push_back(std::move(current));
+      hasher_cv.notify_one();
+    }
+    if (current) return;
+    caller_cv.wait(lock, [&] {
+      return abort || !spare.empty() ||
+             (chunks < kQueuedChunks + 2 && to_hash.size() + to_write.size() < kQueuedChunks);
+    });
+    if (abort) return;
+    if (!spare.empty()) {
+      current = std::move(spare.front());
+      spare.pop_front();
+    } else {
+      ++chunks;
+      lock.unlock();
+      current = ChunkPool::instance().take();
+    }
+  }
+
+  // ------------------------------------------------------------ hasher
+
+  void run_hasher() {
+    for (;;) {
+      std::unique_ptr<Chunk> c;
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        hasher_cv.wait(lock, [&] { return abort || !to_hash.empty() || closing; });
+        if (abort) return;
+        if (to_hash.empty()) break;  // closing
+        c = std::move(to_hash.front());
+        to_hash.pop_front();
+      }
+      try {
+        sha.update(c->data.get(), c->size);
+      } catch (...) {
+        return fail(std::current_exception());
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      to_write.push_back(std::move(c));
+      writer_cv.notify_one();
+    }
+    std::lock_guard<std::mutex> lock(mu);
+    hashed_all = true;
+    writer_cv.notify_one();
+  }
+
+  // ------------------------------------------------------------ writer
+
+  // Leaves O_DIRECT for the rest of the file (its unaligned tail, or a file
+  // system that refuses direct I/O at write time).
+  void leave_direct() {
+    direct = false;
+    const int flags = ::fcntl(fd, F_GETFL);
+    if (flags < 0 || ::fcntl(fd, F_SETFL, flags & ~O_DIRECT) != 0)
+      throw Error(ExitCode::kIoErr, path, "", std::string("fcntl failed: ") + std::strerror(errno));
+  }
 
   void write_fd(const char* data, std::size_t size) {
     std::size_t put = 0;
     while (put < size) {
-      const ssize_t n = ::write(fd, data + put, size - put);
+      std::size_t want = size - put;
+      if (direct) {
+        const bool aligned = reinterpret_cast<std::uintptr_t>(data + put) % kDirectAlign == 0 &&
+                             (on_disk + put) % kDirectAlign == 0 && want >= kDirectAlign;
+        if (aligned)
+          want -= want % kDirectAlign;  // the unaligned tail (end of the file) follows buffered
+        else
+          leave_direct();
+      }
+      const ssize_t n = ::write(fd, data + put, want);
       if (n < 0) {
         if (errno == EINTR) continue;
+        if (errno == EINVAL && direct) {  // direct I/O refused here: buffered from now on
+          leave_direct();
+          continue;
+        }
         throw Error(ExitCode::kIoErr, path, "", std::string("write failed: ") + std::strerror(errno));
       }
       put += static_cast<std::size_t>(n);
     }
     on_disk += size;
-    // Start the write-back of what is written so far, so that the final fsync
-    // has little left to wait for (disk I/O overlaps the rest of the build).
-    if (durable && on_disk - synced >= kWritebackStep) {
+    // Buffered and durable: start the write-back of what is written so far, so
+    // that the final fsync has little left to wait for.
+    if (durable && !direct && on_disk - synced >= kWritebackStep) {
       ::sync_file_range(fd, static_cast<off_t>(synced), static_cast<off_t>(on_disk - synced),
                         SYNC_FILE_RANGE_WRITE);
       synced = on_disk;
     }
   }
 
-  void run() {
+  void run_writer() {
     for (;;) {
       std::unique_ptr<Chunk> c;
       {
         std::unique_lock<std::mutex> lock(mu);
-        cv.wait(lock, [&] { return !full.empty() || closing || abort; });
+        writer_cv.wait(lock, [&] { return abort || !to_write.empty() || hashed_all; });
         if (abort) return;
-        if (full.empty() && closing) break;
-        c = std::move(full.front());
-        full.pop_front();
+        if (to_write.empty()) break;  // hashed_all
+        c = std::move(to_write.front());
+        to_write.pop_front();
       }
       try {
-        sha.update(c->data.get(), c->size);
         write_fd(c->data.get(), c->size);
       } catch (...) {
-        std::lock_guard<std::mutex> lock(mu);
-        error = std::current_exception();
-        abort = true;
-        cv.notify_all();
-        return;
+        return fail(std::current_exception());
       }
       c->size = 0;
       std::lock_guard<std::mutex> lock(mu);
-      free.push_back(std::move(c));
-      cv.notify_all();
+      spare.push_back(std::move(c));
+      caller_cv.notify_one();
     }
     // Drained: make the file durable and close it, still off the caller's thread.
     std::string failed;
@@ -158,42 +298,22 @@ struct TarWriter::Pipeline {
     const int f = fd;
     fd = -1;
     if (::close(f) != 0 && failed.empty()) failed = std::string("close failed: ") + std::strerror(errno);
-    if (!failed.empty()) {
-      std::lock_guard<std::mutex> lock(mu);
-      error = std::make_exception_ptr(Error(ExitCode::kIoErr, path, "", failed));
-    }
+    if (!failed.empty()) fail(std::make_exception_ptr(Error(ExitCode::kIoErr, path, "", failed)));
   }
 
-  // Hands the current chunk to the writer and takes an empty one (waits while
-  // kQueuedChunks are queued).
-  void rotate() {
-    std::unique_lock<std::mutex> lock(mu);
-    if (current && current->size > 0) {
-      full.push_back(std::move(current));
-      cv.notify_all();
-    }
-    if (current) return;
-    cv.wait(lock, [&] {
-      return abort || !free.empty() || (chunks < kQueuedChunks + 2 && full.size() < kQueuedChunks);
-    });
-    if (abort) return;
-    if (!free.empty()) {
-      current = std::move(free.front());
-      free.pop_front();
-    } else {
-      current = std::make_unique<Chunk>();
-      ++chunks;
-    }
+  void join() {
+    if (hasher.joinable()) hasher.join();
+    if (writer.joinable()) writer.join();
   }
 
-  // Stops the writer without finishing the archive (an error on the caller's side).
+  // Stops the stages without finishing the archive (an error on the caller's side).
   void abort_and_join() {
     {
       std::lock_guard<std::mutex> lock(mu);
       abort = true;
-      cv.notify_all();
+      notify_all();
     }
-    if (thread.joinable()) thread.join();
+    join();
   }
 };
 
@@ -201,10 +321,20 @@ TarWriter::TarWriter(const std::filesystem::path& path, bool fsync)
     : path_(path.string()), pipe_(std::make_unique<Pipeline>()) {
   pipe_->path = path_;
   pipe_->durable = fsync;
-  pipe_->fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  constexpr int kFlags = O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC;
+  // Durable files are written with O_DIRECT: the chunks go to the disk from
+  // our (reused) buffers instead of being copied into hundreds of MB of fresh
+  // page cache that the final fsync then waits to write back. File systems
+  // without direct I/O get the buffered path.
+  if (fsync) {
+    pipe_->fd = ::open(path_.c_str(), kFlags | O_DIRECT, 0644);
+    pipe_->direct = pipe_->fd >= 0;
+  }
+  if (pipe_->fd < 0) pipe_->fd = ::open(path_.c_str(), kFlags, 0644);
   if (pipe_->fd < 0)
     throw Error(ExitCode::kCantCreate, path_, "", std::string("cannot create: ") + std::strerror(errno));
-  pipe_->thread = std::thread([p = pipe_.get()] { p->run(); });
+  pipe_->hasher = std::thread([p = pipe_.get()] { p->run_hasher(); });
+  pipe_->writer = std::thread([p = pipe_.get()] { p->run_writer(); });
 }
 
 TarWriter::TarWriter(std::string* memory) : path_("<memory>"), memory_(memory) {}
@@ -225,7 +355,7 @@ char* TarWriter::room(std::size_t& n) {
   Pipeline& p = *pipe_;
   if (!p.current || p.current->size == kChunkBytes) {
     p.rotate();
-    if (!p.current) {  // the writer stopped: its error
+    if (!p.current) {  // a stage stopped: its error
       check_writer();
       throw Error(ExitCode::kSoftware, path_, "", "the tar writer thread has stopped");
     }
@@ -325,15 +455,15 @@ void TarWriter::finish_async() {
     return;
   }
   std::lock_guard<std::mutex> lock(pipe_->mu);
-  if (pipe_->current && pipe_->current->size > 0) pipe_->full.push_back(std::move(pipe_->current));
+  if (pipe_->current && pipe_->current->size > 0) pipe_->to_hash.push_back(std::move(pipe_->current));
   pipe_->closing = true;
-  pipe_->cv.notify_all();
+  pipe_->hasher_cv.notify_one();
 }
 
 void TarWriter::wait() {
   if (!finished_) throw Error(ExitCode::kSoftware, path_, "", "wait before finish_async");
-  if (!pipe_ || !pipe_->thread.joinable()) return;
-  pipe_->thread.join();
+  if (!pipe_ || !pipe_->writer.joinable()) return;
+  pipe_->join();
   check_writer();
   sha_hex_ = pipe_->sha.hex_digest();
 }

@@ -36,11 +36,14 @@ constexpr std::uint64_t member_bytes(std::uint64_t size) {
 }  // namespace tar
 
 // Writing a file is pipelined: the caller's thread encodes headers and copies
-// member bytes (or reads member files straight) into 4 MiB chunks, and a
-// writer thread of its own hashes (SHA-256) and writes each chunk in order, so
-// that hashing and the kernel's copy run beside the reading of the next
-// members. At most kQueuedChunks chunks wait at a time (16 MiB). Errors of the
-// writer thread are rethrown by the next add/finish.
+// member bytes (or reads member files straight) into 4 MiB chunks; a hasher
+// thread hashes each chunk (SHA-256) and a writer thread writes them in order,
+// so that hashing and the disk run beside the reading of the next members.
+// Durable files are written with O_DIRECT where the file system allows it
+// (no copy into the page cache, nothing left for the final fsync but the
+// metadata). At most kQueuedChunks chunks wait at a time (16 MiB); chunks are
+// kept for the next writer of the process. Errors of the two threads are
+// rethrown by the next add/finish/wait.
 class TarWriter {
  public:
   // Streams into `path` (created or truncated). Error(kCantCreate) when it
