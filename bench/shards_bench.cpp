@@ -8,7 +8,8 @@
 //           DCT scaling + resize), against the same pipeline with a full
 //           cv::imdecode then cv::resize (target: >= 2x).
 //
-// Usage: shards_bench [--clips N] [--frames N] [--threads T] [--shard-size MB] [--dir DIR] [--no-loader]
+// Usage: shards_bench [--clips N] [--frames N] [--threads T] [--shard-size MB] [--rounds R] [--dir DIR]
+//                     [--no-loader]
 // Prints one JSON object; scripts/bench/shards.sh wraps it.
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -55,8 +56,11 @@ double loader_rate(const fs::path& dir, dmoe::shards::Decoder decoder, int worke
 }  // namespace
 
 int main(int argc, char** argv) {
-  int clips = 8, frames = 150, threads = 2;
-  double shard_mb = 128;
+  int clips = 8, frames = 150, threads = 2, rounds = 3;
+  // 64 MiB: the 307 MB of the default data make 6 shards for the 2 threads.
+  // With 3 (128 MiB) one thread writes 44% of the bytes and the other 56%, an
+  // imbalance of a tiny dataset that a real build (hundreds of shards) lacks.
+  double shard_mb = 64;
   bool loader = true;
   fs::path dir;
   for (int i = 1; i < argc; ++i)
@@ -75,6 +79,8 @@ int main(int argc, char** argv) {
       threads = std::atoi(argv[i + 1]);
     else if (a == "--dir")
       dir = argv[i + 1];
+    else if (a == "--rounds")
+      rounds = std::max(1, std::atoi(argv[i + 1]));
     else if (a == "--shard-size")
       shard_mb = std::atof(argv[i + 1]);
   }
@@ -132,14 +138,14 @@ int main(int argc, char** argv) {
 
   const std::string tar_cmd =
       "tar cf '" + (dir / "images.tar").string() + "' -P -T '" + (dir / "files.txt").string() + "'";
-  // Three rounds of the contenders, interleaved (the host is shared); best of
-  // each. Nothing is deleted between timed runs (deleting hundreds of MB on a
-  // `discard` mount makes the next runs' journal commits wait for the TRIMs),
-  // and each run starts after a `sync`.
+  // Rounds of the contenders, interleaved (the host is shared; the two builds
+  // swap places every round); best of each. Nothing is deleted between timed
+  // runs (deleting hundreds of MB on a `discard` mount makes the next runs'
+  // journal commits wait for the TRIMs), and each run starts after a `sync`.
   double tar_s = 1e30, tar_sync_s = 1e30, build_s = 1e30, build_nosync_s = 1e30;
   int tar_rc = 0, tar_sync_rc = 0;
   dmoe::cli::Json summary;
-  for (int round = 0; round < 3; ++round) {
+  for (int round = 0; round < rounds; ++round) {
     const std::string r = std::to_string(round);
     const std::string tar_to = "tar cf '" + (dir / ("images" + r + ".tar")).string() + "' -P -T '" +
                                (dir / "files.txt").string() + "'";
@@ -161,22 +167,21 @@ int main(int argc, char** argv) {
     cfg.labels = labels;
     cfg.threads = threads;
     cfg.shard_size_mb = shard_mb;
-    std::system("sync");
-    cfg.out = out / ("round" + r);
-    const auto tb = Clock::now();
-    (void)dmoe::shards::build_dataset(cfg);
-    build_s = std::min(build_s, seconds_since(tb));
-    // Like for like with `tar cf`: no fsync (dmoe dataset build --no-fsync).
-    std::system("sync");
-    cfg.out = out / ("nosync" + r);
-    cfg.fsync = false;
-    const auto tn = Clock::now();
-    (void)dmoe::shards::build_dataset(cfg);
-    build_nosync_s = std::min(build_nosync_s, seconds_since(tn));
+    auto build = [&](bool fsync) {
+      std::system("sync");
+      cfg.out = out / ((fsync ? "round" : "nosync") + r);
+      cfg.fsync = fsync;  // false: like for like with `tar cf` (dmoe dataset build --no-fsync)
+      const auto tb = Clock::now();
+      (void)dmoe::shards::build_dataset(cfg);
+      double& best = fsync ? build_s : build_nosync_s;
+      best = std::min(best, seconds_since(tb));
+    };
+    build(round % 2 == 0);
+    build(round % 2 != 0);
   }
   summary = dmoe::cli::Json::parse(std::ifstream(out / "round0" / "manifest.json"));
   std::error_code rm_ec;
-  for (int round = 0; round < 3; ++round) {
+  for (int round = 0; round < rounds; ++round) {
     const std::string r = std::to_string(round);
     fs::remove(dir / ("images" + r + ".tar"), rm_ec);
     fs::remove(dir / ("images_sync" + r + ".tar"), rm_ec);
@@ -199,6 +204,7 @@ int main(int argc, char** argv) {
   j["clips"] = clips;
   j["frames_per_clip"] = frames;
   j["samples"] = samples;
+  j["rounds"] = rounds;
   j["image_files_mb"] = static_cast<double>(image_bytes) / 1e6;
   j["generate_s"] = gen_s;
   j["build"] = {{"threads", threads},

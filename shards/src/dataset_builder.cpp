@@ -16,6 +16,7 @@
 #include <deque>
 #include <map>
 #include <mutex>
+#include <span>
 #include <set>
 #include <thread>
 
@@ -460,8 +461,8 @@ struct ShardContext {
 };
 
 // A shard whose samples are all handed to its TarWriter, which is finishing
-// (draining, fsync) in its own thread; complete_shard() waits for it, renames
-// the file to its final name and writes the records.
+// (draining, fsync) in its own threads; complete_shard() waits for it,
+// renames the file to its final name and writes the records.
 struct ShardDraft {
   std::unique_ptr<TarWriter> tar;
   fs::path tmp, out;
@@ -470,19 +471,184 @@ struct ShardDraft {
   double prepare_s = 0, tar_s = 0;
 };
 
-// Writes one shard's samples (the caller completes it with complete_shard).
-ShardDraft write_shard(const ShardContext& ctx, const ShardSpec& spec) {
-  const BuildConfig& c = *ctx.config;
-  const int H = c.horizon;
+// Reads anno frame k of a clip (json.gz, else json) into its FrameState.
+FrameState read_frame_state(dataset::AnnoReader& reader, dataset::AnnoFrame& frame, const fs::path& anno_dir,
+                            long long k) {
+  fs::path file = anno_dir / (dataset::frame_stem(k) + ".json.gz");
+  if (!fs::exists(file)) file = anno_dir / (dataset::frame_stem(k) + ".json");
+  reader.read_into(file, frame);
+  frame.index = static_cast<int>(k);
+  return frame_state(frame);
+}
+
+// Sample t of `clip`: its arrays and metadata encoded, its image files named.
+// `window` covers first_frame_needed(t) … last_frame_needed(t, H).
+Pending make_pending(const ShardContext& ctx, const ClipEntry& clip, const ClipLabels& labels,
+                     std::span<const FrameState> window, long long t, const SampleConfig& scfg,
+                     long long& nonfinite) {
+  const int H = scfg.horizon;
+  const SampleArrays s = make_sample(window, t, scfg);
+  nonfinite += s.nonfinite;
+  Pending q;
+  q.key = sample_key(clip.name, t);
+  const std::size_t st_shape[2] = {kHistoryFrames, kStateDim};
+  const std::size_t nav_shape[1] = {2};
+  const std::size_t traj_shape[2] = {static_cast<std::size_t>(H), 2};
+  const std::size_t box_shape[3] = {s.box_count, static_cast<std::size_t>(H), kBoxFields};
+  q.arrays[member_index(Member::kState)] = encode_npy(std::span<const float>(s.state), st_shape);
+  q.arrays[member_index(Member::kNav)] = encode_npy(std::span<const float>(s.nav), nav_shape);
+  q.arrays[member_index(Member::kTraj)] = encode_npy(std::span<const float>(s.traj), traj_shape);
+  q.arrays[member_index(Member::kBoxes)] = encode_npy(std::span<const float>(s.boxes), box_shape);
+  Json meta = meta_json(clip, s, labels, *ctx.labels, H, q.key);
+  const FrameState& cur = window[static_cast<std::size_t>(t - window.front().index)];
+  meta["ego_extent"] = cur.ego_extent;
+  meta["command_far"] = cur.command_far;
+  meta["command_near"] = cur.command_near;
+  q.arrays[member_index(Member::kMeta)] = meta.dump();
+  for (Member m : kViews) {
+    const long long k = m == Member::kFrontPrev ? s.prev_front_frame : t;
+    q.images[member_index(m)] =
+        clip.dir / "camera" / dataset::camera_folder(member_camera(m)) / (dataset::frame_stem(k) + ".jpg");
+  }
+  q.camera_code = labels.camera_code[static_cast<std::size_t>(t)];
+  for (const auto& v : labels.skill) q.skill.push_back(v[static_cast<std::size_t>(t)]);
+  q.state = s.state;
+  q.traj = s.traj;
+  return q;
+}
+
+// The writing half of a shard: samples go to its TarWriter (at the temp name)
+// in the order they are added, and are counted for its record.
+class ShardOutput {
+ public:
+  ShardOutput(const ShardContext& ctx, const ShardSpec& spec)
+      : c_(*ctx.config), spec_(spec), schemes_(ctx.labels->schemes()), tmp_(partial_file(c_.out, spec.name)) {
+    fs::create_directories(tmp_.parent_path());
+    tar_ = std::make_unique<TarWriter>(tmp_, c_.fsync);
+    skill_counts_.resize(schemes_.size());
+    skill_missing_.assign(schemes_.size(), 0);
+    for (std::size_t k = 0; k < schemes_.size(); ++k) skill_counts_[k].assign(schemes_[k].classes.size(), 0);
+    if (c_.resize_width > 0) codec_ = std::make_unique<JpegCodec>();
+  }
+
+  void add(Pending& q) {
+    std::array<std::string_view, kMemberCount> views;
+    std::array<const fs::path*, kMemberCount> pass_through{};  // images copied untouched
+    for (std::size_t m = 0; m < kMemberCount; ++m) {
+      if (!is_image(static_cast<Member>(m))) {
+        views[m] = q.arrays[m];
+        continue;
+      }
+      if (!codec_) {
+        pass_through[m] = &q.images[m];
+        continue;
+      }
+      read_file_into(q.images[m], files_[m], std::uint64_t{256} << 20);
+      codec_->decode_rgb_into(files_[m], q.images[m].string(), c_.resize_width, c_.resize_height, decoded_);
+      cv::resize(decoded_, resized_, cv::Size(c_.resize_width, c_.resize_height), 0, 0, cv::INTER_AREA);
+      reencoded_[m] = codec_->encode_rgb(resized_, c_.jpeg_quality);
+      views[m] = reencoded_[m];
+    }
+    write_sample(*tar_, q.key, views, pass_through);
+    ++samples_;
+    ++cam_counts_[static_cast<std::size_t>(q.camera_code)];
+    ++id_counts_[static_cast<std::size_t>(camera_id_of_code(q.camera_code))];
+    for (std::size_t k = 0; k < schemes_.size(); ++k) {
+      if (q.skill[k] < 0)
+        ++skill_missing_[k];
+      else
+        ++skill_counts_[k][static_cast<std::size_t>(q.skill[k])];
+    }
+    clips_in_.insert(q.key.substr(0, q.key.rfind('/')));
+    if (spec_.split == "train") values_.add_sample(q.state, q.traj);
+  }
+
+  // Hands the archive to its writer's threads (they drain and fsync) and
+  // returns the shard with its record (sha256 filled in by complete_shard).
+  ShardDraft finish(long long nonfinite, const std::vector<Skip>& skipped) {
+    tar_->finish_async();
+    ShardDraft d;
+    d.tmp = tmp_;
+    d.out = c_.out / spec_.name;
+    d.name = spec_.name;
+    d.split = spec_.split;
+    Json& rec = d.rec;
+    rec["name"] = spec_.name;
+    rec["split"] = spec_.split;
+    rec["samples"] = samples_;
+    rec["bytes"] = tar_->bytes_written();
+    rec["sha256"] = "";  // known once the writer is done (complete_shard)
+    rec["clips"] = clips_in_;
+    Json cams = Json::object();
+    for (std::size_t k = 0; k < kCameraLabels.size(); ++k)
+      cams[std::string(kCameraLabels[k])] = cam_counts_[k];
+    rec["camera_labels"] = cams;
+    rec["camera_ids"] = id_counts_;
+    Json sk = Json::object();
+    for (std::size_t k = 0; k < schemes_.size(); ++k) {
+      Json counts = Json::object();
+      for (std::size_t cl = 0; cl < schemes_[k].classes.size(); ++cl)
+        counts[schemes_[k].classes[cl]] = skill_counts_[k][cl];
+      counts["null"] = skill_missing_[k];
+      sk[schemes_[k].name] = counts;
+    }
+    rec["skills"] = sk;
+    rec["nonfinite_values"] = nonfinite;
+    Json sj = Json::array();
+    for (const Skip& s : skipped) sj.push_back({{"clip", s.clip}, {"reason", s.reason}});
+    rec["skipped_clips"] = sj;
+    if (spec_.split == "train") d.values = values_.serialize();
+    d.tar = std::move(tar_);
+    return d;
+  }
+
+ private:
+  const BuildConfig& c_;
+  const ShardSpec& spec_;
+  const std::vector<SkillScheme>& schemes_;
+  fs::path tmp_;
+  std::unique_ptr<TarWriter> tar_;
+  std::size_t samples_ = 0;
+  FeatureValues values_;
+  std::array<std::uint64_t, kCameraLabels.size()> cam_counts_{};
+  std::array<std::uint64_t, kCandidateViews.size()> id_counts_{};
+  std::vector<std::vector<std::uint64_t>> skill_counts_;
+  std::vector<std::uint64_t> skill_missing_;
+  std::set<std::string> clips_in_;
+  // Re-encoding only (capacity reused).
+  std::unique_ptr<JpegCodec> codec_;
+  std::array<std::string, kMemberCount> files_, reencoded_;
+  cv::Mat decoded_, resized_;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+SampleConfig sample_config(const BuildConfig& c) {
   SampleConfig scfg;
-  scfg.horizon = H;
+  scfg.horizon = c.horizon;
   scfg.box_radius = c.box_radius;
   scfg.max_boxes = c.max_boxes;
+  return scfg;
+}
 
+// The order samples take inside a shard of n: shuffled by seed.
+std::vector<std::size_t> sample_order(const BuildConfig& c, const ShardSpec& spec, std::size_t n) {
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  Rng({c.seed, hash64("samples/" + spec.name)}).shuffle(order);
+  return order;
+}
+
+// Writes one shard's samples (the finisher completes it with complete_shard):
+// every piece is read first, a piece that fails (labels, anno) is skipped
+// (--strict: the error of the first such piece), the samples of the others
+// are written in their shuffled order.
+ShardDraft write_shard(const ShardContext& ctx, const ShardSpec& spec) {
+  const BuildConfig& c = *ctx.config;
+  const SampleConfig scfg = sample_config(c);
   const auto t_start = std::chrono::steady_clock::now();
-  auto since = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
   std::vector<Pending> samples;
   samples.reserve(static_cast<std::size_t>(spec.samples));
   std::vector<Skip> skipped;
@@ -492,49 +658,18 @@ ShardDraft write_shard(const ShardContext& ctx, const ShardSpec& spec) {
   for (const Piece& p : spec.pieces) {
     const ClipEntry& clip = ctx.plan->clips[p.clip];
     std::vector<Pending> piece;
+    long long piece_nonfinite = 0;
     try {
       const ClipLabels labels = ctx.labels->load(clip.name, static_cast<std::size_t>(clip.frames));
       const long long f0 = first_frame_needed(p.first);
-      const long long f1 = last_frame_needed(p.first + p.count - 1, H);
+      const long long f1 = last_frame_needed(p.first + p.count - 1, c.horizon);
       std::vector<FrameState> states;
       states.reserve(static_cast<std::size_t>(f1 - f0 + 1));
-      const fs::path anno_dir = clip.dir / "anno";
-      for (long long k = f0; k <= f1; ++k) {
-        fs::path file = anno_dir / (dataset::frame_stem(k) + ".json.gz");
-        if (!fs::exists(file)) file = anno_dir / (dataset::frame_stem(k) + ".json");
-        reader.read_into(file, frame);
-        frame.index = static_cast<int>(k);
-        states.push_back(frame_state(frame));
-      }
+      for (long long k = f0; k <= f1; ++k) states.push_back(read_frame_state(reader, frame, clip.dir / "anno", k));
       for (long long t = p.first; t < p.first + p.count; ++t) {
-        const SampleArrays s = make_sample(states, t, scfg);
-        nonfinite += s.nonfinite;
-        Pending q;
-        q.key = sample_key(clip.name, t);
-        const std::size_t st_shape[2] = {kHistoryFrames, kStateDim};
-        const std::size_t nav_shape[1] = {2};
-        const std::size_t traj_shape[2] = {static_cast<std::size_t>(H), 2};
-        const std::size_t box_shape[3] = {s.box_count, static_cast<std::size_t>(H), kBoxFields};
-        q.arrays[member_index(Member::kState)] = encode_npy(std::span<const float>(s.state), st_shape);
-        q.arrays[member_index(Member::kNav)] = encode_npy(std::span<const float>(s.nav), nav_shape);
-        q.arrays[member_index(Member::kTraj)] = encode_npy(std::span<const float>(s.traj), traj_shape);
-        q.arrays[member_index(Member::kBoxes)] = encode_npy(std::span<const float>(s.boxes), box_shape);
-        Json meta = meta_json(clip, s, labels, *ctx.labels, H, q.key);
-        const FrameState& cur = states[static_cast<std::size_t>(t - f0)];
-        meta["ego_extent"] = cur.ego_extent;
-        meta["command_far"] = cur.command_far;
-        meta["command_near"] = cur.command_near;
-        q.arrays[member_index(Member::kMeta)] = meta.dump();
-        for (Member m : kViews) {
-          const long long k = m == Member::kFrontPrev ? s.prev_front_frame : t;
-          q.images[member_index(m)] = clip.dir / "camera" / dataset::camera_folder(member_camera(m)) /
-                                      (dataset::frame_stem(k) + ".jpg");
-        }
-        q.camera_code = labels.camera_code[static_cast<std::size_t>(t)];
-        for (const auto& v : labels.skill) q.skill.push_back(v[static_cast<std::size_t>(t)]);
-        q.state = s.state;
-        q.traj = s.traj;
-        piece.push_back(std::move(q));
+        const long long w0 = first_frame_needed(t), w1 = last_frame_needed(t, c.horizon);
+        const std::span<const FrameState> window(states.data() + (w0 - f0), static_cast<std::size_t>(w1 - w0 + 1));
+        piece.push_back(make_pending(ctx, clip, labels, window, t, scfg, piece_nonfinite));
       }
     } catch (const Error& e) {
       if (c.strict) throw;
@@ -543,108 +678,25 @@ ShardDraft write_shard(const ShardContext& ctx, const ShardSpec& spec) {
       skipped.push_back({clip.name, e.what()});
       continue;
     }
+    nonfinite += piece_nonfinite;
     for (Pending& q : piece) samples.push_back(std::move(q));
   }
-
-  // Sample order inside the shard: shuffled by seed.
-  std::vector<std::size_t> order(samples.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  Rng({c.seed, hash64("samples/" + spec.name)}).shuffle(order);
-
-  const double prepare_s = since(t_start);
+  const double prepare_s = seconds_since(t_start);
   const auto t_tar = std::chrono::steady_clock::now();
-  const fs::path out = c.out / spec.name;
-  const fs::path tmp = partial_file(c.out, spec.name);
-  fs::create_directories(tmp.parent_path());
-  FeatureValues values;
-  std::array<std::uint64_t, kCameraLabels.size()> cam_counts{};
-  std::array<std::uint64_t, kCandidateViews.size()> id_counts{};
-  const auto& schemes = ctx.labels->schemes();
-  std::vector<std::vector<std::uint64_t>> skill_counts(schemes.size());
-  std::vector<std::uint64_t> skill_missing(schemes.size(), 0);
-  for (std::size_t k = 0; k < schemes.size(); ++k) skill_counts[k].assign(schemes[k].classes.size(), 0);
-  std::set<std::string> clips_in;
-  {
-    ShardDraft d;
-    d.tar = std::make_unique<TarWriter>(tmp, c.fsync);
-    TarWriter& tar = *d.tar;
-    std::array<std::string, kMemberCount> files;  // for re-encoding only (capacity reused)
-    std::array<std::string, kMemberCount> reencoded;
-    std::array<std::string_view, kMemberCount> views;
-    std::array<const fs::path*, kMemberCount> pass_through{};  // images copied untouched
-    std::unique_ptr<JpegCodec> codec;
-    if (c.resize_width > 0) codec = std::make_unique<JpegCodec>();
-    cv::Mat decoded, resized;
-    for (std::size_t i : order) {
-      Pending& q = samples[i];
-      for (std::size_t m = 0; m < kMemberCount; ++m) {
-        if (!is_image(static_cast<Member>(m))) {
-          views[m] = q.arrays[m];
-          continue;
-        }
-        if (!codec) {
-          pass_through[m] = &q.images[m];
-          continue;
-        }
-        read_file_into(q.images[m], files[m], std::uint64_t{256} << 20);
-        views[m] = files[m];
-        codec->decode_rgb_into(views[m], q.images[m].string(), c.resize_width, c.resize_height, decoded);
-        cv::resize(decoded, resized, cv::Size(c.resize_width, c.resize_height), 0, 0, cv::INTER_AREA);
-        reencoded[m] = codec->encode_rgb(resized, c.jpeg_quality);
-        views[m] = reencoded[m];
-      }
-      write_sample(tar, q.key, views, pass_through);
-      ++cam_counts[static_cast<std::size_t>(q.camera_code)];
-      ++id_counts[static_cast<std::size_t>(camera_id_of_code(q.camera_code))];
-      for (std::size_t k = 0; k < schemes.size(); ++k) {
-        if (q.skill[k] < 0)
-          ++skill_missing[k];
-        else
-          ++skill_counts[k][static_cast<std::size_t>(q.skill[k])];
-      }
-      clips_in.insert(q.key.substr(0, q.key.rfind('/')));
-      if (spec.split == "train") values.add_sample(q.state, q.traj);
-      q = Pending{};  // free as we go
-    }
-    tar.finish_async();
-    d.tar_s = since(t_tar);
-    d.prepare_s = prepare_s;
-    d.tmp = tmp;
-    d.out = out;
-    d.name = spec.name;
-    d.split = spec.split;
-    Json& rec = d.rec;
-    rec["name"] = spec.name;
-    rec["split"] = spec.split;
-    rec["samples"] = samples.size();
-    rec["bytes"] = tar.bytes_written();
-    rec["sha256"] = "";  // known once the writer is done (complete_shard)
-    rec["clips"] = clips_in;
-    Json cams = Json::object();
-    for (std::size_t k = 0; k < kCameraLabels.size(); ++k)
-      cams[std::string(kCameraLabels[k])] = cam_counts[k];
-    rec["camera_labels"] = cams;
-    rec["camera_ids"] = id_counts;
-    Json sk = Json::object();
-    for (std::size_t k = 0; k < schemes.size(); ++k) {
-      Json counts = Json::object();
-      for (std::size_t cl = 0; cl < schemes[k].classes.size(); ++cl)
-        counts[schemes[k].classes[cl]] = skill_counts[k][cl];
-      counts["null"] = skill_missing[k];
-      sk[schemes[k].name] = counts;
-    }
-    rec["skills"] = sk;
-    rec["nonfinite_values"] = nonfinite;
-    Json sj = Json::array();
-    for (const Skip& s : skipped) sj.push_back({{"clip", s.clip}, {"reason", s.reason}});
-    rec["skipped_clips"] = sj;
-    if (spec.split == "train") d.values = values.serialize();
-    return d;
+  ShardOutput out(ctx, spec);
+  for (std::size_t i : sample_order(c, spec, samples.size())) {
+    out.add(samples[i]);
+    samples[i] = Pending{};  // free as we go
   }
+  ShardDraft d = out.finish(nonfinite, skipped);
+  d.prepare_s = prepare_s;
+  d.tar_s = seconds_since(t_tar);
+  return d;
 }
 
-// Waits for the shard's writer (fsync), gives the file its final name and
-// writes the records; returns the record.
+
+// Waits for the shard's writer (drained, fsynced, closed), gives the file its
+// final name and writes the records; returns the record.
 Json complete_shard(const BuildConfig& c, ShardDraft& d) {
   const auto t0 = std::chrono::steady_clock::now();
   d.tar->wait();
@@ -657,8 +709,7 @@ Json complete_shard(const BuildConfig& c, ShardDraft& d) {
   spdlog::debug(
       "dataset build: {}: samples prepared in {:.3f} s, tar written in {:.3f} s, completed (fsync) {:.3f} s "
       "later",
-      d.name, d.prepare_s, d.tar_s,
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      d.name, d.prepare_s, d.tar_s, seconds_since(t0));
   return d.rec;
 }
 

@@ -262,8 +262,8 @@ struct TarWriter::Pipeline {
       put += static_cast<std::size_t>(n);
     }
     on_disk += size;
-    // Buffered and durable: start the write-back of what is written so far, so
-    // that the final fsync has little left to wait for.
+    // Buffered (no direct I/O here) and durable: start the write-back of what
+    // is written so far, so that the final fsync has little left to wait for.
     if (durable && !direct && on_disk - synced >= kWritebackStep) {
       ::sync_file_range(fd, static_cast<off_t>(synced), static_cast<off_t>(on_disk - synced),
                         SYNC_FILE_RANGE_WRITE);
@@ -322,14 +322,13 @@ TarWriter::TarWriter(const std::filesystem::path& path, bool fsync)
   pipe_->path = path_;
   pipe_->durable = fsync;
   constexpr int kFlags = O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC;
-  // Durable files are written with O_DIRECT: the chunks go to the disk from
-  // our (reused) buffers instead of being copied into hundreds of MB of fresh
-  // page cache that the final fsync then waits to write back. File systems
-  // without direct I/O get the buffered path.
-  if (fsync) {
-    pipe_->fd = ::open(path_.c_str(), kFlags | O_DIRECT, 0644);
-    pipe_->direct = pipe_->fd >= 0;
-  }
+  // Shards are written with O_DIRECT: the chunks go to the disk from our
+  // (reused) buffers instead of being copied into hundreds of MB of fresh
+  // page cache, which an fsync then waits to write back, and which would
+  // push the dataset's images out of the cache. File systems without direct
+  // I/O get the buffered path.
+  pipe_->fd = ::open(path_.c_str(), kFlags | O_DIRECT, 0644);
+  pipe_->direct = pipe_->fd >= 0;
   if (pipe_->fd < 0) pipe_->fd = ::open(path_.c_str(), kFlags, 0644);
   if (pipe_->fd < 0)
     throw Error(ExitCode::kCantCreate, path_, "", std::string("cannot create: ") + std::strerror(errno));

@@ -96,6 +96,36 @@ TEST(TarWriter, FilesAndPipelinedChunksGiveTheSameArchiveAsMemory) {
   EXPECT_GT(bytes.size(), 3 * TarWriter::kChunkBytes);
 }
 
+TEST(TarWriter, DirectIoTailsAndNoFsyncGiveTheSameBytes) {
+  // Shard files are written with O_DIRECT in 4096-byte units; the end of the
+  // file (not a multiple of 4096, or exactly one) follows buffered. With and
+  // without fsync, the file equals the in-memory archive.
+  test::TempDir dir;
+  for (const std::size_t size : {std::size_t{2560}, std::size_t{2561}, TarWriter::kChunkBytes - 1536,
+                                 2 * TarWriter::kChunkBytes + 7}) {
+    for (const bool fsync : {true, false}) {
+      std::string data(size, 'd');
+      for (std::size_t i = 0; i < data.size(); i += 97) data[i] = static_cast<char>('a' + i % 23);
+      std::string mem;
+      {
+        TarWriter m(&mem);
+        m.add("x.bin", data);
+        m.finish();
+      }
+      const fs::path out = dir / ("d" + std::to_string(size) + (fsync ? "s" : "n") + ".tar");
+      TarWriter f(out, fsync);
+      f.add("x.bin", data);
+      f.finish();
+      const std::string bytes = read_file(out);
+      EXPECT_EQ(bytes.size(), mem.size()) << size;
+      EXPECT_TRUE(bytes == mem) << size << (fsync ? " fsync" : " no fsync");
+      EXPECT_EQ(f.sha256(), sha256_hex(bytes));
+    }
+  }
+  // 512 + 2560 + 1024: the whole file is one 4096-byte block.
+  EXPECT_EQ(fs::file_size(dir / "d2560s.tar"), 4096u);
+}
+
 TEST(TarWriter, AddFileErrorsNameTheFile) {
   test::TempDir dir;
   fs::create_directories(dir / "adir");

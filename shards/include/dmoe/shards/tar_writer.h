@@ -39,16 +39,17 @@ constexpr std::uint64_t member_bytes(std::uint64_t size) {
 // member bytes (or reads member files straight) into 4 MiB chunks; a hasher
 // thread hashes each chunk (SHA-256) and a writer thread writes them in order,
 // so that hashing and the disk run beside the reading of the next members.
-// Durable files are written with O_DIRECT where the file system allows it
-// (no copy into the page cache, nothing left for the final fsync but the
-// metadata). At most kQueuedChunks chunks wait at a time (16 MiB); chunks are
+// Files are written with O_DIRECT where the file system allows it (no copy
+// into the page cache; an fsync has only the metadata and the disk's cache
+// left to flush). At most kQueuedChunks chunks wait at a time (16 MiB); chunks are
 // kept for the next writer of the process. Errors of the two threads are
 // rethrown by the next add/finish/wait.
 class TarWriter {
  public:
   // Streams into `path` (created or truncated). Error(kCantCreate) when it
-  // cannot be opened. `fsync`: finish() makes the file durable (and write-back
-  // is started every 8 MiB on the way); false leaves that to the kernel.
+  // cannot be opened. `fsync`: finish() makes the file durable (without direct
+  // I/O, write-back is started every 8 MiB on the way); false leaves that to
+  // the kernel.
   explicit TarWriter(const std::filesystem::path& path, bool fsync = true);
   // Streams into memory (for tests and small archives; no writer thread).
   explicit TarWriter(std::string* memory);
