@@ -746,7 +746,9 @@ Json add_counts(Json a, const Json& b) {
 
 // Writes stats.json and manifest.json when every shard of the stored plan is
 // done. Returns the list of shards still missing (nothing written then).
-std::vector<std::string> finalize(const fs::path& out) {
+// `durability`: kDeferred for a --no-fsync build (an fsync here would flush
+// all its shards).
+std::vector<std::string> finalize(const fs::path& out, Durability durability = Durability::kFsync) {
   const Json plan = parse_json_file(plan_file(out));
   std::vector<std::string> missing;
   for (const Json& s : plan["shards"])
@@ -835,8 +837,8 @@ std::vector<std::string> finalize(const fs::path& out) {
   m["nonfinite_values"] = nonfinite;
   m["notes"] = plan["notes"];
   m["stats"] = {{"file", kStatsFile}, {"split", "train"}, {"samples", train_samples}};
-  write_file_atomic(out / kStatsFile, dump(stats));
-  write_file_atomic(out / kManifestFile, dump(m));
+  write_file_atomic(out / kStatsFile, dump(stats), durability);
+  write_file_atomic(out / kManifestFile, dump(m), durability);
   std::error_code ec;
   fs::remove_all(build_dir(out) / "tmp", ec);  // partial files of killed runs
   return {};
@@ -880,7 +882,7 @@ cli::Json build_dataset(const BuildConfig& c) {
                   "the output folder holds a build with another config or other inputs; "
                   "use a new --out or remove it");
   } else {
-    write_file_atomic(plan_file(c.out), plan_text);
+    write_file_atomic(plan_file(c.out), plan_text, c.fsync ? Durability::kFsync : Durability::kDeferred);
   }
 
   std::vector<std::size_t> todo;
@@ -973,7 +975,8 @@ cli::Json build_dataset(const BuildConfig& c) {
   if (fin_error) std::rethrow_exception(fin_error);
 
   const auto t_final = std::chrono::steady_clock::now();
-  const std::vector<std::string> missing = finalize(c.out);
+  const std::vector<std::string> missing =
+      finalize(c.out, c.fsync ? Durability::kFsync : Durability::kDeferred);
   spdlog::debug("dataset build: finalized in {:.3f} s",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t_final).count());
   Json j;
