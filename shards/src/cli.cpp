@@ -57,6 +57,9 @@ void register_cli(CLI::App& root) {
       "!--no-fsync", cfg->fsync,
       "scratch storage: do not wait for the disk (shards are still written to a temp name and renamed, "
       "so a killed build resumes; after a power loss `dmoe dataset verify` finds damaged shards)");
+  b->add_flag("!--no-direct-io", cfg->direct_io,
+              "write shards through the page cache instead of with O_DIRECT (for file systems where direct "
+              "I/O is slow; the bytes are the same)");
   cli::add_examples(
       *b, {"dmoe dataset build data/bench2drive --labels labels --out shards",
            "dmoe dataset build data/bench2drive --labels labels --out shards --horizon 20 --shard-size 512",

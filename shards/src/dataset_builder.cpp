@@ -524,7 +524,7 @@ class ShardOutput {
   ShardOutput(const ShardContext& ctx, const ShardSpec& spec)
       : c_(*ctx.config), spec_(spec), schemes_(ctx.labels->schemes()), tmp_(partial_file(c_.out, spec.name)) {
     fs::create_directories(tmp_.parent_path());
-    tar_ = std::make_unique<TarWriter>(tmp_, c_.fsync);
+    tar_ = std::make_unique<TarWriter>(tmp_, c_.fsync, c_.direct_io);
     skill_counts_.resize(schemes_.size());
     skill_missing_.assign(schemes_.size(), 0);
     for (std::size_t k = 0; k < schemes_.size(); ++k) skill_counts_[k].assign(schemes_[k].classes.size(), 0);

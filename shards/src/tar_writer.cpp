@@ -317,7 +317,7 @@ struct TarWriter::Pipeline {
   }
 };
 
-TarWriter::TarWriter(const std::filesystem::path& path, bool fsync)
+TarWriter::TarWriter(const std::filesystem::path& path, bool fsync, bool direct_io)
     : path_(path.string()), pipe_(std::make_unique<Pipeline>()) {
   pipe_->path = path_;
   pipe_->durable = fsync;
@@ -327,8 +327,10 @@ TarWriter::TarWriter(const std::filesystem::path& path, bool fsync)
   // page cache, which an fsync then waits to write back, and which would
   // push the dataset's images out of the cache. File systems without direct
   // I/O get the buffered path.
-  pipe_->fd = ::open(path_.c_str(), kFlags | O_DIRECT, 0644);
-  pipe_->direct = pipe_->fd >= 0;
+  if (direct_io) {
+    pipe_->fd = ::open(path_.c_str(), kFlags | O_DIRECT, 0644);
+    pipe_->direct = pipe_->fd >= 0;
+  }
   if (pipe_->fd < 0) pipe_->fd = ::open(path_.c_str(), kFlags, 0644);
   if (pipe_->fd < 0)
     throw Error(ExitCode::kCantCreate, path_, "", std::string("cannot create: ") + std::strerror(errno));

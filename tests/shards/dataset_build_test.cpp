@@ -293,12 +293,16 @@ TEST(DatasetBuild, RebuildIsByteIdenticalWhateverTheThreadCount) {
   EXPECT_EQ(test::tree_hashes(dir / "a"), a);
 }
 
-TEST(DatasetBuild, NoFsyncGivesTheSameBytes) {
-  // --no-fsync changes when the data reaches the disk, not what is written.
+TEST(DatasetBuild, NoFsyncAndNoDirectIoGiveTheSameBytes) {
+  // --no-fsync and --no-direct-io change how the data reaches the disk, not
+  // what is written.
   test::TempDir dir;
   const auto r = test::build_synth(dir / "a", "--workers 2 --no-fsync");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(test::tree_hashes(dir / "a"), test::tree_hashes(reference_build()));
+  const auto b = test::build_synth(dir / "b", "--workers 2 --no-direct-io");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_EQ(test::tree_hashes(dir / "b"), test::tree_hashes(reference_build()));
 }
 
 TEST(DatasetBuild, AnotherSeedShufflesDifferently) {

@@ -99,11 +99,13 @@ TEST(TarWriter, FilesAndPipelinedChunksGiveTheSameArchiveAsMemory) {
 TEST(TarWriter, DirectIoTailsAndNoFsyncGiveTheSameBytes) {
   // Shard files are written with O_DIRECT in 4096-byte units; the end of the
   // file (not a multiple of 4096, or exactly one) follows buffered. With and
-  // without fsync, the file equals the in-memory archive.
+  // without fsync, with and without direct I/O, the file equals the
+  // in-memory archive.
   test::TempDir dir;
   for (const std::size_t size : {std::size_t{2560}, std::size_t{2561}, TarWriter::kChunkBytes - 1536,
                                  2 * TarWriter::kChunkBytes + 7}) {
-    for (const bool fsync : {true, false}) {
+    for (const int mode : {0, 1, 2, 3}) {
+      const bool fsync = mode & 1, direct = mode & 2;
       std::string data(size, 'd');
       for (std::size_t i = 0; i < data.size(); i += 97) data[i] = static_cast<char>('a' + i % 23);
       std::string mem;
@@ -112,18 +114,18 @@ TEST(TarWriter, DirectIoTailsAndNoFsyncGiveTheSameBytes) {
         m.add("x.bin", data);
         m.finish();
       }
-      const fs::path out = dir / ("d" + std::to_string(size) + (fsync ? "s" : "n") + ".tar");
-      TarWriter f(out, fsync);
+      const fs::path out = dir / ("d" + std::to_string(size) + "m" + std::to_string(mode) + ".tar");
+      TarWriter f(out, fsync, direct);
       f.add("x.bin", data);
       f.finish();
       const std::string bytes = read_file(out);
       EXPECT_EQ(bytes.size(), mem.size()) << size;
-      EXPECT_TRUE(bytes == mem) << size << (fsync ? " fsync" : " no fsync");
+      EXPECT_TRUE(bytes == mem) << size << " mode " << mode;
       EXPECT_EQ(f.sha256(), sha256_hex(bytes));
     }
   }
   // 512 + 2560 + 1024: the whole file is one 4096-byte block.
-  EXPECT_EQ(fs::file_size(dir / "d2560s.tar"), 4096u);
+  EXPECT_EQ(fs::file_size(dir / "d2560m3.tar"), 4096u);
 }
 
 TEST(TarWriter, AddFileErrorsNameTheFile) {

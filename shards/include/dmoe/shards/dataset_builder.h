@@ -63,6 +63,11 @@ struct BuildConfig {
   // killed process) without waiting for the disk; after a power loss
   // `dmoe dataset verify` finds a damaged shard by its sha256.
   bool fsync = true;
+  // Shards go to the disk with O_DIRECT (no copy into the page cache, which
+  // keeps the dataset's images cached and leaves an fsync little to do);
+  // false writes through the page cache, for file systems where direct I/O
+  // is slow. Either way the bytes are the same.
+  bool direct_io = true;
 };
 
 // Runs (or resumes) a build. Returns a summary: shards written / reused,

@@ -49,8 +49,8 @@ class TarWriter {
   // Streams into `path` (created or truncated). Error(kCantCreate) when it
   // cannot be opened. `fsync`: finish() makes the file durable (without direct
   // I/O, write-back is started every 8 MiB on the way); false leaves that to
-  // the kernel.
-  explicit TarWriter(const std::filesystem::path& path, bool fsync = true);
+  // the kernel. `direct_io`: false writes through the page cache.
+  explicit TarWriter(const std::filesystem::path& path, bool fsync = true, bool direct_io = true);
   // Streams into memory (for tests and small archives; no writer thread).
   explicit TarWriter(std::string* memory);
   ~TarWriter();  // stops the writer thread and closes without finishing when finish() was not called
