@@ -200,34 +200,46 @@ struct TarWriter::Pipeline {
     }
   }
 
-  // ------------------------------------------------------------ hasher
+  // ------------------------------------------------------------ the two stages
 
-  void run_hasher() {
+  // One stage: takes the chunks of `in` in order until `done` (set by the
+  // stage before) and `in` is empty, runs `work` on each and hands it to `out`
+  // (waking `out_cv`). Returns false when the pipeline was aborted (an error
+  // here or elsewhere).
+  template <class Work>
+  bool run_stage(std::condition_variable& in_cv, std::deque<std::unique_ptr<Chunk>>& in, const bool& done,
+                 Work work, std::deque<std::unique_ptr<Chunk>>& out, std::condition_variable& out_cv) {
     for (;;) {
       std::unique_ptr<Chunk> c;
       {
         std::unique_lock<std::mutex> lock(mu);
-        hasher_cv.wait(lock, [&] { return abort || !to_hash.empty() || closing; });
-        if (abort) return;
-        if (to_hash.empty()) break;  // closing
-        c = std::move(to_hash.front());
-        to_hash.pop_front();
+        in_cv.wait(lock, [&] { return abort || !in.empty() || done; });
+        if (abort) return false;
+        if (in.empty()) return true;  // done
+        c = std::move(in.front());
+        in.pop_front();
       }
       try {
-        sha.update(c->data.get(), c->size);
+        work(*c);
       } catch (...) {
-        return fail(std::current_exception());
+        fail(std::current_exception());
+        return false;
       }
       std::lock_guard<std::mutex> lock(mu);
-      to_write.push_back(std::move(c));
-      writer_cv.notify_one();
+      out.push_back(std::move(c));
+      out_cv.notify_one();
     }
+  }
+
+  void run_hasher() {
+    if (!run_stage(
+            hasher_cv, to_hash, closing, [&](Chunk& c) { sha.update(c.data.get(), c.size); }, to_write,
+            writer_cv))
+      return;
     std::lock_guard<std::mutex> lock(mu);
     hashed_all = true;
     writer_cv.notify_one();
   }
-
-  // ------------------------------------------------------------ writer
 
   // Leaves O_DIRECT for the rest of the file (its unaligned tail, or a file
   // system that refuses direct I/O at write time).
@@ -272,26 +284,11 @@ struct TarWriter::Pipeline {
   }
 
   void run_writer() {
-    for (;;) {
-      std::unique_ptr<Chunk> c;
-      {
-        std::unique_lock<std::mutex> lock(mu);
-        writer_cv.wait(lock, [&] { return abort || !to_write.empty() || hashed_all; });
-        if (abort) return;
-        if (to_write.empty()) break;  // hashed_all
-        c = std::move(to_write.front());
-        to_write.pop_front();
-      }
-      try {
-        write_fd(c->data.get(), c->size);
-      } catch (...) {
-        return fail(std::current_exception());
-      }
-      c->size = 0;
-      std::lock_guard<std::mutex> lock(mu);
-      spare.push_back(std::move(c));
-      caller_cv.notify_one();
-    }
+    const auto write = [&](Chunk& c) {
+      write_fd(c.data.get(), c.size);
+      c.size = 0;
+    };
+    if (!run_stage(writer_cv, to_write, hashed_all, write, spare, caller_cv)) return;
     // Drained: make the file durable and close it, still off the caller's thread.
     std::string failed;
     if (durable && ::fsync(fd) != 0) failed = std::string("fsync failed: ") + std::strerror(errno);

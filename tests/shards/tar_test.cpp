@@ -128,6 +128,28 @@ TEST(TarWriter, DirectIoTailsAndNoFsyncGiveTheSameBytes) {
   EXPECT_EQ(fs::file_size(dir / "d2560m3.tar"), 4096u);
 }
 
+TEST(TarWriter, AWriteErrorOfTheWriterThreadIsRethrown) {
+  // /dev/full: every write fails with ENOSPC in the writer thread; the error
+  // reaches the caller (kIoErr, naming the file) by a later add or finish.
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  TarWriter w("/dev/full");
+  const std::string big(TarWriter::kChunkBytes, 'z');
+  const auto code = code_of([&] {
+    for (int i = 0; i < 16; ++i) {
+      std::string name = std::to_string(i);
+      name += ".bin";
+      w.add(name, big);
+    }
+    w.finish();
+  });
+  EXPECT_EQ(code, ExitCode::kIoErr);
+  try {
+    w.finish();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/full"), std::string::npos) << e.what();
+  }
+}
+
 TEST(TarWriter, AddFileErrorsNameTheFile) {
   test::TempDir dir;
   fs::create_directories(dir / "adir");
