@@ -16,8 +16,8 @@
 #include <deque>
 #include <map>
 #include <mutex>
-#include <span>
 #include <set>
+#include <span>
 #include <thread>
 
 #include <opencv2/imgproc.hpp>
@@ -665,10 +665,12 @@ ShardDraft write_shard(const ShardContext& ctx, const ShardSpec& spec) {
       const long long f1 = last_frame_needed(p.first + p.count - 1, c.horizon);
       std::vector<FrameState> states;
       states.reserve(static_cast<std::size_t>(f1 - f0 + 1));
-      for (long long k = f0; k <= f1; ++k) states.push_back(read_frame_state(reader, frame, clip.dir / "anno", k));
+      for (long long k = f0; k <= f1; ++k)
+        states.push_back(read_frame_state(reader, frame, clip.dir / "anno", k));
       for (long long t = p.first; t < p.first + p.count; ++t) {
         const long long w0 = first_frame_needed(t), w1 = last_frame_needed(t, c.horizon);
-        const std::span<const FrameState> window(states.data() + (w0 - f0), static_cast<std::size_t>(w1 - w0 + 1));
+        const std::span<const FrameState> window(states.data() + (w0 - f0),
+                                                 static_cast<std::size_t>(w1 - w0 + 1));
         piece.push_back(make_pending(ctx, clip, labels, window, t, scfg, piece_nonfinite));
       }
     } catch (const Error& e) {
@@ -693,7 +695,6 @@ ShardDraft write_shard(const ShardContext& ctx, const ShardSpec& spec) {
   d.tar_s = seconds_since(t_tar);
   return d;
 }
-
 
 // Waits for the shard's writer (drained, fsynced, closed), gives the file its
 // final name and writes the records; returns the record.

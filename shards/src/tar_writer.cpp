@@ -92,10 +92,10 @@ static_assert(TarWriter::kChunkBytes % kDirectAlign == 0);
 
 struct Chunk {
   struct Free {
-    void operator()(char* p) const { ::operator delete(p, std::align_val_t{kDirectAlign}); }
+    void operator()(char* p) const { ::operator delete (p, std::align_val_t{kDirectAlign}); }
   };
   std::unique_ptr<char, Free> data{
-      static_cast<char*>(::operator new(TarWriter::kChunkBytes, std::align_val_t{kDirectAlign}))};
+      static_cast<char*>(::operator new (TarWriter::kChunkBytes, std::align_val_t{kDirectAlign}))};
   std::size_t size = 0;
 };
 
@@ -140,7 +140,7 @@ struct TarWriter::Pipeline {
   std::string path;
   int fd = -1;
   bool durable = true;
-  bool direct = false;  // fd has O_DIRECT (durable mode): chunks go from our buffers to the disk
+  bool direct = false;  // fd has O_DIRECT: chunks go from our buffers to the disk
   // One lock; a condition variable per waiting party, each told only what it
   // waits for (a wake-up costs a lot on a VM).
   std::mutex mu;
