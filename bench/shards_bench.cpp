@@ -136,8 +136,6 @@ int main(int argc, char** argv) {
   // Warm the page cache for both contenders.
   std::system(("cat $(find '" + data.string() + "' -type f) > /dev/null").c_str());
 
-  const std::string tar_cmd =
-      "tar cf '" + (dir / "images.tar").string() + "' -P -T '" + (dir / "files.txt").string() + "'";
   // Rounds of the contenders, interleaved (the host is shared; the two builds
   // swap places every round); best of each. Nothing is deleted between timed
   // runs (deleting hundreds of MB on a `discard` mount makes the next runs'

@@ -58,8 +58,6 @@ std::uint64_t file_size_or_zero(const fs::path& p) {
   return static_cast<std::uint64_t>(st.st_size);
 }
 
-// A growable read buffer: unlike std::string::resize, growing it does not
-// zero-fill (a shard build reads hundreds of MB of JPEG bytes).
 bool split_name_ok(std::string_view s) {
   if (s.empty() || s.size() > 32) return false;
   for (char c : s)
@@ -625,6 +623,9 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
+// How the build's small files reach the disk: fsync, or (--no-fsync) not.
+Durability durability(const BuildConfig& c) { return c.fsync ? Durability::kFsync : Durability::kDeferred; }
+
 SampleConfig sample_config(const BuildConfig& c) {
   SampleConfig scfg;
   scfg.horizon = c.horizon;
@@ -704,9 +705,8 @@ Json complete_shard(const BuildConfig& c, ShardDraft& d) {
   fs::rename(d.tmp, d.out);
   d.rec["sha256"] = d.tar->sha256();
   d.tar.reset();
-  const Durability dur = c.fsync ? Durability::kFsync : Durability::kDeferred;
-  if (d.split == "train") write_file_atomic(values_file(c.out, d.name), d.values, dur);
-  write_file_atomic(done_file(c.out, d.name), dump(d.rec), dur);
+  if (d.split == "train") write_file_atomic(values_file(c.out, d.name), d.values, durability(c));
+  write_file_atomic(done_file(c.out, d.name), dump(d.rec), durability(c));
   spdlog::debug(
       "dataset build: {}: samples prepared in {:.3f} s, tar written in {:.3f} s, completed (fsync) {:.3f} s "
       "later",
@@ -747,9 +747,9 @@ Json add_counts(Json a, const Json& b) {
 
 // Writes stats.json and manifest.json when every shard of the stored plan is
 // done. Returns the list of shards still missing (nothing written then).
-// `durability`: kDeferred for a --no-fsync build (an fsync here would flush
+// `dur`: kDeferred for a --no-fsync build (an fsync here would flush
 // all its shards).
-std::vector<std::string> finalize(const fs::path& out, Durability durability = Durability::kFsync) {
+std::vector<std::string> finalize(const fs::path& out, Durability dur = Durability::kFsync) {
   const Json plan = parse_json_file(plan_file(out));
   std::vector<std::string> missing;
   for (const Json& s : plan["shards"])
@@ -838,8 +838,8 @@ std::vector<std::string> finalize(const fs::path& out, Durability durability = D
   m["nonfinite_values"] = nonfinite;
   m["notes"] = plan["notes"];
   m["stats"] = {{"file", kStatsFile}, {"split", "train"}, {"samples", train_samples}};
-  write_file_atomic(out / kStatsFile, dump(stats), durability);
-  write_file_atomic(out / kManifestFile, dump(m), durability);
+  write_file_atomic(out / kStatsFile, dump(stats), dur);
+  write_file_atomic(out / kManifestFile, dump(m), dur);
   std::error_code ec;
   fs::remove_all(build_dir(out) / "tmp", ec);  // partial files of killed runs
   return {};
@@ -868,8 +868,7 @@ cli::Json build_dataset(const BuildConfig& c) {
   spdlog::info("dataset build: planning ({} threads)", threads);
   const auto t_plan = std::chrono::steady_clock::now();
   const Plan plan = make_plan(c, labels, threads);
-  spdlog::debug("dataset build: planned in {:.3f} s",
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_plan).count());
+  spdlog::debug("dataset build: planned in {:.3f} s", seconds_since(t_plan));
 
   std::error_code ec;
   fs::create_directories(build_dir(c.out) / "done", ec);
@@ -883,7 +882,7 @@ cli::Json build_dataset(const BuildConfig& c) {
                   "the output folder holds a build with another config or other inputs; "
                   "use a new --out or remove it");
   } else {
-    write_file_atomic(plan_file(c.out), plan_text, c.fsync ? Durability::kFsync : Durability::kDeferred);
+    write_file_atomic(plan_file(c.out), plan_text, durability(c));
   }
 
   std::vector<std::size_t> todo;
@@ -976,10 +975,8 @@ cli::Json build_dataset(const BuildConfig& c) {
   if (fin_error) std::rethrow_exception(fin_error);
 
   const auto t_final = std::chrono::steady_clock::now();
-  const std::vector<std::string> missing =
-      finalize(c.out, c.fsync ? Durability::kFsync : Durability::kDeferred);
-  spdlog::debug("dataset build: finalized in {:.3f} s",
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_final).count());
+  const std::vector<std::string> missing = finalize(c.out, durability(c));
+  spdlog::debug("dataset build: finalized in {:.3f} s", seconds_since(t_final));
   Json j;
   j["out"] = c.out.string();
   j["config_hash"] = plan.config_hash;

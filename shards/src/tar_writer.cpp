@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "dmoe/core/big_buffer.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 
@@ -90,12 +91,10 @@ constexpr std::uint64_t kWritebackStep = std::uint64_t{8} << 20;  // start write
 constexpr std::size_t kDirectAlign = 4096;
 static_assert(TarWriter::kChunkBytes % kDirectAlign == 0);
 
+// A chunk's buffer is 2 MiB aligned (BigBuffer): enough for O_DIRECT, and
+// on huge pages under the dmoe binary's allocator.
 struct Chunk {
-  struct Free {
-    void operator()(char* p) const { ::operator delete (p, std::align_val_t{kDirectAlign}); }
-  };
-  std::unique_ptr<char, Free> data{
-      static_cast<char*>(::operator new (TarWriter::kChunkBytes, std::align_val_t{kDirectAlign}))};
+  BigBuffer data{TarWriter::kChunkBytes};
   std::size_t size = 0;
 };
 
@@ -233,7 +232,7 @@ struct TarWriter::Pipeline {
 
   void run_hasher() {
     if (!run_stage(
-            hasher_cv, to_hash, closing, [&](Chunk& c) { sha.update(c.data.get(), c.size); }, to_write,
+            hasher_cv, to_hash, closing, [&](Chunk& c) { sha.update(c.data.data(), c.size); }, to_write,
             writer_cv))
       return;
     std::lock_guard<std::mutex> lock(mu);
@@ -285,7 +284,7 @@ struct TarWriter::Pipeline {
 
   void run_writer() {
     const auto write = [&](Chunk& c) {
-      write_fd(c.data.get(), c.size);
+      write_fd(c.data.data(), c.size);
       c.size = 0;
     };
     if (!run_stage(writer_cv, to_write, hashed_all, write, spare, caller_cv)) return;
@@ -359,7 +358,7 @@ char* TarWriter::room(std::size_t& n) {
     }
   }
   n = std::min(n, kChunkBytes - p.current->size);
-  return p.current->data.get() + p.current->size;
+  return p.current->data.data() + p.current->size;
 }
 
 void TarWriter::commit(std::size_t n) {
