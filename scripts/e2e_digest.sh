@@ -28,15 +28,17 @@ for seed in "$@"; do
   "$DMOE" audit "$W/labels" --data "$W/synth" --truth --out "$W/audit" >"$W/audit.json" 2>/dev/null || true
 done
 cd "$WORK"
-# Volatile fields: wall-clock seconds, rates, timestamps, host facts, absolute paths.
+# Volatile fields (found by diffing two runs with different worker counts): the
+# wall-clock and CPU figures of the stdout summaries, the worker count, and the
+# absolute work folder. Every other byte of every file is hashed as written.
 python3 - <<'EOF'
 import hashlib, json, os, re, sys
-VOLATILE = re.compile(r'(seconds|_s$|_ms$|per_s|per_second|elapsed|time|date|host|wall|rate|eta|cpu|thread_s|started|finished|created|version)', re.I)
+VOLATILE = {'wall_s', 'cpu_s', 'time_s', 'frames_per_s', 'frames_per_cpu_s', 'profile', 'workers'}
 def scrub(x, dropped, path=''):
     if isinstance(x, dict):
         out = {}
         for k, v in x.items():
-            if VOLATILE.search(k):
+            if VOLATILE_FILE and k in VOLATILE:
                 dropped.add(path + '.' + k)
                 continue
             out[k] = scrub(v, dropped, path + '.' + k)
@@ -52,6 +54,7 @@ for root, dirs, files in sorted(os.walk('.')):
         p = os.path.join(root, f)[2:]
         data = open(p, 'rb').read()
         note = ''
+        VOLATILE_FILE = root == '.' or os.path.dirname(root) == '.'  # seed<N>/<summary>.json only
         if f.endswith('.json') or f.endswith('.jsonl'):
             try:
                 dropped = set()
