@@ -35,6 +35,16 @@ camera:
     tie_epsilon: 1.0e-6
     tie_order: [CAM_FRONT_LEFT, CAM_FRONT_RIGHT, CAM_BACK_LEFT, CAM_BACK_RIGHT, CAM_BACK, CAM_FRONT]
 
+  # "The front-side / rear-side camera of a side": the camera whose yaw relative
+  # to the ego (pose from anno `sensors`) is on that side and between
+  # front_min_yaw and 90 deg (front-side) or 90 deg and rear_max_yaw
+  # (rear-side), the one nearest the front when several are. The Bench2Drive
+  # rig (bench2drive-format.md §3) has CAM_FRONT at 0, FL/FR at -/+55, BL/BR
+  # at -/+110, CAM_BACK at 180: the windows keep the front and back cameras out.
+  side_camera:
+    front_min_yaw: 10.0
+    rear_max_yaw: 170.0
+
   # Ego lane from the HD map: the centre line nearest to the ego actor origin
   # among those within max_distance whose heading is within heading_tolerance
   # of the ego yaw (preferring the ego box's own road_id/lane_id), else the
@@ -46,6 +56,20 @@ camera:
     search_radius: 7.0          # lanes looked at around the ego (neighbours are one lane width away)
     heading_tolerance: 45.0
     opposite_angle: 120.0       # B2DVL OPPOSITE_ANGLE_THRESHOLD
+    # Neighbour lanes (in lane widths): a centre line at most neighbour_max_along
+    # ahead or behind the ego and neighbour_min_offset..neighbour_max_offset
+    # beside it, the one nearest to one lane width.
+    neighbour_min_offset: 0.5
+    neighbour_max_offset: 1.5
+    neighbour_max_along: 1.0
+    # Placing a point (an obstacle) on the ego lane: the walk along the lane
+    # reaches projection_slack lane widths past the point; a point more than
+    # projection_max_distance lane widths from the walked centre line, or more
+    # than projection_max_overshoot metres past its ends, is placed in the ego
+    # frame instead (straight-road approximation).
+    projection_slack: 2.0
+    projection_max_distance: 2.0
+    projection_max_overshoot: 1.0
 
   # Rule "junction_turn" (paper rule 1): ego in a junction and command LEFT/RIGHT
   # -> the front-side camera on the turn side (the side is found from the
@@ -66,6 +90,12 @@ camera:
     command_min_heading: 1.0    # (a) counts once the ego heads this much (deg) towards that side of its lane (0: the command alone)
     obstacle_distance: 40.0     # obstacles ahead up to this far (B2DVL SAME_LANE_CONSIDER_RADIUS is 25; experts start bypassing earlier)
     corridor_half_width: 1.5    # an obstacle footprint reaching within this of the ego lane centre is "in the lane"
+    # A cheap prefilter in the ego lane's direction comes first: the footprint within
+    # corridor_half_width + prefilter_slack lane widths + prefilter_curve_slack per
+    # metre ahead (room for the lane to curve; 0.27 ~ tan 15 deg) goes on to the test
+    # along the lane centre line.
+    prefilter_slack: 1.0
+    prefilter_curve_slack: 0.27
     obstacle_max_speed: 0.5     # vehicles slower than this are obstacles ...
     slow_base_types: [bicycle]  # ... and these base types when slower than slow_speed (HazardAtSideLane bicycles)
     slow_speed: 4.0
@@ -73,6 +103,7 @@ camera:
     queue_junction_distance: 10.0   # a stopped dynamic vehicle this close before a junction is a queue, not an obstacle
     queue_light_not_green: true     # a stopped dynamic vehicle while a light affecting the ego is not green is a queue
     target_lane_margin: 0.75    # near route node lateral offset beyond lane_width/2 + this -> not in the target lane
+    node_max_behind: 1.0        # (c) the near route node is used while at most this far behind the ego
     return_clear_behind: 6.0    # B2DVL LANE_CHANGE_PARKING_EXIT_BACK_DANGER_DISTANCE: return only when the target lane is clear this far behind
     return_clear_ahead: 40.0    # ... and this far ahead (an obstacle not yet passed blocks the return)
     return_min_heading: 1.5     # on a lane, the return fires only while the ego heads at least this much towards the target lane
@@ -105,7 +136,9 @@ camera:
     max_lateral: 7.5            # B2DVL HIGHWAY_MEET y window
     max_distance: 20.0          # B2DVL HIGHWAY_MEET_MAX_DISTANCE (vehicle candidates)
     min_actor_speed: 1.0
-    min_converge_angle: 3.0     # a vehicle heading this much towards the ego lane is converging
+    min_converge_angle: 3.0     # a vehicle heading this much towards the ego lane is converging ...
+    max_converge_angle: 90.0    # ... and at most this much off the ego heading (not oncoming)
+    side_sample_distance: 10.0  # the joining lane's side: where it lies relative to the path this far before (merge) / after (diverge) the meeting point
 
   # Rule "emergency_vehicle" (paper rule 4): an ambulance / firetruck / police
   # car (by type_id) moving at least min_speed within max_distance, approaching

@@ -139,8 +139,8 @@ const char* facing_score_name(FacingScore s) { return s == FacingScore::kRatio ?
 
 void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
   const YAML::Node cam = r.map(root, "", "camera",
-                               {"priority", "facing", "lane", "junction_turn", "lane_change", "merge_cut_in",
-                                "emergency_vehicle", "smoothing"});
+                               {"priority", "facing", "side_camera", "lane", "junction_turn", "lane_change",
+                                "merge_cut_in", "emergency_vehicle", "smoothing"});
   if (!cam) return;
   CameraRulesOptions& o = c.camera;
   if (const YAML::Node p = r.child(cam, "camera", "priority")) {
@@ -168,15 +168,27 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(f, "camera.facing", "tie_epsilon", o.facing.tie_epsilon);
     r.get(f, "camera.facing", "tie_order", o.facing.tie_order);
   }
+  if (const YAML::Node sc = r.map(cam, "camera", "side_camera", {"front_min_yaw", "rear_max_yaw"})) {
+    r.get(sc, "camera.side_camera", "front_min_yaw", o.side_camera.front_min_yaw);
+    r.get(sc, "camera.side_camera", "rear_max_yaw", o.side_camera.rear_max_yaw);
+  }
   if (const YAML::Node l =
           r.map(cam, "camera", "lane",
-                {"lane_width", "max_distance", "search_radius", "heading_tolerance", "opposite_angle"})) {
+                {"lane_width", "max_distance", "search_radius", "heading_tolerance", "opposite_angle",
+                 "neighbour_min_offset", "neighbour_max_offset", "neighbour_max_along", "projection_slack",
+                 "projection_max_distance", "projection_max_overshoot"})) {
     const std::string p = "camera.lane";
     r.get(l, p, "lane_width", o.lane.lane_width);
     r.get(l, p, "max_distance", o.lane.max_distance);
     r.get(l, p, "search_radius", o.lane.search_radius);
     r.get(l, p, "heading_tolerance", o.lane.heading_tolerance);
     r.get(l, p, "opposite_angle", o.lane.opposite_angle);
+    r.get(l, p, "neighbour_min_offset", o.lane.neighbour_min_offset);
+    r.get(l, p, "neighbour_max_offset", o.lane.neighbour_max_offset);
+    r.get(l, p, "neighbour_max_along", o.lane.neighbour_max_along);
+    r.get(l, p, "projection_slack", o.lane.projection_slack);
+    r.get(l, p, "projection_max_distance", o.lane.projection_max_distance);
+    r.get(l, p, "projection_max_overshoot", o.lane.projection_max_overshoot);
   }
   if (const YAML::Node j =
           r.map(cam, "camera", "junction_turn",
@@ -187,19 +199,22 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(j, p, "use_command_far", o.junction_turn.use_command_far);
     r.get(j, p, "fire_without_map", o.junction_turn.fire_without_map);
   }
-  if (const YAML::Node l =
-          r.map(cam, "camera", "lane_change",
-                {"use_command", "command_min_heading", "obstacle_distance", "corridor_half_width",
-                 "obstacle_max_speed", "slow_base_types", "slow_speed", "prop_prefixes",
-                 "queue_junction_distance", "queue_light_not_green", "target_lane_margin",
-                 "return_clear_behind", "return_clear_ahead", "return_min_heading", "return_min_rate",
-                 "occupy_opposing", "continue_while_moving", "continue_min_heading"})) {
+  if (const YAML::Node l = r.map(
+          cam, "camera", "lane_change",
+          {"use_command",         "command_min_heading",   "obstacle_distance",       "corridor_half_width",
+           "prefilter_slack",     "prefilter_curve_slack", "obstacle_max_speed",      "slow_base_types",
+           "slow_speed",          "prop_prefixes",         "queue_junction_distance", "queue_light_not_green",
+           "target_lane_margin",  "node_max_behind",       "return_clear_behind",     "return_clear_ahead",
+           "return_min_heading",  "return_min_rate",       "occupy_opposing",         "continue_while_moving",
+           "continue_min_heading"})) {
     const std::string p = "camera.lane_change";
     LaneChangeOptions& x = o.lane_change;
     r.get(l, p, "use_command", x.use_command);
     r.get(l, p, "command_min_heading", x.command_min_heading);
     r.get(l, p, "obstacle_distance", x.obstacle_distance);
     r.get(l, p, "corridor_half_width", x.corridor_half_width);
+    r.get(l, p, "prefilter_slack", x.prefilter_slack);
+    r.get(l, p, "prefilter_curve_slack", x.prefilter_curve_slack);
     r.get(l, p, "obstacle_max_speed", x.obstacle_max_speed);
     r.get(l, p, "slow_base_types", x.slow_base_types);
     r.get(l, p, "slow_speed", x.slow_speed);
@@ -207,6 +222,7 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(l, p, "queue_junction_distance", x.queue_junction_distance);
     r.get(l, p, "queue_light_not_green", x.queue_light_not_green);
     r.get(l, p, "target_lane_margin", x.target_lane_margin);
+    r.get(l, p, "node_max_behind", x.node_max_behind);
     r.get(l, p, "return_clear_behind", x.return_clear_behind);
     r.get(l, p, "return_clear_ahead", x.return_clear_ahead);
     r.get(l, p, "return_min_heading", x.return_min_heading);
@@ -215,10 +231,11 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(l, p, "continue_while_moving", x.continue_while_moving);
     r.get(l, p, "continue_min_heading", x.continue_min_heading);
   }
-  if (const YAML::Node m = r.map(cam, "camera", "merge_cut_in",
-                                 {"scenarios", "junction_ahead", "junction_behind", "location_ahead",
-                                  "search_radius", "same_heading_tolerance", "max_lateral", "max_distance",
-                                  "min_actor_speed", "min_converge_angle"})) {
+  if (const YAML::Node m =
+          r.map(cam, "camera", "merge_cut_in",
+                {"scenarios", "junction_ahead", "junction_behind", "location_ahead", "search_radius",
+                 "same_heading_tolerance", "max_lateral", "max_distance", "min_actor_speed",
+                 "min_converge_angle", "max_converge_angle", "side_sample_distance"})) {
     const std::string p = "camera.merge_cut_in";
     MergeCutInOptions& x = o.merge_cut_in;
     r.get(m, p, "scenarios", x.scenarios);
@@ -231,6 +248,8 @@ void parse_camera(Reader& r, const YAML::Node& root, RulesConfig& c) {
     r.get(m, p, "max_distance", x.max_distance);
     r.get(m, p, "min_actor_speed", x.min_actor_speed);
     r.get(m, p, "min_converge_angle", x.min_converge_angle);
+    r.get(m, p, "max_converge_angle", x.max_converge_angle);
+    r.get(m, p, "side_sample_distance", x.side_sample_distance);
   }
   if (const YAML::Node e = r.map(
           cam, "camera", "emergency_vehicle",
@@ -312,9 +331,14 @@ struct Check {
   const std::string& source;
   void positive(const std::string& key, double v) const {
     if (!(v > 0)) fail(source, key, "must be > 0, got " + fmt(v));
+    finite(key, v);
   }
   void non_negative(const std::string& key, double v) const {
     if (!(v >= 0)) fail(source, key, "must be >= 0, got " + fmt(v));
+    finite(key, v);
+  }
+  void finite(const std::string& key, double v) const {
+    if (!std::isfinite(v)) fail(source, key, "must be finite, got " + fmt(v));
   }
   void range(const std::string& key, double v, double lo, double hi) const {
     if (!(v >= lo && v <= hi))
@@ -416,6 +440,8 @@ void validate(RulesConfig& c) {
     }
     if (seen.size() != kCams.size()) fail(src, "camera.facing.tie_order", "must list all six cameras");
   }
+  k.range("camera.side_camera.front_min_yaw", o.side_camera.front_min_yaw, 0.0, 90.0);
+  k.range("camera.side_camera.rear_max_yaw", o.side_camera.rear_max_yaw, 90.0, 180.0);
   k.positive("camera.lane.lane_width", o.lane.lane_width);
   k.positive("camera.lane.max_distance", o.lane.max_distance);
   k.positive("camera.lane.search_radius", o.lane.search_radius);
@@ -423,16 +449,26 @@ void validate(RulesConfig& c) {
   k.range("camera.lane.opposite_angle", o.lane.opposite_angle, 90.0, 180.0);
   if (o.lane.search_radius < o.lane.max_distance)
     fail(src, "camera.lane.search_radius", "must be >= camera.lane.max_distance");
+  // In lane widths: a neighbour centre line lies about one lane width beside the ego.
+  k.range("camera.lane.neighbour_min_offset", o.lane.neighbour_min_offset, 0.0, 1.0);
+  k.range("camera.lane.neighbour_max_offset", o.lane.neighbour_max_offset, 1.0, 10.0);
+  k.range("camera.lane.neighbour_max_along", o.lane.neighbour_max_along, 0.0, 10.0);
+  k.range("camera.lane.projection_slack", o.lane.projection_slack, 0.0, 10.0);
+  k.range("camera.lane.projection_max_distance", o.lane.projection_max_distance, 0.0, 10.0);
+  k.range("camera.lane.projection_max_overshoot", o.lane.projection_max_overshoot, 0.0, 100.0);
   k.non_negative("camera.junction_turn.extend_distance", o.junction_turn.extend_distance);
 
   const LaneChangeOptions& l = o.lane_change;
   k.range("camera.lane_change.command_min_heading", l.command_min_heading, 0.0, 90.0);
   k.positive("camera.lane_change.obstacle_distance", l.obstacle_distance);
   k.positive("camera.lane_change.corridor_half_width", l.corridor_half_width);
+  k.range("camera.lane_change.prefilter_slack", l.prefilter_slack, 0.0, 10.0);
+  k.range("camera.lane_change.prefilter_curve_slack", l.prefilter_curve_slack, 0.0, 1.0);
   k.non_negative("camera.lane_change.obstacle_max_speed", l.obstacle_max_speed);
   k.non_negative("camera.lane_change.slow_speed", l.slow_speed);
   k.non_negative("camera.lane_change.queue_junction_distance", l.queue_junction_distance);
   k.non_negative("camera.lane_change.target_lane_margin", l.target_lane_margin);
+  k.range("camera.lane_change.node_max_behind", l.node_max_behind, 0.0, 100.0);
   k.non_negative("camera.lane_change.return_clear_behind", l.return_clear_behind);
   k.non_negative("camera.lane_change.return_clear_ahead", l.return_clear_ahead);
   k.range("camera.lane_change.return_min_heading", l.return_min_heading, 0.0, 90.0);
@@ -461,6 +497,10 @@ void validate(RulesConfig& c) {
   k.positive("camera.merge_cut_in.max_distance", m.max_distance);
   k.non_negative("camera.merge_cut_in.min_actor_speed", m.min_actor_speed);
   k.range("camera.merge_cut_in.min_converge_angle", m.min_converge_angle, 0.0, 90.0);
+  k.range("camera.merge_cut_in.max_converge_angle", m.max_converge_angle, 0.0, 180.0);
+  if (m.max_converge_angle < m.min_converge_angle)
+    fail(src, "camera.merge_cut_in.max_converge_angle", "must be >= camera.merge_cut_in.min_converge_angle");
+  k.range("camera.merge_cut_in.side_sample_distance", m.side_sample_distance, 0.0, 1000.0);
   if (m.max_lateral <= o.lane.lane_width / 2)
     fail(src, "camera.merge_cut_in.max_lateral", "must exceed half of camera.lane.lane_width");
 
@@ -518,11 +558,19 @@ cli::Json to_json(const RulesConfig& c) {
   cam["facing"] = {{"score", facing_score_name(o.facing.score)},
                    {"tie_epsilon", o.facing.tie_epsilon},
                    {"tie_order", strings(o.facing.tie_order)}};
+  cam["side_camera"] = {{"front_min_yaw", o.side_camera.front_min_yaw},
+                        {"rear_max_yaw", o.side_camera.rear_max_yaw}};
   cam["lane"] = {{"lane_width", o.lane.lane_width},
                  {"max_distance", o.lane.max_distance},
                  {"search_radius", o.lane.search_radius},
                  {"heading_tolerance", o.lane.heading_tolerance},
-                 {"opposite_angle", o.lane.opposite_angle}};
+                 {"opposite_angle", o.lane.opposite_angle},
+                 {"neighbour_min_offset", o.lane.neighbour_min_offset},
+                 {"neighbour_max_offset", o.lane.neighbour_max_offset},
+                 {"neighbour_max_along", o.lane.neighbour_max_along},
+                 {"projection_slack", o.lane.projection_slack},
+                 {"projection_max_distance", o.lane.projection_max_distance},
+                 {"projection_max_overshoot", o.lane.projection_max_overshoot}};
   cam["junction_turn"] = {{"extend_distance", o.junction_turn.extend_distance},
                           {"latch_in_junction", o.junction_turn.latch_in_junction},
                           {"use_command_far", o.junction_turn.use_command_far},
@@ -532,6 +580,8 @@ cli::Json to_json(const RulesConfig& c) {
                         {"command_min_heading", l.command_min_heading},
                         {"obstacle_distance", l.obstacle_distance},
                         {"corridor_half_width", l.corridor_half_width},
+                        {"prefilter_slack", l.prefilter_slack},
+                        {"prefilter_curve_slack", l.prefilter_curve_slack},
                         {"obstacle_max_speed", l.obstacle_max_speed},
                         {"slow_base_types", strings(l.slow_base_types)},
                         {"slow_speed", l.slow_speed},
@@ -539,6 +589,7 @@ cli::Json to_json(const RulesConfig& c) {
                         {"queue_junction_distance", l.queue_junction_distance},
                         {"queue_light_not_green", l.queue_light_not_green},
                         {"target_lane_margin", l.target_lane_margin},
+                        {"node_max_behind", l.node_max_behind},
                         {"return_clear_behind", l.return_clear_behind},
                         {"return_clear_ahead", l.return_clear_ahead},
                         {"return_min_heading", l.return_min_heading},
@@ -547,12 +598,18 @@ cli::Json to_json(const RulesConfig& c) {
                         {"continue_while_moving", l.continue_while_moving},
                         {"continue_min_heading", l.continue_min_heading}};
   const MergeCutInOptions& m = o.merge_cut_in;
-  cam["merge_cut_in"] = {
-      {"scenarios", strings(m.scenarios)},    {"junction_ahead", m.junction_ahead},
-      {"junction_behind", m.junction_behind}, {"location_ahead", m.location_ahead},
-      {"search_radius", m.search_radius},     {"same_heading_tolerance", m.same_heading_tolerance},
-      {"max_lateral", m.max_lateral},         {"max_distance", m.max_distance},
-      {"min_actor_speed", m.min_actor_speed}, {"min_converge_angle", m.min_converge_angle}};
+  cam["merge_cut_in"] = {{"scenarios", strings(m.scenarios)},
+                         {"junction_ahead", m.junction_ahead},
+                         {"junction_behind", m.junction_behind},
+                         {"location_ahead", m.location_ahead},
+                         {"search_radius", m.search_radius},
+                         {"same_heading_tolerance", m.same_heading_tolerance},
+                         {"max_lateral", m.max_lateral},
+                         {"max_distance", m.max_distance},
+                         {"min_actor_speed", m.min_actor_speed},
+                         {"min_converge_angle", m.min_converge_angle},
+                         {"max_converge_angle", m.max_converge_angle},
+                         {"side_sample_distance", m.side_sample_distance}};
   cam["emergency_vehicle"] = {{"max_distance", o.emergency_vehicle.max_distance},
                               {"min_speed", o.emergency_vehicle.min_speed},
                               {"require_approaching", o.emergency_vehicle.require_approaching},

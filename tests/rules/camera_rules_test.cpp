@@ -52,6 +52,23 @@ TEST(CameraGeometry, SideCamerasComeFromSensorYaws) {
   EXPECT_EQ(dmoe::rules::side_camera(f, -1, false), CameraLabel::kFrontRight);
 }
 
+TEST(CameraGeometry, SideCameraYawWindowsComeFromTheConfig) {
+  const auto f = FrameBuilder(0, 0, 0).build();
+  dmoe::rules::SideCameraOptions o;
+  o.front_min_yaw = 60.0;  // FL/FR are mounted at -/+55 degrees
+  EXPECT_FALSE(dmoe::rules::side_camera(f, -1, false, o).has_value());
+  EXPECT_EQ(dmoe::rules::side_camera(f, -1, true, o), CameraLabel::kBackLeft);
+  o.rear_max_yaw = 100.0;  // BL/BR at -/+110
+  EXPECT_FALSE(dmoe::rules::side_camera(f, +1, true, o).has_value());
+  // The engine reads camera.side_camera: a turn without a front-side camera does not fire.
+  auto map = junction_map();
+  RulesConfig c = RulesConfig::defaults();
+  c.camera.side_camera.front_min_yaw = 60.0;
+  const auto r = one(FrameBuilder(105, 0, 0).command(Command::kRight), map.get(), "Accident", c);
+  EXPECT_EQ(r.label, CameraLabel::kNull);
+  EXPECT_STREQ(reason_of(r, RuleId::kJunctionTurn), "no_side_camera");
+}
+
 TEST(CameraGeometry, FacingPicksTheMostCentralView) {
   const auto f = FrameBuilder(0, 0, 0).build();
   const auto& o = cfg().camera.facing;
@@ -470,6 +487,13 @@ TEST(MergeCutIn, NoMapUsesAConvergingVehicle) {
   // Behind-left, converging: rear-left.
   EXPECT_EQ(one(FrameBuilder(50, 0, 0, 15).vehicle("41", 42, -4, 10, 16), nullptr, "HighwayCutIn").label,
             CameraLabel::kBackLeft);
+  // Converging at most max_converge_angle off the ego heading.
+  RulesConfig c = RulesConfig::defaults();
+  c.camera.merge_cut_in.max_converge_angle = 10.0;
+  const auto steep =
+      one(FrameBuilder(50, 0, 0, 15).vehicle("40", 62, 5, -12, 13), nullptr, "HighwayCutIn", c);
+  EXPECT_EQ(steep.label, CameraLabel::kNull);
+  EXPECT_STREQ(reason_of(steep, RuleId::kMergeCutIn), "no_merge_location");
 }
 
 // ---------------------------------------------------------------- priority

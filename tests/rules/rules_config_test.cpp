@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -113,6 +114,79 @@ TEST(RulesConfig, ErrorsNameTheFileAndTheKey) {
                       "no value");
 }
 
+// The camera-rule thresholds that used to be constants in the code (issue 18).
+TEST(RulesConfig, CameraGeometryKeysAreValidated) {
+  const auto d = RulesConfig::defaults();
+  EXPECT_EQ(d.camera.side_camera.front_min_yaw, 10.0);
+  EXPECT_EQ(d.camera.side_camera.rear_max_yaw, 170.0);
+  EXPECT_EQ(d.camera.lane.neighbour_max_offset, 1.5);
+  EXPECT_EQ(d.camera.lane_change.prefilter_curve_slack, 0.27);
+  EXPECT_EQ(d.camera.merge_cut_in.side_sample_distance, 10.0);
+  const auto c = dmoe::rules::parse_rules_config(
+      "schema_version: 1\ncamera:\n  side_camera: {front_min_yaw: 20, rear_max_yaw: 160}\n", "t");
+  EXPECT_EQ(c.camera.side_camera.front_min_yaw, 20.0);
+  EXPECT_EQ(c.camera.side_camera.rear_max_yaw, 160.0);
+
+  const std::string v = "schema_version: 1\ncamera:\n";
+  expect_config_error(v + "  side_camera:\n    front_min_yaw: 95\n", "camera.side_camera.front_min_yaw",
+                      "[0, 90]");
+  expect_config_error(v + "  side_camera:\n    rear_max_yaw: 80\n", "camera.side_camera.rear_max_yaw");
+  expect_config_error(v + "  side_camera:\n    rear_max_yaw: .nan\n", "camera.side_camera.rear_max_yaw",
+                      "finite");
+  expect_config_error(v + "  side_camera:\n    front_yaw: 5\n", "camera.side_camera.front_yaw",
+                      "unknown key");
+  expect_config_error(v + "  lane:\n    neighbour_min_offset: -0.1\n", "camera.lane.neighbour_min_offset");
+  expect_config_error(v + "  lane:\n    neighbour_max_offset: 0.9\n", "camera.lane.neighbour_max_offset");
+  expect_config_error(v + "  lane:\n    neighbour_max_along: .inf\n", "camera.lane.neighbour_max_along",
+                      "finite");
+  expect_config_error(v + "  lane:\n    projection_slack: -1\n", "camera.lane.projection_slack");
+  expect_config_error(v + "  lane:\n    projection_max_distance: 11\n",
+                      "camera.lane.projection_max_distance");
+  expect_config_error(v + "  lane:\n    projection_max_overshoot: -0.5\n",
+                      "camera.lane.projection_max_overshoot");
+  expect_config_error(v + "  lane_change:\n    prefilter_slack: -1\n", "camera.lane_change.prefilter_slack");
+  expect_config_error(v + "  lane_change:\n    prefilter_curve_slack: 2\n",
+                      "camera.lane_change.prefilter_curve_slack");
+  expect_config_error(v + "  lane_change:\n    node_max_behind: -1\n", "camera.lane_change.node_max_behind");
+  expect_config_error(v + "  merge_cut_in:\n    max_converge_angle: 181\n",
+                      "camera.merge_cut_in.max_converge_angle");
+  expect_config_error(v + "  merge_cut_in:\n    max_converge_angle: 2\n",
+                      "camera.merge_cut_in.max_converge_angle", "min_converge_angle");
+  expect_config_error(v + "  merge_cut_in:\n    side_sample_distance: -5\n",
+                      "camera.merge_cut_in.side_sample_distance");
+}
+
+// validate() itself refuses NaN and infinities set in code (the YAML reader already refuses them in text).
+TEST(RulesConfig, ValidateRefusesNonFiniteValues) {
+  auto expect_refused = [](void (*set)(RulesConfig&), const std::string& key) {
+    RulesConfig c = RulesConfig::defaults();
+    set(c);
+    try {
+      dmoe::rules::validate(c);
+      FAIL() << "no error for " << key;
+    } catch (const dmoe::Error& e) {
+      EXPECT_EQ(e.code(), dmoe::ExitCode::kConfig);
+      EXPECT_EQ(e.field(), key) << e.what();
+    }
+  };
+  constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  expect_refused([](RulesConfig& c) { c.camera.side_camera.front_min_yaw = kNan; },
+                 "camera.side_camera.front_min_yaw");
+  expect_refused([](RulesConfig& c) { c.camera.lane.projection_slack = kNan; },
+                 "camera.lane.projection_slack");
+  expect_refused([](RulesConfig& c) { c.camera.lane.projection_max_overshoot = kInf; },
+                 "camera.lane.projection_max_overshoot");
+  expect_refused([](RulesConfig& c) { c.camera.lane_change.node_max_behind = kInf; },
+                 "camera.lane_change.node_max_behind");
+  expect_refused([](RulesConfig& c) { c.camera.merge_cut_in.max_converge_angle = kNan; },
+                 "camera.merge_cut_in.max_converge_angle");
+  expect_refused([](RulesConfig& c) { c.camera.emergency_vehicle.max_distance = kInf; },
+                 "camera.emergency_vehicle.max_distance");
+  expect_refused([](RulesConfig& c) { c.camera.lane_change.return_clear_ahead = kInf; },
+                 "camera.lane_change.return_clear_ahead");
+}
+
 TEST(RulesConfig, BadYamlSyntaxNamesTheLine) {
   try {
     dmoe::rules::parse_rules_config("schema_version: 1\ncamera: [\n", "broken.yaml");
@@ -162,6 +236,39 @@ print('\n'.join(sorted(leaves(d))))
     ++n;
   }
   EXPECT_GT(n, 50);
+}
+
+// python3-yaml reads the shipped file on its own: its keys are exactly the
+// canonical JSON's (every hashed value is documented there, every documented
+// key is hashed) and each value equals the built-in default.
+TEST(RulesConfig, ShippedYamlAndCanonicalJsonAgreeKeyByKey) {
+  dmoe::test::TempDir tmp;
+  const fs::path json = tmp / "canonical.json";
+  dmoe::write_file_atomic(json, dmoe::rules::canonical_text(RulesConfig::defaults()));
+  const auto r = dmoe::test::run_python(R"PY(
+import sys, yaml, json
+y = yaml.safe_load(open(sys.argv[1]))
+j = json.load(open(sys.argv[2]))
+def leaves(x, p=''):
+    if isinstance(x, dict):
+        for k, v in x.items(): yield from leaves(v, p + '.' + str(k) if p else str(k))
+    else: yield p, x
+ly, lj = dict(leaves(y)), dict(leaves(j))
+for k in sorted(set(ly) - set(lj)): print('not hashed:', k)
+for k in sorted(set(lj) - set(ly)): print('not in the yaml:', k)
+for k in sorted(set(ly) & set(lj)):
+    a, b = ly[k], lj[k]
+    if k == 'camera.merge_cut_in.scenarios': a = sorted(a)  # canonical order
+    number = isinstance(a, (int, float)) and not isinstance(a, bool)
+    if not (float(a) == float(b) if number else a == b): print('differs:', k, a, b)
+print('checked', len(ly))
+)PY",
+                                        shipped().string() + " " + json.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // Nothing but the count: no key missing on either side, no value differing.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_match(r.out, m, std::regex("checked ([0-9]+)\n"))) << r.out;
+  EXPECT_GT(std::stoi(m[1]), 70);
 }
 
 }  // namespace

@@ -27,7 +27,8 @@
 // Cameras come from the frame's `sensors` (yaw and FOV): the camera facing a
 // point is the one whose view holds it most centrally (camera.facing), the
 // front-side / rear-side camera of a side is the camera on that side (sign of
-// its yaw relative to the ego) ahead of / behind the lateral axis. CAM_FRONT
+// its yaw relative to the ego) ahead of / behind the lateral axis, within the
+// yaw windows of camera.side_camera. CAM_FRONT
 // is always an input and never a label: when it faces the point best, the rule
 // does not fire. A frame without camera sensors falls back to the Bench2Drive
 // rig (camera_rig.h, §3) and says so in its evidence.
@@ -148,6 +149,9 @@ class CameraRuleEngine {
   };
 
  private:
+  // No map: the ego counts as in the opposing lane when its lane_id changes sign on the same road_id.
+  void opposing_without_map(State& s);
+
   const RulesConfig& cfg_;
   const MapContext* map_;
   bool merge_scenario_ = false;
@@ -185,6 +189,7 @@ struct FacingResult {
 FacingResult camera_facing(const dataset::AnnoFrame& frame, const dataset::Vec3& world_point,
                            const FacingOptions& options);
 // Front-side (rear = false) or rear-side camera on side -1 (left) / +1 (right).
-std::optional<CameraLabel> side_camera(const dataset::AnnoFrame& frame, int side, bool rear);
+std::optional<CameraLabel> side_camera(const dataset::AnnoFrame& frame, int side, bool rear,
+                                       const SideCameraOptions& options = {});
 
 }  // namespace dmoe::rules

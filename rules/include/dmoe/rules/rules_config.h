@@ -31,12 +31,31 @@ struct FacingOptions {
                                         "CAM_BACK_RIGHT", "CAM_BACK",        "CAM_FRONT"};
 };
 
+// "The front-side / rear-side camera of a side": a camera whose yaw relative to
+// the ego lies on that side, in (front_min_yaw, 90) / (90, rear_max_yaw) degrees.
+struct SideCameraOptions {
+  double front_min_yaw = 10.0;  // clear of CAM_FRONT (0; FL/FR at +-55, bench2drive-format.md §3)
+  double rear_max_yaw = 170.0;  // clear of CAM_BACK (180; BL/BR at +-110)
+};
+
 struct LaneOptions {
   double lane_width = 3.5;  // B2DVL CARLA_LANE_WIDTH (drivemoe-implementation.md §2.2)
   double max_distance = 2.5;
   double search_radius = 7.0;
   double heading_tolerance = 45.0;
   double opposite_angle = 120.0;  // B2DVL OPPOSITE_ANGLE_THRESHOLD
+  // Neighbour lanes: a centre line within neighbour_max_along lane widths
+  // along and neighbour_min_offset..neighbour_max_offset lane widths across.
+  double neighbour_min_offset = 0.5;
+  double neighbour_max_offset = 1.5;
+  double neighbour_max_along = 1.0;
+  // A point placed on the ego lane: the walk along it reaches projection_slack
+  // lane widths past the point; a point beyond projection_max_distance lane
+  // widths of the centre line, or more than projection_max_overshoot metres
+  // past the walked ends, is placed in the ego frame instead.
+  double projection_slack = 2.0;
+  double projection_max_distance = 2.0;
+  double projection_max_overshoot = 1.0;
 };
 
 struct JunctionTurnOptions {
@@ -51,6 +70,10 @@ struct LaneChangeOptions {
   double command_min_heading = 1.0;  // the command counts once the ego heads this much (deg) that way
   double obstacle_distance = 40.0;
   double corridor_half_width = 1.5;
+  // The cheap prefilter before the lane-based test: prefilter_slack lane widths
+  // of extra room, plus prefilter_curve_slack metres per metre ahead (tan 15 deg).
+  double prefilter_slack = 1.0;
+  double prefilter_curve_slack = 0.27;
   double obstacle_max_speed = 0.5;
   std::vector<std::string> slow_base_types = {"bicycle"};
   double slow_speed = 4.0;
@@ -58,6 +81,7 @@ struct LaneChangeOptions {
   double queue_junction_distance = 10.0;
   bool queue_light_not_green = true;
   double target_lane_margin = 0.75;
+  double node_max_behind = 1.0;      // (c) the near route node counts while at most this far behind the ego
   double return_clear_behind = 6.0;  // B2DVL LANE_CHANGE_PARKING_EXIT_BACK_DANGER_DISTANCE
   double return_clear_ahead = 40.0;
   double return_min_heading = 1.5;
@@ -81,6 +105,8 @@ struct MergeCutInOptions {
   double max_distance = 20.0;  // B2DVL HIGHWAY_MEET_MAX_DISTANCE
   double min_actor_speed = 1.0;
   double min_converge_angle = 3.0;
+  double max_converge_angle = 90.0;    // ... and at most this much off the ego heading (not oncoming)
+  double side_sample_distance = 10.0;  // the joining lane's side, this far before / after the meeting point
 };
 
 struct EmergencyVehicleOptions {
@@ -101,6 +127,7 @@ struct CameraRulesOptions {
   std::vector<RuleId> priority = {RuleId::kEmergencyVehicle, RuleId::kJunctionTurn, RuleId::kMergeCutIn,
                                   RuleId::kLaneChange};
   FacingOptions facing;
+  SideCameraOptions side_camera;
   LaneOptions lane;
   JunctionTurnOptions junction_turn;
   LaneChangeOptions lane_change;
