@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "dmoe/dataset/anno_frame.h"
+#include "dmoe/dataset/geometry.h"
 #include "dmoe/dataset/lane_index.h"
 #include "dmoe/rules/camera_rules.h"
 
