@@ -11,3 +11,6 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 (libssl-dev, scripts
 target_link_libraries(dmoe_core
   PUBLIC dmoe_flags CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt
   PRIVATE PkgConfig::LIBDEFLATE ZLIB::ZLIB OpenSSL::Crypto)
+# The strict YAML config reader (yaml_reader.h exposes YAML::Node; libyaml-cpp-dev).
+find_package(yaml-cpp REQUIRED)
+target_link_libraries(dmoe_core PUBLIC yaml-cpp)

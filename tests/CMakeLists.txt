@@ -21,6 +21,8 @@ endfunction()
 
 dmoe_add_test_dir(core dmoe_core)
 dmoe_add_test_dir(dataset dmoe_dataset dmoe_core)
+# Python repr() of decoded pickles, for comparing with python3 (test-only).
+target_sources(dmoe_dataset_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support/pickle_repr.cpp)
 dmoe_add_test_dir(synth dmoe_synth dmoe_dataset dmoe_core)
 dmoe_add_test_dir(eval dmoe_eval dmoe_dataset dmoe_core)
 dmoe_add_test_dir(rules dmoe_rules dmoe_dataset dmoe_core)

@@ -1,9 +1,6 @@
 #include "dmoe/audit/audit_config.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <initializer_list>
 #include <set>
@@ -11,125 +8,14 @@
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/sha256.h"
+#include "dmoe/core/yaml_reader.h"
 #include "dmoe/rules/rule_types.h"
 
 namespace dmoe::audit {
 namespace {
 
-[[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& message) {
-  throw Error(ExitCode::kConfig, source, key, message);
-}
-
-std::string join(const std::string& path, std::string_view key) {
-  return path.empty() ? std::string(key) : path + "." + std::string(key);
-}
-
-std::string where(const YAML::Node& n) {
-  const YAML::Mark m = n.Mark();
-  if (m.line < 0) return "";
-  return " (line " + std::to_string(m.line + 1) + ")";
-}
-
-// Strict walker: a mapping's keys must be in `allowed`; absent keys keep the default.
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  void expect_map(const YAML::Node& n, const std::string& path,
-                  std::initializer_list<std::string_view> allowed) {
-    if (!n.IsMap()) fail(source_, path.empty() ? "<root>" : path, "expected a mapping" + where(n));
-    for (const auto& kv : n) {
-      const std::string k = kv.first.as<std::string>();
-      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
-        std::string list;
-        for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-        fail(source_, join(path, k), "unknown key" + where(kv.first) + "; expected one of: " + list);
-      }
-    }
-  }
-  YAML::Node map(const YAML::Node& parent, const std::string& path, std::string_view key,
-                 std::initializer_list<std::string_view> allowed) {
-    YAML::Node n = parent[std::string(key)];
-    if (!n) return n;
-    expect_map(n, join(path, key), allowed);
-    return n;
-  }
-
-  double number(const YAML::Node& n, const std::string& key) {
-    if (!n.IsScalar()) fail(source_, key, "expected a number" + where(n));
-    const std::string s = n.Scalar();
-    double v = 0;
-    const char* b = s.data();
-    const char* e = s.data() + s.size();
-    if (!s.empty() && *b == '+') ++b;
-    auto [p, ec] = std::from_chars(b, e, v);
-    if (ec != std::errc() || p != e || !std::isfinite(v))
-      fail(source_, key, "expected a finite number, got '" + s + "'" + where(n));
-    return v;
-  }
-  void get(const YAML::Node& parent, const std::string& path, std::string_view key, double& out) {
-    const YAML::Node n = parent[std::string(key)];
-    if (n) out = number(n, join(path, key));
-  }
-  void get(const YAML::Node& parent, const std::string& path, std::string_view key, int& out) {
-    const YAML::Node n = parent[std::string(key)];
-    if (!n) return;
-    const std::string k = join(path, key);
-    const double v = number(n, k);
-    if (v != std::floor(v) || std::fabs(v) > 1e9) fail(source_, k, "expected an integer" + where(n));
-    out = static_cast<int>(v);
-  }
-  // A threshold: a number, or null (disabled).
-  void get(const YAML::Node& parent, const std::string& path, std::string_view key,
-           std::optional<double>& out) {
-    const YAML::Node n = parent[std::string(key)];
-    if (!n) return;
-    if (n.IsNull()) {
-      out.reset();
-      return;
-    }
-    out = number(n, join(path, key));
-  }
-  void get(const YAML::Node& parent, const std::string& path, std::string_view key, bool& out) {
-    const YAML::Node n = parent[std::string(key)];
-    if (!n) return;
-    const std::string k = join(path, key);
-    if (!n.IsScalar()) fail(source_, k, "expected true or false" + where(n));
-    const std::string s = n.Scalar();
-    if (s == "true" || s == "True" || s == "yes")
-      out = true;
-    else if (s == "false" || s == "False" || s == "no")
-      out = false;
-    else
-      fail(source_, k, "expected true or false, got '" + s + "'" + where(n));
-  }
-  void get(const YAML::Node& parent, const std::string& path, std::string_view key, std::string& out) {
-    const YAML::Node n = parent[std::string(key)];
-    if (!n) return;
-    if (n.IsNull()) {  // an unquoted NULL is YAML's null
-      out = "NULL";
-      return;
-    }
-    if (!n.IsScalar()) fail(source_, join(path, key), "expected a string" + where(n));
-    out = n.Scalar();
-  }
-  void get(const YAML::Node& parent, const std::string& path, std::string_view key,
-           std::vector<std::string>& out) {
-    const YAML::Node n = parent[std::string(key)];
-    if (!n) return;
-    const std::string k = join(path, key);
-    if (!n.IsSequence()) fail(source_, k, "expected a list" + where(n));
-    out.clear();
-    for (std::size_t i = 0; i < n.size(); ++i) {
-      if (!n[i].IsScalar())
-        fail(source_, k + "[" + std::to_string(i) + "]", "expected a string" + where(n[i]));
-      out.push_back(n[i].Scalar());
-    }
-  }
-
- private:
-  std::string source_;
-};
+using yaml::fail;
+using yaml::Reader;
 
 void check_range(const std::string& src, const std::string& key, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi))
@@ -192,12 +78,7 @@ void validate(const AuditConfig& c, const std::string& src) {
 }
 
 AuditConfig parse_audit_config(std::string_view yaml_text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(std::string(yaml_text));
-  } catch (const YAML::Exception& e) {
-    fail(source, "<yaml>", std::string("not valid YAML: ") + e.what());
-  }
+  const YAML::Node root = yaml::load(yaml_text, source);
   AuditConfig c;
   Reader r(source);
   if (!root || root.IsNull()) {
@@ -237,7 +118,10 @@ AuditConfig parse_audit_config(std::string_view yaml_text, const std::string& so
           r.map(root, "", "truth", {"compare_maneuvers", "side_views_only", "front_view_label"})) {
     r.get(t, "truth", "compare_maneuvers", c.truth.compare_maneuvers);
     r.get(t, "truth", "side_views_only", c.truth.side_views_only);
-    r.get(t, "truth", "front_view_label", c.truth.front_view_label);
+    if (const YAML::Node f = t["front_view_label"]; f && f.IsNull())
+      c.truth.front_view_label = "NULL";  // an unquoted NULL is YAML's null: the camera label
+    else
+      r.get(t, "truth", "front_view_label", c.truth.front_view_label);
   }
   if (const YAML::Node a = r.map(root, "", "agreement", {"worst_clips", "examples_per_clip"})) {
     r.get(a, "agreement", "worst_clips", c.agreement.worst_clips);

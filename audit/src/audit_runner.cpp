@@ -25,6 +25,7 @@
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/parallel.h"
 #include "dmoe/core/sha256.h"
+#include "dmoe/core/stable_hash.h"
 #include "dmoe/core/version.h"
 #include "dmoe/dataset/anno_reader.h"
 #include "dmoe/dataset/clip.h"

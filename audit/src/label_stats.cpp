@@ -3,6 +3,8 @@
 #include <cmath>
 #include <utility>
 
+#include "dmoe/core/random.h"
+
 namespace dmoe::audit {
 
 double normalized_entropy(std::span<const std::uint64_t> counts) {
@@ -118,19 +120,6 @@ std::size_t segment_bucket(std::size_t n) {
   return 7;
 }
 
-std::uint64_t splitmix64(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-void seeded_shuffle(std::vector<std::size_t>& v, std::uint64_t seed) {
-  std::uint64_t s = seed;
-  for (std::size_t i = v.size(); i > 1; --i) {
-    const std::size_t j = static_cast<std::size_t>(splitmix64(s) % i);
-    std::swap(v[i - 1], v[j]);
-  }
-}
+void seeded_shuffle(std::vector<std::size_t>& v, std::uint64_t seed) { SplitMix64(seed).shuffle_modulo(v); }
 
 }  // namespace dmoe::audit

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "dmoe/core/error.h"
+#include "dmoe/core/py_json.h"
 
 namespace dmoe::dataset {
 namespace {
@@ -14,16 +15,7 @@ class Out {
   explicit Out(std::string& s) : s_(s) {}
   void raw(std::string_view v) { s_.append(v); }
   void ch(char c) { s_.push_back(c); }
-  void num(double v) {
-    if (std::isnan(v)) return raw("NaN");
-    if (std::isinf(v)) return raw(v > 0 ? "Infinity" : "-Infinity");
-    char buf[32];
-    auto r = std::to_chars(buf, buf + sizeof buf, v);
-    std::string_view t(buf, static_cast<std::size_t>(r.ptr - buf));
-    s_.append(t);
-    // Python's repr of an integral float keeps ".0".
-    if (t.find_first_of(".en") == std::string_view::npos) s_.append(".0");
-  }
+  void num(double v) { append_py_float(s_, v); }  // as json.dumps: repr(), NaN, Infinity
   void integer(std::int64_t v) {
     char buf[24];
     auto r = std::to_chars(buf, buf + sizeof buf, v);

@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "dmoe/core/error.h"
+#include "dmoe/core/stable_hash.h"
 #include "dmoe/dataset/npy.h"
 
 namespace dmoe::dataset {
@@ -163,21 +164,14 @@ class Converter {
   }
 
   static std::uint64_t segment_hash(const LaneSegment& s) {
-    std::uint64_t h = 1469598103934665603ULL;
-    auto add = [&h](const void* p, std::size_t n) {
-      const auto* b = static_cast<const unsigned char*>(p);
-      for (std::size_t i = 0; i < n; ++i) {
-        h ^= b[i];
-        h *= 1099511628211ULL;
-      }
-    };
-    add(s.type_name.data(), s.type_name.size());
+    Fnv1a h;
+    h.add(s.type_name);
     const std::size_t np = s.points.size();
-    add(&np, sizeof np);
+    h.add_object(np);
     // Sampling a few points is enough for a hash; equality is checked in full.
-    for (std::size_t i = 0; i < np; i += std::max<std::size_t>(1, np / 16)) add(&s.points[i], sizeof(MapPoint));
-    if (np) add(&s.points.back(), sizeof(MapPoint));
-    return h;
+    for (std::size_t i = 0; i < np; i += std::max<std::size_t>(1, np / 16)) h.add_object(s.points[i]);
+    if (np) h.add_object(s.points.back());
+    return h.value();
   }
 
   Lane convert_lane(std::int32_t lane_id, PyValue list, const std::string& path) {

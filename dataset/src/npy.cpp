@@ -303,6 +303,102 @@ NpyArray read_npy(ByteSource& in, std::string_view source) {
   return a;
 }
 
+std::string npy_header(std::string_view descr, std::span<const std::size_t> shape) {
+  std::string dict = "{'descr': '";
+  dict += descr;
+  dict += "', 'fortran_order': False, 'shape': (";
+  for (std::size_t i = 0; i < shape.size(); ++i) {
+    if (i) dict += ", ";
+    dict += std::to_string(shape[i]);
+  }
+  if (shape.size() == 1) dict += ",";
+  dict += "), }";
+  // magic(6) + version(2) + length(2) + dict + padding + '\n' = 0 (mod 64)
+  const std::size_t unpadded = prefix_len(1) + dict.size() + 1;
+  dict.append((64 - unpadded % 64) % 64, ' ');
+  dict += '\n';
+  std::string out(kMagic, kMagicLen);
+  out += '\x01';
+  out += '\x00';
+  out += static_cast<char>(dict.size() & 0xff);
+  out += static_cast<char>((dict.size() >> 8) & 0xff);
+  out += dict;
+  return out;
+}
+
+namespace {
+
+template <class T>
+std::string encode(std::string_view descr, std::span<const T> data, std::span<const std::size_t> shape) {
+  std::size_t n = 1;
+  for (std::size_t d : shape) n *= d;
+  if (data.size() != n) throw Error(ExitCode::kSoftware, "", "npy", "data size does not match the shape");
+  std::string out = npy_header(descr, shape);
+  const std::size_t off = out.size();
+  out.resize(off + data.size() * sizeof(T));
+  static_assert(std::endian::native == std::endian::little);  // as '<' requires
+  if (!data.empty()) std::memcpy(out.data() + off, data.data(), data.size() * sizeof(T));
+  return out;
+}
+
+}  // namespace
+
+std::string encode_npy(std::span<const float> data, std::span<const std::size_t> shape) {
+  return encode("<f4", data, shape);
+}
+std::string encode_npy(std::span<const std::int64_t> data, std::span<const std::size_t> shape) {
+  return encode("<i8", data, shape);
+}
+
+std::size_t NpyView::count() const {
+  std::size_t n = 1;
+  for (std::size_t d : shape) n *= d;
+  return n;
+}
+
+NpyView parse_npy(std::string_view bytes, std::string_view source, std::string_view field) {
+  const std::string src(source), fld(field);
+  auto bad_view = [&](const std::string& msg) { throw_data_error(src, fld, msg); };
+  NpyHeader h;
+  std::uint64_t n = 0;
+  try {  // the header's errors, under the caller's field
+    h = parse_npy_header(bytes, source);
+    n = h.element_count(source);
+  } catch (const Error& e) {
+    bad_view(e.message());
+  }
+  NpyView v;
+  std::size_t item = 0;
+  if (h.descr == "<f4") {
+    v.type = NpyType::kFloat32;
+    item = 4;
+  } else if (h.descr == "<i8") {
+    v.type = NpyType::kInt64;
+    item = 8;
+  } else if (h.descr == "|u1" || h.descr == "<u1") {
+    v.type = NpyType::kUint8;
+    item = 1;
+  } else {
+    bad_view("unsupported dtype '" + h.descr + "' (expected '<f4', '<i8' or '|u1')");
+  }
+  if (h.fortran_order) bad_view("Fortran-order arrays are not supported");
+  if (n > (std::uint64_t{1} << 40)) bad_view("array too large");
+  const std::size_t need = static_cast<std::size_t>(n) * item;
+  const std::size_t have = bytes.size() - h.header_bytes;
+  if (have != need)
+    bad_view("data is " + std::to_string(have) + " bytes, shape needs " + std::to_string(need));
+  v.shape.assign(h.shape.begin(), h.shape.end());
+  v.data = bytes.substr(h.header_bytes);
+  return v;
+}
+
+std::vector<float> npy_floats(const NpyView& v) {
+  if (v.type != NpyType::kFloat32) throw Error(ExitCode::kSoftware, "", "npy", "not a float32 array");
+  std::vector<float> out(v.count());
+  if (!out.empty()) std::memcpy(out.data(), v.data.data(), out.size() * sizeof(float));
+  return out;
+}
+
 PickleDoc read_npz_object_member(const ZipArchive& zip, std::string_view member, const PickleLimits& limits,
                                  NpyHeader* header_out, std::uint64_t in_memory_max) {
   const std::string field = printable_name(member);

@@ -9,6 +9,8 @@
 #include <unordered_map>
 
 #include "dmoe/core/error.h"
+#include "dmoe/core/stable_hash.h"
+#include "dmoe/core/utf8.h"
 
 namespace dmoe::dataset {
 
@@ -62,192 +64,9 @@ std::string escape_ascii(std::string_view s) {
   return out;
 }
 
-// Strict UTF-8 (no overlongs, no surrogates, <= U+10FFFF).
-bool valid_utf8(const unsigned char* s, std::size_t n) {
-  std::size_t i = 0;
-  while (i < n) {
-    const unsigned char c = s[i];
-    if (c < 0x80) {
-      ++i;
-      continue;
-    }
-    std::size_t len;
-    std::uint32_t cp;
-    if ((c & 0xE0) == 0xC0) {
-      len = 2;
-      cp = c & 0x1F;
-    } else if ((c & 0xF0) == 0xE0) {
-      len = 3;
-      cp = c & 0x0F;
-    } else if ((c & 0xF8) == 0xF0) {
-      len = 4;
-      cp = c & 0x07;
-    } else {
-      return false;
-    }
-    if (n - i < len) return false;
-    for (std::size_t k = 1; k < len; ++k) {
-      if ((s[i + k] & 0xC0) != 0x80) return false;
-      cp = (cp << 6) | (s[i + k] & 0x3F);
-    }
-    if ((len == 2 && cp < 0x80) || (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000) || cp > 0x10FFFF ||
-        (cp >= 0xD800 && cp <= 0xDFFF))
-      return false;
-    i += len;
-  }
-  return true;
-}
+}  // namespace
 
-std::uint64_t mix64(std::uint64_t x) {
-  x ^= x >> 33;
-  x *= 0xff51afd7ed558ccdULL;
-  x ^= x >> 33;
-  x *= 0xc4ceb9fe1a85ec53ULL;
-  x ^= x >> 33;
-  return x;
-}
-
-std::uint64_t fnv1a(std::string_view s) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
-
-// Python's repr(float): shortest round-trip digits; exponent form when the
-// decimal point position is <= -4 or > 16 (CPython float_repr_style 'short').
-std::string py_float_repr(double d) {
-  if (std::isnan(d)) return "nan";
-  if (std::isinf(d)) return d < 0 ? "-inf" : "inf";
-  if (d == 0) return std::signbit(d) ? "-0.0" : "0.0";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, d, std::chars_format::scientific);
-  std::string_view s(buf, static_cast<std::size_t>(r.ptr - buf));
-  std::string out;
-  if (s.front() == '-') {
-    out += '-';
-    s.remove_prefix(1);
-  }
-  const std::size_t epos = s.find('e');
-  std::string digits;
-  for (char c : s.substr(0, epos))
-    if (c != '.') digits += c;
-  int exp10 = 0;
-  std::from_chars(s.data() + epos + 1 + (s[epos + 1] == '+' ? 1 : 0), s.data() + s.size(), exp10);
-  const int decpt = exp10 + 1;
-  const int nd = static_cast<int>(digits.size());
-  if (decpt <= -4 || decpt > 16) {
-    out += digits[0];
-    if (nd > 1) {
-      out += '.';
-      out += digits.substr(1);
-    }
-    out += 'e';
-    out += exp10 < 0 ? '-' : '+';
-    const int a = std::abs(exp10);
-    if (a < 10) out += '0';
-    out += std::to_string(a);
-  } else if (decpt <= 0) {
-    out += "0.";
-    out.append(static_cast<std::size_t>(-decpt), '0');
-    out += digits;
-  } else if (decpt >= nd) {
-    out += digits;
-    out.append(static_cast<std::size_t>(decpt - nd), '0');
-    out += ".0";
-  } else {
-    out += digits.substr(0, static_cast<std::size_t>(decpt));
-    out += '.';
-    out += digits.substr(static_cast<std::size_t>(decpt));
-  }
-  return out;
-}
-
-void append_hex(std::string& out, std::uint32_t v, int width) {
-  static const char* hex = "0123456789abcdef";
-  for (int i = width - 1; i >= 0; --i) out += hex[(v >> (4 * i)) & 15];
-}
-
-std::string py_str_repr(std::string_view s) {
-  const bool has_sq = s.find('\'') != std::string_view::npos;
-  const bool has_dq = s.find('"') != std::string_view::npos;
-  const char q = (has_sq && !has_dq) ? '"' : '\'';
-  std::string out(1, q);
-  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
-  std::size_t i = 0;
-  while (i < s.size()) {
-    const unsigned char c = p[i];
-    if (c < 0x80) {
-      if (c == static_cast<unsigned char>(q) || c == '\\') {
-        out += '\\';
-        out += static_cast<char>(c);
-      } else if (c == '\t') {
-        out += "\\t";
-      } else if (c == '\n') {
-        out += "\\n";
-      } else if (c == '\r') {
-        out += "\\r";
-      } else if (c < 0x20 || c == 0x7f) {
-        out += "\\x";
-        append_hex(out, c, 2);
-      } else {
-        out += static_cast<char>(c);
-      }
-      ++i;
-      continue;
-    }
-    std::size_t len = (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3 : 4;
-    len = std::min(len, s.size() - i);
-    std::uint32_t cp = c & (len == 2 ? 0x1F : len == 3 ? 0x0F : 0x07);
-    for (std::size_t k = 1; k < len; ++k) cp = (cp << 6) | (p[i + k] & 0x3F);
-    // Non-printable per Python: C1 controls, NBSP, soft hyphen, line/paragraph separators.
-    if (cp <= 0xA0 || cp == 0xAD || cp == 0x2028 || cp == 0x2029) {
-      if (cp <= 0xFF) {
-        out += "\\x";
-        append_hex(out, cp, 2);
-      } else {
-        out += "\\u";
-        append_hex(out, cp, 4);
-      }
-    } else {
-      out.append(s.substr(i, len));
-    }
-    i += len;
-  }
-  out += q;
-  return out;
-}
-
-std::string py_bytes_repr(std::string_view s) {
-  const bool has_sq = s.find('\'') != std::string_view::npos;
-  const bool has_dq = s.find('"') != std::string_view::npos;
-  const char q = (has_sq && !has_dq) ? '"' : '\'';
-  std::string out = "b";
-  out += q;
-  for (unsigned char c : s) {
-    if (c == static_cast<unsigned char>(q) || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c == '\t') {
-      out += "\\t";
-    } else if (c == '\n') {
-      out += "\\n";
-    } else if (c == '\r') {
-      out += "\\r";
-    } else if (c < 0x20 || c >= 0x7f) {
-      out += "\\x";
-      append_hex(out, c, 2);
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  out += q;
-  return out;
-}
-
-const char* global_name(PyGlobal g) {
+const char* py_global_name(PyGlobal g) {
   switch (g) {
     case PyGlobal::kReconstruct: return "numpy.core.multiarray._reconstruct";
     case PyGlobal::kNdarray: return "numpy.ndarray";
@@ -255,8 +74,6 @@ const char* global_name(PyGlobal g) {
   }
   return "?";
 }
-
-}  // namespace
 
 const char* py_type_name(PyType t) {
   switch (t) {
@@ -433,7 +250,7 @@ std::optional<PyValue> PickleDoc::get(PyValue dict, std::string_view str_key) co
       if (kv.first.tag_ == PyValue::Tag::kStr && as_str(kv.first) == str_key) return kv.second;
     return std::nullopt;
   }
-  const auto range = d.index->equal_range(mix64(fnv1a(str_key) ^ 0x5354));
+  const auto range = d.index->equal_range(fmix64(fnv1a(str_key) ^ 0x5354));
   for (auto it = range.first; it != range.second; ++it) {
     const PyValue k = d.items[it->second].first;
     if (k.tag_ == PyValue::Tag::kStr && as_str(k) == str_key) return d.items[it->second].second;
@@ -561,101 +378,25 @@ std::uint64_t PickleDoc::hash_key(PyValue v, std::size_t depth) const {
   switch (v.type()) {
     case PyType::kNone: return 0x9e3779b97f4a7c15ULL;
     case PyType::kBool:
-    case PyType::kInt: return mix64(v.u_);
+    case PyType::kInt: return fmix64(v.u_);
     case PyType::kFloat: {
       const double f = std::bit_cast<double>(v.u_);
       if (f >= -9.2233720368547758e18 && f < 9.2233720368547758e18 && std::trunc(f) == f)
-        return mix64(static_cast<std::uint64_t>(static_cast<std::int64_t>(f)));
-      return mix64(v.u_ ^ 0x466c6f6174ULL);
+        return fmix64(static_cast<std::uint64_t>(static_cast<std::int64_t>(f)));
+      return fmix64(v.u_ ^ 0x466c6f6174ULL);
     }
-    case PyType::kStr: return mix64(fnv1a(std::string_view(bytes_).substr(v.u_, v.n_)) ^ 0x5354);
-    case PyType::kBytes: return mix64(fnv1a(std::string_view(bytes_).substr(v.u_, v.n_)) ^ 0x4259);
+    case PyType::kStr: return fmix64(fnv1a(std::string_view(bytes_).substr(v.u_, v.n_)) ^ 0x5354);
+    case PyType::kBytes: return fmix64(fnv1a(std::string_view(bytes_).substr(v.u_, v.n_)) ^ 0x4259);
     case PyType::kTuple: {
       std::uint64_t h = 0x7475706c65ULL;
       const std::size_t n = size(v);
-      for (std::size_t i = 0; i < n; ++i) h = mix64(h * 31 + hash_key(at(v, i), depth + 1));
+      for (std::size_t i = 0; i < n; ++i) h = fmix64(h * 31 + hash_key(at(v, i), depth + 1));
       return h;
     }
-    case PyType::kGlobal: return mix64(0x676c6f62ULL + v.small_);
+    case PyType::kGlobal: return fmix64(0x676c6f62ULL + v.small_);
     default:
       throw Error(ExitCode::kDataErr, source_, "pickle",
                   std::string("unhashable dict key of type '") + py_type_name(v.type()) + "'");
-  }
-}
-
-std::string PickleDoc::repr(PyValue v) const {
-  std::string out;
-  std::vector<std::uint64_t> active;
-  repr_rec(v, out, active, 0);
-  return out;
-}
-
-void PickleDoc::repr_rec(PyValue v, std::string& out, std::vector<std::uint64_t>& active,
-                         std::size_t depth) const {
-  if (depth > max_depth_) {
-    out += "...";
-    return;
-  }
-  switch (v.type()) {
-    case PyType::kNone: out += "None"; return;
-    case PyType::kBool: out += v.u_ ? "True" : "False"; return;
-    case PyType::kInt: out += std::to_string(static_cast<std::int64_t>(v.u_)); return;
-    case PyType::kFloat: out += py_float_repr(std::bit_cast<double>(v.u_)); return;
-    case PyType::kStr: out += py_str_repr(as_str(v)); return;
-    case PyType::kBytes: out += py_bytes_repr(as_bytes(v)); return;
-    case PyType::kGlobal: out += std::string("<global ") + global_name(as_global(v)) + ">"; return;
-    case PyType::kDtype: out += "dtype(" + py_str_repr(dtype_descr(v)) + ")"; return;
-    case PyType::kTuple: {
-      const std::size_t n = size(v);
-      out += '(';
-      for (std::size_t i = 0; i < n; ++i) {
-        if (i) out += ", ";
-        repr_rec(at(v, i), out, active, depth + 1);
-      }
-      if (n == 1) out += ',';
-      out += ')';
-      return;
-    }
-    case PyType::kList:
-    case PyType::kDict: {
-      const bool is_list = v.type() == PyType::kList;
-      const std::uint64_t key = (is_list ? 0 : (std::uint64_t{1} << 63)) | v.u_;
-      if (std::find(active.begin(), active.end(), key) != active.end()) {
-        out += is_list ? "[...]" : "{...}";
-        return;
-      }
-      active.push_back(key);
-      const std::size_t n = size(v);
-      out += is_list ? '[' : '{';
-      for (std::size_t i = 0; i < n; ++i) {
-        if (i) out += ", ";
-        if (is_list) {
-          repr_rec(at(v, i), out, active, depth + 1);
-        } else {
-          repr_rec(key_at(v, i), out, active, depth + 1);
-          out += ": ";
-          repr_rec(value_at(v, i), out, active, depth + 1);
-        }
-      }
-      out += is_list ? ']' : '}';
-      active.pop_back();
-      return;
-    }
-    case PyType::kNdArray: {
-      const NdArrayObj& a = arrays_[v.u_];
-      out += "array(shape=(";
-      for (std::size_t i = 0; i < a.shape.size(); ++i) {
-        if (i) out += ", ";
-        out += std::to_string(a.shape[i]);
-      }
-      if (a.shape.size() == 1) out += ',';
-      out += "), dtype=";
-      out += a.dtype.tag_ == PyValue::Tag::kDtype ? py_str_repr(dtype_descr(a.dtype)) : "None";
-      out += ", data=";
-      repr_rec(a.data, out, active, depth + 1);
-      out += ')';
-      return;
-    }
   }
 }
 
@@ -1227,7 +968,7 @@ class PickleVm {
     const std::size_t off = doc_.bytes_.size();
     in.read_into(doc_.bytes_, n);
     if (tag == Tag::kStr &&
-        !valid_utf8(reinterpret_cast<const unsigned char*>(doc_.bytes_.data() + off), static_cast<std::size_t>(n)))
+        !utf8_valid(std::string_view(doc_.bytes_).substr(off, static_cast<std::size_t>(n))))
       fail("invalid UTF-8 in a str");
     PyValue v;
     v.tag_ = tag;
@@ -1409,7 +1150,7 @@ class PickleVm {
       doc_.dtypes_.back().code = std::string(code);
       return v;
     }
-    fail(std::string(opname) + " on '" + global_name(g) + "' is not allowed");
+    fail(std::string(opname) + " on '" + py_global_name(g) + "' is not allowed");
   }
 
   static std::size_t dtype_itemsize(std::string_view code) {

@@ -7,6 +7,7 @@
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
+#include "dmoe/core/py_float.h"
 #include "xml_util.h"
 
 namespace dmoe::dataset {
@@ -23,9 +24,7 @@ std::optional<int> parse_int(std::string_view t) {
 
 // What str(getattr(carla.WeatherParameters, key)) would print for a value
 // set from `v` (WeatherParameters fields are float32).
-std::string as_carla_float_str(double v) {
-  return python_float_str(static_cast<double>(static_cast<float>(v)));
-}
+std::string as_carla_float_str(double v) { return py_float_repr(static_cast<double>(static_cast<float>(v))); }
 
 template <class Lookup>
 std::optional<int> match_impl(const std::vector<WeatherPreset>& presets, Lookup&& given_str) {
@@ -44,42 +43,6 @@ std::optional<int> match_impl(const std::vector<WeatherPreset>& presets, Lookup&
 }
 
 }  // namespace
-
-std::string python_float_str(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v < 0 ? "-inf" : "inf";
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);
-  std::string_view s(buf, static_cast<std::size_t>(res.ptr - buf));  // e.g. "-1.5e-05"
-  std::string out;
-  if (!s.empty() && s.front() == '-') {
-    out = "-";
-    s.remove_prefix(1);
-  }
-  const std::size_t e = s.find('e');
-  std::string digits;
-  for (char c : s.substr(0, e))
-    if (c != '.') digits += c;
-  const int exp = std::atoi(std::string(s.substr(e + 1)).c_str());
-  const int n = static_cast<int>(digits.size());
-  if (exp >= -4 && exp < 16) {
-    const int point = exp + 1;  // digits before the decimal point
-    if (point <= 0) {
-      out += "0." + std::string(static_cast<std::size_t>(-point), '0') + digits;
-    } else if (point >= n) {
-      out += digits + std::string(static_cast<std::size_t>(point - n), '0') + ".0";
-    } else {
-      out += digits.substr(0, static_cast<std::size_t>(point)) + "." +
-             digits.substr(static_cast<std::size_t>(point));
-    }
-  } else {
-    out += digits.substr(0, 1);
-    if (n > 1) out += "." + digits.substr(1);
-    const int ae = std::abs(exp);
-    out += std::string(exp < 0 ? "e-" : "e+") + (ae < 10 ? "0" : "") + std::to_string(ae);
-  }
-  return out;
-}
 
 std::optional<double> WeatherPreset::value(std::string_view key) const {
   for (const auto& [k, v] : attributes)

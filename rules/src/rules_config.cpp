@@ -1,7 +1,5 @@
 #include "dmoe/rules/rules_config.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -10,130 +8,15 @@
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/sha256.h"
+#include "dmoe/core/yaml_reader.h"
 #include "dmoe/dataset/scenario_types.h"
 #include "dmoe/rules/skill_schemes.h"
 
 namespace dmoe::rules {
 namespace {
 
-[[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& message) {
-  throw Error(ExitCode::kConfig, source, key, message);
-}
-
-std::string join(const std::string& path, std::string_view key) {
-  return path.empty() ? std::string(key) : path + "." + std::string(key);
-}
-
-std::string where(const YAML::Node& n) {
-  const YAML::Mark m = n.Mark();
-  if (m.line < 0) return "";
-  return " (line " + std::to_string(m.line + 1) + ")";
-}
-
-// Walks the YAML tree; every key read is remembered so that a key nobody
-// reads (a typo) is reported.
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  // A child mapping (absent -> an undefined node, which every getter treats as "keep the default").
-  YAML::Node map(const YAML::Node& parent, const std::string& path, std::string_view key,
-                 std::initializer_list<std::string_view> allowed) {
-    YAML::Node n = child(parent, path, key);
-    if (!n) return n;
-    expect_map(n, join(path, key), allowed);
-    return n;
-  }
-
-  void expect_map(const YAML::Node& n, const std::string& path,
-                  std::initializer_list<std::string_view> allowed) {
-    if (!n.IsMap()) fail(source_, path.empty() ? "<root>" : path, "expected a mapping" + where(n));
-    for (const auto& kv : n) {
-      const std::string k = kv.first.as<std::string>();
-      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
-        std::string list;
-        for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-        fail(source_, join(path, k), "unknown key" + where(kv.first) + "; expected one of: " + list);
-      }
-    }
-  }
-
-  void get(const YAML::Node& parent, const std::string& path, std::string_view key, double& out) {
-    const YAML::Node n = child(parent, path, key);
-    if (!n) return;
-    const std::string s = scalar(n, join(path, key));
-    double v = 0;
-    const char* b = s.data();
-    const char* e = s.data() + s.size();
-    if (!s.empty() && *b == '+') ++b;
-    auto [p, ec] = std::from_chars(b, e, v);
-    if (ec != std::errc() || p != e || !std::isfinite(v))
-      fail(source_, join(path, key), "expected a finite number, got '" + s + "'" + where(n));
-    out = v;
-  }
-
-  void get(const YAML::Node& parent, const std::string& path, std::string_view key, int& out) {
-    const YAML::Node n = child(parent, path, key);
-    if (!n) return;
-    const std::string s = scalar(n, join(path, key));
-    int v = 0;
-    auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc() || p != s.data() + s.size())
-      fail(source_, join(path, key), "expected an integer, got '" + s + "'" + where(n));
-    out = v;
-  }
-
-  void get(const YAML::Node& parent, const std::string& path, std::string_view key, bool& out) {
-    const YAML::Node n = child(parent, path, key);
-    if (!n) return;
-    const std::string s = scalar(n, join(path, key));
-    if (s == "true") {
-      out = true;
-    } else if (s == "false") {
-      out = false;
-    } else {
-      fail(source_, join(path, key), "expected true or false, got '" + s + "'" + where(n));
-    }
-  }
-
-  void get(const YAML::Node& parent, const std::string& path, std::string_view key, std::string& out) {
-    const YAML::Node n = child(parent, path, key);
-    if (!n) return;
-    out = scalar(n, join(path, key));
-  }
-
-  void get(const YAML::Node& parent, const std::string& path, std::string_view key,
-           std::vector<std::string>& out) {
-    const YAML::Node n = child(parent, path, key);
-    if (!n) return;
-    out = list(n, join(path, key));
-  }
-
-  std::vector<std::string> list(const YAML::Node& n, const std::string& key) {
-    if (!n.IsSequence()) fail(source_, key, "expected a list" + where(n));
-    std::vector<std::string> v;
-    std::size_t i = 0;
-    for (const auto& e : n) v.push_back(scalar(e, key + "[" + std::to_string(i++) + "]"));
-    return v;
-  }
-
-  YAML::Node child(const YAML::Node& parent, const std::string& path, std::string_view key) {
-    if (!parent || !parent.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
-    const YAML::Node n = parent[std::string(key)];
-    if (n && n.IsNull()) fail(source_, join(path, key), "has no value" + where(n));
-    return n;
-  }
-
-  std::string scalar(const YAML::Node& n, const std::string& key) {
-    if (!n.IsScalar()) fail(source_, key, "expected a single value" + where(n));
-    return n.Scalar();
-  }
-
-  const std::string& source() const { return source_; }
-
- private:
-  std::string source_;
-};
+using yaml::fail;
+using yaml::Reader;
 
 const char* facing_score_name(FacingScore s) { return s == FacingScore::kRatio ? "ratio" : "margin"; }
 
@@ -355,13 +238,7 @@ int RulesConfig::rule_rank(RuleId r) const {
 }
 
 RulesConfig parse_rules_config(std::string_view yaml_text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(std::string(yaml_text));
-  } catch (const YAML::Exception& e) {
-    fail(source, "line " + std::to_string(e.mark.line + 1) + " column " + std::to_string(e.mark.column + 1),
-         "not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = yaml::load(yaml_text, source);
   Reader r(source);
   if (!root || root.IsNull())
     fail(source, "schema_version", "the config is empty; schema_version is required");

@@ -27,17 +27,17 @@
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/parallel.h"
 #include "dmoe/core/progress.h"
+#include "dmoe/core/random.h"
 #include "dmoe/core/sha256.h"
 #include "dmoe/core/version.h"
 #include "dmoe/dataset/anno_reader.h"
 #include "dmoe/dataset/clip.h"
+#include "dmoe/dataset/npy.h"
 #include "dmoe/dataset/split_file.h"
 #include "dmoe/shards/clip_samples.h"
 #include "dmoe/shards/image_codec.h"
 #include "dmoe/shards/label_store.h"
 #include "dmoe/shards/manifest.h"
-#include "dmoe/shards/npy.h"
-#include "dmoe/shards/rng.h"
 #include "dmoe/shards/sample.h"
 #include "dmoe/shards/stats.h"
 #include "dmoe/shards/tar_writer.h"
@@ -45,6 +45,7 @@
 namespace dmoe::shards {
 namespace fs = std::filesystem;
 using cli::Json;
+using dataset::encode_npy;
 
 namespace {
 
@@ -345,7 +346,7 @@ Plan make_plan(const BuildConfig& c, const LabelStore& labels, int threads) {
     std::vector<std::size_t> order;
     for (std::size_t i = 0; i < plan.clips.size(); ++i)
       if (plan.clips[i].split == split) order.push_back(i);
-    Rng rng({c.seed, hash64("clips/" + split)});
+    SplitMix64 rng(seed_from_parts({c.seed, fnv1a("clips/" + split)}));
     rng.shuffle(order);
     ShardSpec cur;
     double bytes = 0;
@@ -638,7 +639,7 @@ SampleConfig sample_config(const BuildConfig& c) {
 std::vector<std::size_t> sample_order(const BuildConfig& c, const ShardSpec& spec, std::size_t n) {
   std::vector<std::size_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = i;
-  Rng({c.seed, hash64("samples/" + spec.name)}).shuffle(order);
+  SplitMix64(seed_from_parts({c.seed, fnv1a("samples/" + spec.name)})).shuffle(order);
   return order;
 }
 

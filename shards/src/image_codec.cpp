@@ -11,7 +11,7 @@
 
 namespace dmoe::shards {
 
-AugmentParams draw_augment(Rng& rng) {
+AugmentParams draw_augment(SplitMix64& rng) {
   AugmentParams a;
   // Random-resized-crop (torchvision/TF convention): area fraction s, aspect
   // ratio r (log-uniform); 10 tries, then the whole image.

@@ -9,16 +9,20 @@
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/json.h"
+#include "dmoe/dataset/npy.h"
 #include "dmoe/shards/clip_samples.h"
 #include "dmoe/shards/image_codec.h"
 #include "dmoe/shards/label_store.h"
-#include "dmoe/shards/npy.h"
 #include "dmoe/shards/sample.h"
 #include "dmoe/shards/stats.h"
 
 namespace dmoe::shards {
 namespace fs = std::filesystem;
 using cli::Json;
+using dataset::npy_floats;
+using dataset::NpyType;
+using dataset::NpyView;
+using dataset::parse_npy;
 
 Manifest Manifest::load(const fs::path& dir) {
   Manifest m;

@@ -7,11 +7,14 @@
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/json.h"
+#include "dmoe/core/random.h"
+#include "dmoe/dataset/npy.h"
 #include "dmoe/shards/image_codec.h"
-#include "dmoe/shards/npy.h"
-#include "dmoe/shards/rng.h"
 
 namespace dmoe::shards {
+using dataset::NpyType;
+using dataset::NpyView;
+using dataset::parse_npy;
 
 std::vector<std::vector<std::size_t>> SampleStream::assignment(const StreamOptions& o, std::uint64_t epoch) {
   if (o.world_size < 1 || o.rank < 0 || o.rank >= o.world_size)
@@ -19,7 +22,7 @@ std::vector<std::vector<std::size_t>> SampleStream::assignment(const StreamOptio
   if (o.workers < 1) throw Error(ExitCode::kUsage, "", "workers", "need at least one worker");
   std::vector<std::size_t> perm(o.shards.size());
   for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
-  if (o.shuffle_shards) Rng({o.seed, epoch, 0x5348415244ull}).shuffle(perm);
+  if (o.shuffle_shards) SplitMix64(seed_from_parts({o.seed, epoch, 0x5348415244ull})).shuffle(perm);
   std::vector<std::size_t> mine;
   for (std::size_t p = 0; p < perm.size(); ++p)
     if (static_cast<int>(p % static_cast<std::size_t>(o.world_size)) == o.rank) mine.push_back(perm[p]);
@@ -105,7 +108,7 @@ void decode_sample(const RawSample& raw, const StreamOptions& o, std::uint64_t e
     const std::string& jpg = raw[m];
     AugmentParams aug;
     if (o.augment) {
-      Rng rng({o.seed, epoch, hash64(raw.key), static_cast<std::uint64_t>(m)});
+      SplitMix64 rng(seed_from_parts({o.seed, epoch, fnv1a(raw.key), static_cast<std::uint64_t>(m)}));
       aug = draw_augment(rng);
     }
     if (o.decoder == Decoder::kTurboScaled) {
@@ -185,7 +188,8 @@ void SampleStream::start_epoch(std::uint64_t epoch) {
         return true;
       };
       try {
-        Rng rng({o.seed, epoch, static_cast<std::uint64_t>(o.rank), wseed, 0x42554646ull});
+        SplitMix64 rng(
+            seed_from_parts({o.seed, epoch, static_cast<std::uint64_t>(o.rank), wseed, 0x42554646ull}));
         std::vector<std::pair<RawSample, std::string>> buffer;
         const std::size_t cap = std::max<std::size_t>(1, o.shuffle_buffer);
         auto emit = [&](std::pair<RawSample, std::string>& item) {

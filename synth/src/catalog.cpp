@@ -89,9 +89,9 @@ const PropBlueprint& prop(std::string_view type_id) {
   throw Error(ExitCode::kSoftware, "", "type_id", "unknown prop " + std::string(type_id));
 }
 
-WalkerBlueprint random_walker(Rng& rng) {
+WalkerBlueprint random_walker(Xoshiro256ss& rng) {
   WalkerBlueprint w;
-  const int n = rng.range(1, 48);
+  const int n = rng.range_modulo(1, 48);
   char buf[32];
   std::snprintf(buf, sizeof buf, "walker.pedestrian.%04d", n);
   w.type_id = buf;
@@ -104,11 +104,11 @@ WalkerBlueprint random_walker(Rng& rng) {
   return w;
 }
 
-std::string random_color(Rng& rng, unsigned char rgb[3]) {
+std::string random_color(Xoshiro256ss& rng, unsigned char rgb[3]) {
   static const unsigned char kPalette[][3] = {{17, 37, 103},  {180, 180, 180}, {20, 20, 20},   {240, 240, 240},
                                               {150, 20, 20},  {30, 90, 40},    {200, 160, 40}, {90, 60, 130},
                                               {100, 100, 110}, {0, 110, 160},  {190, 80, 20},  {60, 40, 30}};
-  const auto& c = kPalette[rng.below(std::size(kPalette))];
+  const auto& c = kPalette[rng.below_modulo(std::size(kPalette))];
   rgb[0] = c[0];
   rgb[1] = c[1];
   rgb[2] = c[2];

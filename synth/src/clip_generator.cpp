@@ -152,10 +152,10 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   auto t0 = Clock::now();
 
   const dataset::Weather& weather = weather_preset(spec.weather_id);
-  World world(town, mix_seed(spec.seed, 1));
-  Rng rng(mix_seed(spec.seed, 2));
+  World world(town, seed_from_pair(spec.seed, 1));
+  Xoshiro256ss rng(seed_from_pair(spec.seed, 2));
   world.set_next_actor_id(kLightIdBase + static_cast<int>(town.lights.size() + town.signs.size()) + 80 +
-                          rng.range(0, 60));
+                          rng.range_modulo(0, 60));
   const bool night = weather.sun_altitude_angle < 0.0;
   const bool fog = weather.fog_density >= 40.0;
   std::unique_ptr<Scenario> scenario = make_scenario(spec.scenario);

@@ -6,6 +6,7 @@
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
+#include "dmoe/dataset/npy.h"
 #include "dmoe/synth/pickle_writer.h"
 #include "synth_math.h"
 
@@ -175,21 +176,8 @@ std::string pickle_hd_map(const Town& town) {
 }
 
 std::string npy_object_array(std::string_view pickle, std::size_t rows, std::size_t cols) {
-  // numpy.lib.format, version 1.0: magic, version, uint16 header length, a
-  // dict literal padded with spaces and ended by '\n' so that the data starts
-  // at a multiple of 64 bytes (ARRAY_ALIGN).
-  std::string dict = "{'descr': '|O', 'fortran_order': False, 'shape': (" + std::to_string(rows) + ", " +
-                     std::to_string(cols) + "), }";
-  const std::size_t prefix = 10;  // magic(6) + version(2) + length(2)
-  std::size_t total = prefix + dict.size() + 1;
-  const std::size_t pad = (64 - total % 64) % 64;
-  dict.append(pad, ' ');
-  dict.push_back('\n');
-  std::string out = "\x93NUMPY";
-  out.push_back('\x01');
-  out.push_back('\x00');
-  put16(out, static_cast<std::uint32_t>(dict.size()));
-  out += dict;
+  const std::size_t shape[2] = {rows, cols};
+  std::string out = dataset::npy_header("|O", shape);
   out.append(pickle);
   return out;
 }

@@ -9,7 +9,7 @@ namespace dmoe::synth {
 
 namespace lb = dataset::light_bits;
 
-ScenarioBuilder::ScenarioBuilder(World& w, Rng& r, bool night_, bool fog_)
+ScenarioBuilder::ScenarioBuilder(World& w, Xoshiro256ss& r, bool night_, bool fog_)
     : world(w), rng(r), town(w.town()), night(night_), fog(fog_) {}
 
 Actor ScenarioBuilder::base_vehicle(const Blueprint& bp) {
@@ -82,7 +82,7 @@ int ScenarioBuilder::spawn_parked(const Blueprint& bp, const Pose2& pose, std::u
 }
 
 int ScenarioBuilder::spawn_static_vehicle(const Pose2& pose) {
-  const ParkedMesh& m = rng.pick(parked_meshes());
+  const ParkedMesh& m = rng.pick_modulo(parked_meshes());
   Actor a;
   a.id = world.next_actor_id();
   a.cls = ActorClass::kStaticVehicle;
@@ -144,7 +144,7 @@ int ScenarioBuilder::spawn_walker(std::vector<Vec2> waypoints, double speed, std
 const Blueprint& ScenarioBuilder::random_vehicle(bool two_wheelers, bool trucks) {
   const auto& all = background_vehicles();
   for (int tries = 0; tries < 50; ++tries) {
-    const Blueprint& b = rng.pick(all);
+    const Blueprint& b = rng.pick_modulo(all);
     if (!two_wheelers && (b.kind == ActorKind::kMotorcycle || b.kind == ActorKind::kBicycle)) continue;
     if (!trucks && b.kind == ActorKind::kTruck) continue;
     return b;
@@ -165,7 +165,7 @@ std::vector<LaneKey> ScenarioBuilder::random_route(LaneKey start, double min_len
       options.push_back(k);
     }
     if (options.empty()) break;
-    r.push_back(rng.pick(options));
+    r.push_back(rng.pick_modulo(options));
     len += town.lane(r.back()).length();
   }
   return r;

@@ -26,13 +26,13 @@ class Crossing : public Scenario {
   std::vector<std::string> intended() const override { return {"emergency_brake"}; }
 
   void setup(ScenarioBuilder& b) override {
-    Rng& r = b.rng;
+    Xoshiro256ss& r = b.rng;
     const UrbanSite& u = b.town.urban;
     const double w = u.lane_width;
     ExpertConfig cfg;
     cfg.cruise = r.uniform(8.5, 9.5);
     cfg.lane_width = w;
-    const int arm = dynamic_ ? u.parking_arm : r.range(1, 3);
+    const int arm = dynamic_ ? u.parking_arm : r.range_modulo(1, 3);
     const LaneKey lane = outbound(u, arm, 2);
     const double s0 = r.uniform(6.0, 12.0);
     b.spawn_ego({lane}, s0, r.uniform(7.5, 8.5), cfg);
@@ -40,7 +40,7 @@ class Crossing : public Scenario {
     const double left_edge = -(0.5 * w + 3.0 * w + 1.8);
     if (!dynamic_) {
       const double sx = s0 + r.uniform(48.0, 58.0);
-      const int n = r.range(1, 3);
+      const int n = r.range_modulo(1, 3);
       for (int i = 0; i < n; ++i) {
         const double ds = r.uniform(-1.2, 1.2);
         const Vec2 a = b.lane_pose(lane, sx + ds, 0.5 * w + 1.8 + 0.6 * i).p;
@@ -72,7 +72,7 @@ class ParkingExit : public Scenario {
  public:
   std::vector<std::string> intended() const override { return {"parking_exit"}; }
   void setup(ScenarioBuilder& b) override {
-    Rng& r = b.rng;
+    Xoshiro256ss& r = b.rng;
     const UrbanSite& u = b.town.urban;
     const double w = u.lane_width;
     const int arm = u.parking_arm;
@@ -102,10 +102,10 @@ class NoScenario : public Scenario {
  public:
   std::vector<std::string> intended() const override { return {"lane_follow"}; }
   void setup(ScenarioBuilder& b) override {
-    Rng& r = b.rng;
+    Xoshiro256ss& r = b.rng;
     ExpertConfig cfg;
     cfg.cruise = r.uniform(8.0, 10.0);
-    const int where = r.range(0, 2);
+    const int where = r.range_modulo(0, 2);
     if (where == 0) {
       // The T site's long east arm with its curve.
       const TSite& t = b.town.tjunction;
@@ -119,7 +119,7 @@ class NoScenario : public Scenario {
       const HighwaySite& h = b.town.highway;
       cfg.lane_width = h.lane_width;
       cfg.cruise = r.uniform(13.0, 16.0);
-      const int k = r.range(1, 3);
+      const int k = r.range_modulo(1, 3);
       const double s0 = r.uniform(50.0, 200.0);
       b.spawn_ego(main_route(h, k), s0, cfg.cruise, cfg);
       highway_background(b, {}, 0.8);
@@ -128,8 +128,8 @@ class NoScenario : public Scenario {
       // Straight through the urban junction on a green light.
       const UrbanSite& u = b.town.urban;
       cfg.lane_width = u.lane_width;
-      const int a = r.range(0, 3);
-      const int k = r.range(1, 2);
+      const int a = r.range_modulo(0, 3);
+      const int k = r.range_modulo(1, 2);
       const LaneKey in = inbound(u, a, k);
       const double len = b.town.lane(in).length();
       const double s0 = len - r.uniform(60.0, 80.0);

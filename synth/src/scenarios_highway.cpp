@@ -28,7 +28,7 @@ class HighwayCutIn : public Scenario {
   }
 
   void setup(ScenarioBuilder& b) override {
-    Rng& r = b.rng;
+    Xoshiro256ss& r = b.rng;
     const HighwaySite& h = b.town.highway;
     const double w = h.lane_width;
     from_left_ = r.chance(0.4);
@@ -108,7 +108,7 @@ class MergerIntoSlowTraffic : public Scenario {
  public:
   std::vector<std::string> intended() const override { return {"merge_into_highway"}; }
   void setup(ScenarioBuilder& b) override {
-    Rng& r = b.rng;
+    Xoshiro256ss& r = b.rng;
     const HighwaySite& h = b.town.highway;
     ExpertConfig cfg;
     cfg.cruise = r.uniform(11.0, 12.5);
@@ -134,7 +134,7 @@ class HighwayExit : public Scenario {
  public:
   std::vector<std::string> intended() const override { return {"lane_change_right_same_direction", "exit_highway"}; }
   void setup(ScenarioBuilder& b) override {
-    Rng& r = b.rng;
+    Xoshiro256ss& r = b.rng;
     const HighwaySite& h = b.town.highway;
     const double w = h.lane_width;
     ExpertConfig cfg;
@@ -163,7 +163,7 @@ class SequentialLaneChange : public Scenario {
     return {left_ ? "lane_change_left_same_direction" : "lane_change_right_same_direction"};
   }
   void setup(ScenarioBuilder& b) override {
-    Rng& r = b.rng;
+    Xoshiro256ss& r = b.rng;
     const HighwaySite& h = b.town.highway;
     const double w = h.lane_width;
     left_ = r.chance(0.5);
@@ -190,11 +190,11 @@ class YieldToEmergency : public Scenario {
     return {side_right_ ? "yield_emergency_from_back_right" : "yield_emergency_from_back_left"};
   }
   void setup(ScenarioBuilder& b) override {
-    Rng& r = b.rng;
+    Xoshiro256ss& r = b.rng;
     const HighwaySite& h = b.town.highway;
     const double w = h.lane_width;
     // Ego in lane -3 (rightmost): moves left, the EV passes on its right. Else it moves right.
-    const int k = r.chance(0.4) ? 3 : r.range(1, 2);
+    const int k = r.chance(0.4) ? 3 : r.range_modulo(1, 2);
     side_right_ = k == 3;
     ExpertConfig cfg;
     cfg.cruise = r.uniform(11.0, 13.0);
@@ -203,7 +203,7 @@ class YieldToEmergency : public Scenario {
     b.spawn_ego(main_route(h, k), s0, cfg.cruise, cfg);
     highway_background(b, {}, 0.6);
     b.clear_box(b.lane_pose({h.h1, -2}, s0), 80.0, 40.0, 2.5 * w);
-    const Blueprint& evb = r.pick(emergency_vehicles());
+    const Blueprint& evb = r.pick_modulo(emergency_vehicles());
     const double v_ev = r.uniform(19.0, 22.0);
     const int ev = b.spawn_vehicle(evb, main_route(h, k), s0 - r.uniform(40.0, 55.0), v_ev, cruise(v_ev + 1.0));
     roles.push_back({"emergency_vehicle", {ev}});

@@ -28,9 +28,9 @@ class SignalizedTurn : public Scenario {
   }
 
   void setup(ScenarioBuilder& b) override {
-    Rng& r = b.rng;
+    Xoshiro256ss& r = b.rng;
     const UrbanSite& u = b.town.urban;
-    const int a = r.range(0, 3);
+    const int a = r.range_modulo(0, 3);
     const bool left = kind_ == Kind::kLeft || (kind_ == Kind::kRedLight && r.chance(0.4));
     const LaneKey in = inbound(u, a, left ? 1 : 2);
     const LaneKey conn = u.conn[a][left ? 2 : 3];
@@ -104,7 +104,7 @@ class TJunctionTurn : public Scenario {
   }
 
   void setup(ScenarioBuilder& b) override {
-    Rng& r = b.rng;
+    Xoshiro256ss& r = b.rng;
     const TSite& t = b.town.tjunction;
     ExpertConfig cfg;
     cfg.cruise = r.uniform(8.0, 9.5);

@@ -23,7 +23,7 @@ class ObstacleScenario : public Scenario {
   }
 
   void setup(ScenarioBuilder& b) override {
-    Rng& r = b.rng;
+    Xoshiro256ss& r = b.rng;
     ExpertConfig cfg;
     cfg.cruise = r.uniform(8.0, 9.5);
     LaneKey lane;
@@ -33,7 +33,7 @@ class ObstacleScenario : public Scenario {
       const UrbanSite& u = b.town.urban;
       cfg.lane_width = u.lane_width;
       cfg.overtake_same = true;
-      const int arm = r.range(1, 3);
+      const int arm = r.range_modulo(1, 3);
       lane = outbound(u, arm, 2);
       route = {lane};
       s0 = r.uniform(6.0, 14.0);
@@ -85,7 +85,7 @@ class ObstacleScenario : public Scenario {
 
  private:
   void place_obstacle(ScenarioBuilder& b, LaneKey lane, double s) {
-    Rng& r = b.rng;
+    Xoshiro256ss& r = b.rng;
     std::vector<int> ids;
     switch (kind_) {
       case Obstacle::kAccident: {

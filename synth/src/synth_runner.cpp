@@ -17,8 +17,8 @@
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/parallel.h"
 #include "dmoe/core/progress.h"
+#include "dmoe/core/random.h"
 #include "dmoe/synth/hd_map_writer.h"
-#include "dmoe/synth/rng.h"
 #include "dmoe/synth/scenario.h"
 #include "dmoe/synth/weather_presets.h"
 
@@ -56,7 +56,7 @@ std::vector<ClipSpec> plan_clips(const SynthOptions& opt) {
                                              : std::max<int>(static_cast<int>(types.size()),
                                                              p.clips * static_cast<int>(types.size()) / 19));
   const int frames = opt.frames > 0 ? opt.frames : p.frames;
-  Rng rng(mix_seed(opt.seed, 0xC11F5EEDULL));
+  Xoshiro256ss rng(seed_from_pair(opt.seed, 0xC11F5EEDULL));
   std::vector<ClipSpec> out;
   for (int i = 0; i < n; ++i) {
     ClipSpec c;
@@ -67,10 +67,10 @@ std::vector<ClipSpec> plan_clips(const SynthOptions& opt) {
       if (info.name == c.scenario)
         for (const auto& t : info.towns)
           if (std::find(p.towns.begin(), p.towns.end(), t) != p.towns.end()) towns.push_back(t);
-    c.town = towns.empty() ? rng.pick(p.towns) : rng.pick(towns);
-    c.route_id = 100 + 13 * i + static_cast<int>(rng.below(13));
-    c.weather_id = rng.pick(weather_ids());
-    c.seed = mix_seed(opt.seed, static_cast<std::uint64_t>(i) + 1);
+    c.town = towns.empty() ? rng.pick_modulo(p.towns) : rng.pick_modulo(towns);
+    c.route_id = 100 + 13 * i + static_cast<int>(rng.below_modulo(13));
+    c.weather_id = rng.pick_modulo(weather_ids());
+    c.seed = seed_from_pair(opt.seed, static_cast<std::uint64_t>(i) + 1);
     c.frames = frames;
     out.push_back(c);
   }

@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "dmoe/core/error.h"
-#include "dmoe/synth/rng.h"
+#include "dmoe/core/random.h"
 #include "dmoe/synth/town.h"
 #include "synth_math.h"
 
@@ -353,17 +353,17 @@ struct TownParams {
 };
 
 TownParams params_for(const std::string& name) {
-  Rng rng(hash_name(name));
+  Xoshiro256ss rng(fnv1a(name, kFnv1aShortBasis));
   TownParams p;
   p.town.phi = rng.uniform(0.0, 2.0 * kPi);
   p.town.origin = {rng.uniform(-400.0, 400.0), rng.uniform(-400.0, 400.0)};
-  p.w_urban = 3.2 + 0.05 * rng.range(0, 10);
-  p.w_t = 3.3 + 0.05 * rng.range(0, 8);
-  p.w_hw = 3.5 + 0.05 * rng.range(0, 6);
+  p.w_urban = 3.2 + 0.05 * rng.range_modulo(0, 10);
+  p.w_t = 3.3 + 0.05 * rng.range_modulo(0, 8);
+  p.w_hw = 3.5 + 0.05 * rng.range_modulo(0, 6);
   static const double kKappas[] = {0.0, 1.0 / 180.0, -1.0 / 180.0, 1.0 / 300.0, -1.0 / 300.0};
-  for (double& k : p.arm_kappa) k = rng.pick(kKappas);
-  p.east_kappa = rng.pick(kKappas);
-  p.stem_kappa = rng.pick(kKappas);
+  for (double& k : p.arm_kappa) k = rng.pick_modulo(kKappas);
+  p.east_kappa = rng.pick_modulo(kKappas);
+  p.stem_kappa = rng.pick_modulo(kKappas);
   return p;
 }
 

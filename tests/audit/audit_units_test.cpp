@@ -137,9 +137,6 @@ TEST(AuditStats, SeededShuffleIsADeterministicPermutation) {
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
   EXPECT_EQ(std::set<std::size_t>(a.begin(), a.end()).size(), 50u);
-  // splitmix64's first output for state 0 (reference value of the published algorithm).
-  std::uint64_t s = 0;
-  EXPECT_EQ(splitmix64(s), 0xE220A8397B1DCDAFull);
 }
 
 TEST(AuditLabelSet, ReadsHeadsRecordsBadFilesAndFlatFolders) {

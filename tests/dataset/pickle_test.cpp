@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "dmoe/core/error.h"
+#include "pickle_repr.h"
 #include "test_support.h"
 
 namespace dmoe::dataset {
@@ -103,15 +104,15 @@ TEST(PickleDecoder, EveryTypeRoundTripsFromPython) {
     const std::string want = slurp(fs::path(e.path()).replace_extension(".repr"));
     SCOPED_TRACE(e.path().filename().string());
     const PickleDoc doc = decode(bytes);
-    EXPECT_EQ(doc.repr(doc.root()), want);
+    EXPECT_EQ(test::py_repr(doc, doc.root()), want);
     EXPECT_TRUE(doc.equal(doc.root(), doc.root()) || want.find("nan") != std::string::npos);
     // Streaming two-pass and single-pass decoding give the same value.
     const PickleDoc streamed = PickleDecoder("test.pkl").decode(
         [&]() -> std::unique_ptr<ByteSource> { return std::make_unique<MemorySource>(bytes); });
-    EXPECT_EQ(streamed.repr(streamed.root()), want);
+    EXPECT_EQ(test::py_repr(streamed, streamed.root()), want);
     MemorySource one(bytes);
     const PickleDoc single = PickleDecoder("test.pkl").decode_single_pass(one);
-    EXPECT_EQ(single.repr(single.root()), want);
+    EXPECT_EQ(test::py_repr(single, single.root()), want);
     ++checked;
   }
   EXPECT_EQ(checked, expected);
@@ -158,7 +159,7 @@ open(sys.argv[1], 'wb').write(pickle.dumps(d, protocol=3))
   const auto mixed = doc.get(root, "Mixed");
   ASSERT_TRUE(mixed.has_value());
   EXPECT_FALSE(doc.is_point_list(*mixed));
-  EXPECT_EQ(doc.repr(*mixed), "[((1.0, 2.0, 3.0), (4.0, 5.0, 6.0)), 'x']");
+  EXPECT_EQ(test::py_repr(doc, *mixed), "[((1.0, 2.0, 3.0), (4.0, 5.0, 6.0)), 'x']");
   EXPECT_EQ(doc.as_int(*doc.get(root, std::int64_t{7})), -3);
   EXPECT_EQ(doc.as_str(*doc.get(root, "Type")), "Center");
   EXPECT_FALSE(doc.get(root, "Nope").has_value());
@@ -211,7 +212,7 @@ open(os.path.join(out, 'obj_core2.pkl'), 'wb').write(b)
     EXPECT_TRUE(a.is_object());
     EXPECT_EQ(a.dtype, "|O8");
     EXPECT_FALSE(a.fortran_order);
-    EXPECT_EQ(doc.repr(a.data), "[1, {'a': (1.0, 2.0)}, 2, None]");
+    EXPECT_EQ(test::py_repr(doc, a.data), "[1, {'a': (1.0, 2.0)}, 2, None]");
   }
   {
     const PickleDoc doc = decode(slurp(dir / "num3.pkl"));
@@ -308,10 +309,11 @@ TEST(PickleDecoder, MalformedInputsAreErrors) {
   // A deep but valid nesting decodes; repr and equality stay bounded.
   const std::string deep = "N" + std::string(100000, '\x85') + ".";
   const PickleDoc doc = decode(deep);
-  EXPECT_NE(doc.repr(doc.root()).find("..."), std::string::npos);
+  EXPECT_NE(test::py_repr(doc, doc.root()).find("..."), std::string::npos);
   EXPECT_THROW(doc.equal(doc.root(), doc.root()), Error);
   // Trailing bytes after STOP are ignored (as Python's pickle.loads does not read them).
-  EXPECT_EQ(decode("K\x07.garbage"s).repr(decode("K\x07.garbage"s).root()), "7");
+  const PickleDoc seven = decode("K\x07.garbage"s);
+  EXPECT_EQ(test::py_repr(seven, seven.root()), "7");
 }
 
 const char* kSmallComposite = R"PY(
@@ -357,7 +359,7 @@ TEST(PickleDecoder, RandomByteFlipsNeverCrash) {
       for (int f = 0; f < flips; ++f) s[rng() % s.size()] = static_cast<char>(rng() & 0xff);
       try {
         const PickleDoc doc = decode(s);
-        (void)doc.repr(doc.root());
+        (void)test::py_repr(doc, doc.root());
         ++decoded;
       } catch (const Error&) {
         ++errors;

@@ -337,40 +337,6 @@ for path in sys.argv[2:]:
   EXPECT_EQ(matched, 301u);  // all 220 + 10 Dev10 routes, 71 of the 0.0.4 val routes
 }
 
-TEST(WeatherPresets, PythonFloatStr) {
-  const std::vector<double> values = {5.0,
-                                      -1.0,
-                                      0.0,
-                                      -0.0,
-                                      0.1,
-                                      1e-5,
-                                      1.5e-5,
-                                      0.0001,
-                                      1e16,
-                                      1e15,
-                                      123.456,
-                                      1e22,
-                                      2.5e-300,
-                                      1234567.125,
-                                      100.0,
-                                      -90.0,
-                                      static_cast<double>(0.1f),
-                                      9999999999999998.0,
-                                      0.000123};
-  std::string args, ours;
-  for (double v : values) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    args += std::string(" ") + buf;
-    ours += python_float_str(v) + "\n";
-  }
-  const auto py = test::run_python("import sys\nfor a in sys.argv[1:]: print(repr(float(a)))\n", args);
-  ASSERT_EQ(py.exit_code, 0) << py.err;
-  EXPECT_EQ(ours, py.out);
-  EXPECT_EQ(python_float_str(5.0), "5.0");
-  EXPECT_EQ(python_float_str(1e-5), "1e-05");
-}
-
 TEST(WeatherPresetsBadInput, Errors) {
   const auto parse = [](const std::string& xml) { return [xml] { WeatherPresets::parse(xml, "w.xml"); }; };
   const std::string ok =

@@ -11,6 +11,7 @@
 
 #include "dmoe/core/error.h"
 #include "dmoe/dataset/npy.h"
+#include "pickle_repr.h"
 #include "test_support.h"
 
 namespace dmoe::dataset {
@@ -151,7 +152,7 @@ TEST_F(ZipArchiveTest, ReadsNumpyNpzMembers) {
   NpyHeader hdr;
   const PickleDoc doc = read_npz_object_member(npz, "arr.npy", {}, &hdr);
   EXPECT_TRUE(hdr.is_object());
-  EXPECT_EQ(doc.repr(doc.ndarray(doc.root()).data), "[1, {'a': 2}]");
+  EXPECT_EQ(test::py_repr(doc, doc.ndarray(doc.root()).data), "[1, {'a': 2}]");
   expect_error([&] { read_npz_object_member(npz, "x.npy", {}); }, ExitCode::kDataErr, "x.npy",
                "expected an object array");
   expect_error([&] { read_npy(npz.read("arr.npy"), "arr.npy"); }, ExitCode::kDataErr, "npy header",

@@ -11,17 +11,20 @@
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/dataset/clip.h"
+#include "dmoe/dataset/npy.h"
 #include "dmoe/shards/clip_samples.h"
 #include "dmoe/shards/dataset_builder.h"
 #include "dmoe/shards/label_store.h"
 #include "dmoe/shards/manifest.h"
-#include "dmoe/shards/npy.h"
 #include "dmoe/shards/sample.h"
 #include "shard_fixture.h"
 
 namespace dmoe::shards {
 namespace {
 namespace fs = std::filesystem;
+using dataset::npy_floats;
+using dataset::NpyView;
+using dataset::parse_npy;
 using test::SynthClip;
 using test::SynthDataset;
 

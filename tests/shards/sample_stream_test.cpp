@@ -8,15 +8,16 @@
 #include <set>
 
 #include "dmoe/core/error.h"
+#include "dmoe/core/random.h"
+#include "dmoe/dataset/npy.h"
 #include "dmoe/shards/image_codec.h"
-#include "dmoe/shards/npy.h"
-#include "dmoe/shards/rng.h"
 #include "dmoe/shards/manifest.h"
 #include "shard_fixture.h"
 
 namespace dmoe::shards {
 namespace {
 namespace fs = std::filesystem;
+using dataset::encode_npy;
 
 const fs::path& built() {
   static test::TempDir dir;
@@ -141,7 +142,7 @@ TEST(ImageCodec, ScalingFactorChoiceAndBadJpeg) {
     EXPECT_EQ(e.code(), ExitCode::kDataErr);
     EXPECT_EQ(e.file(), "shard.tar: k.rgb_front.jpg");
   }
-  Rng rng(1);
+  SplitMix64 rng(1);
   for (int i = 0; i < 100; ++i) {
     const AugmentParams a = draw_augment(rng);
     EXPECT_GE(a.w * a.h, 0.8 - 1e-9);
@@ -152,20 +153,6 @@ TEST(ImageCodec, ScalingFactorChoiceAndBadJpeg) {
     EXPECT_LE(std::abs(a.brightness), 0.1);
     EXPECT_LE(std::abs(a.hue), 0.05);
   }
-}
-
-TEST(Rng, PortableSequenceAndUnbiasedShuffle) {
-  Rng r(0);
-  EXPECT_EQ(r.next_u64(), 0xE220A8397B1DCDAFull);  // SplitMix64(0), first output
-  std::vector<int> v = {0, 1, 2, 3, 4, 5, 6, 7};
-  Rng({1, 2}).shuffle(v);
-  std::vector<int> w = {0, 1, 2, 3, 4, 5, 6, 7};
-  Rng({1, 2}).shuffle(w);
-  EXPECT_EQ(v, w);
-  std::array<int, 5> hist{};
-  Rng b(9);
-  for (int i = 0; i < 50000; ++i) ++hist[b.below(5)];
-  for (int h : hist) EXPECT_NEAR(h, 10000, 500);
 }
 
 }  // namespace

@@ -66,11 +66,11 @@ TEST(AnnoWriter, LightStateStringsAndNumberFormat) {
   ego.id = "7";
   ego.semantic_tags = {14};
   f.boxes.push_back(ego);
-  f.x = 3.0;
+  f.x = 1e6;  // Python: 1000000.0 (C++'s shortest form would be 1e+06)
   f.y = 1e-05;
   f.theta = std::nan("");
   const std::string s = write_anno_json(f);
-  EXPECT_EQ(s.rfind("{\"x\":3.0,\"y\":1e-05,", 0), 0u) << s.substr(0, 60);
+  EXPECT_EQ(s.rfind("{\"x\":1000000.0,\"y\":1e-05,", 0), 0u) << s.substr(0, 60);
   EXPECT_NE(s.find("\"theta\":NaN"), std::string::npos);
   EXPECT_NE(s.find("\"semantic_tags\":[[14]]"), std::string::npos);
   EXPECT_NE(s.find("\"id\":\"7\""), std::string::npos);

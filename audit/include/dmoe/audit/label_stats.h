@@ -72,10 +72,8 @@ inline constexpr std::size_t kSegmentBuckets = 8;
 const char* segment_bucket_name(std::size_t b);
 std::size_t segment_bucket(std::size_t length);
 
-// splitmix64 (Steele, Lea, Flood 2014): a portable, seeded sequence.
-std::uint64_t splitmix64(std::uint64_t& state);
-// Fisher-Yates with splitmix64 (std::shuffle's result differs between
-// standard libraries; this one is the same everywhere).
+// Fisher-Yates over a SplitMix64 stream seeded by `seed`, modulo reduction
+// (core/random.h: the same on every platform, unlike std::shuffle).
 void seeded_shuffle(std::vector<std::size_t>& v, std::uint64_t seed);
 
 }  // namespace dmoe::audit

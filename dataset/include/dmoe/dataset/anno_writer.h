@@ -3,8 +3,8 @@
 // every sensor with its keys in the on-disk order and with the on-disk types
 // (ids as strings, the ego's semantic_tags nested [[14]], traffic-light state
 // an int, light_state a string, image sizes ints, ...). Compact JSON (no
-// indentation); floats in the shortest round-trip form with Python's ".0" for
-// integral values; NaN / Infinity written as Python's json does.
+// indentation); floats as Python's json writes them (repr(): core/py_float.h;
+// NaN, Infinity).
 #pragma once
 
 #include <string>

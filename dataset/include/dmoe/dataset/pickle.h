@@ -57,6 +57,8 @@ const char* py_type_name(PyType t);
 
 // The allow-listed globals.
 enum class PyGlobal : std::uint8_t { kReconstruct, kNdarray, kDtype };
+// "numpy.core.multiarray._reconstruct", "numpy.ndarray", "numpy.dtype".
+const char* py_global_name(PyGlobal g);
 
 class PyValue {
  public:
@@ -116,7 +118,7 @@ struct NdArrayView {
 struct PickleLimits {
   std::size_t max_stack = std::size_t{1} << 24;  // values on the stack at once
   std::size_t max_mark_depth = 4096;            // nested MARKs
-  std::size_t max_depth = 512;                  // recursion of repr/equality/hash
+  std::size_t max_depth = 512;                  // recursion of equality/hash
   std::size_t max_global_line = 512;            // GLOBAL module/name line length
   bool prescan_memo = true;                     // see the header comment
 };
@@ -168,8 +170,6 @@ class PickleDoc {
   // lets consumers notice objects reachable along several paths.
   std::uint64_t identity(PyValue v) const;
 
-  // Python-like repr (cycles print as [...] / {...}; nesting beyond max_depth as ...).
-  std::string repr(PyValue v) const;
   // Python == semantics for the supported types (1 == 1.0 == True; nan != nan).
   bool equal(PyValue a, PyValue b) const;
 
@@ -186,7 +186,6 @@ class PickleDoc {
   const double* doubles(std::uint32_t store, std::uint64_t offset) const;
   bool equal_rec(PyValue a, PyValue b, std::size_t depth) const;
   std::uint64_t hash_key(PyValue v, std::size_t depth) const;
-  void repr_rec(PyValue v, std::string& out, std::vector<std::uint64_t>& active, std::size_t depth) const;
   std::optional<PyValue> find_key(PyValue dict, PyValue key) const;
 
   std::string source_;

@@ -55,10 +55,6 @@ class WeatherPresets {
   std::vector<WeatherPreset> presets_;
 };
 
-// Python's repr/str of a float: shortest round-trip digits, ".0" on integral
-// values, exponent form outside [1e-4, 1e16) ("1e-05", "1e+16"), "nan", "inf".
-std::string python_float_str(double v);
-
 // {kind, path, presets, ids[]}.
 cli::Json json_summary(const WeatherPresets& presets);
 

@@ -13,7 +13,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "dmoe/shards/rng.h"
+#include "dmoe/core/random.h"
 
 namespace dmoe::shards {
 
@@ -26,7 +26,7 @@ struct AugmentParams {
   bool color = false;
 };
 // Draws one set of DriveMoE augmentation parameters.
-AugmentParams draw_augment(Rng& rng);
+AugmentParams draw_augment(SplitMix64& rng);
 
 // Not thread-safe (one libjpeg-turbo handle); use one per thread.
 class JpegCodec {

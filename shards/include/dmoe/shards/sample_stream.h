@@ -3,7 +3,7 @@
 // only on (options, epoch) — never on thread timing.
 //
 // Work split (each sample exactly once per epoch across ranks × workers):
-//   1. the shard list is permuted by Rng(seed, epoch) (same on every rank);
+//   1. the shard list is permuted by a SplitMix64 of (seed, epoch) (same on every rank);
 //   2. rank r takes permuted positions p with p % world_size == r;
 //   3. worker w of that rank takes the rank's positions q with q % workers == w.
 // Each worker reads its shards in that order through its own shuffle buffer

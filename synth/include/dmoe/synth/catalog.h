@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "dmoe/synth/rng.h"
+#include "dmoe/core/random.h"
 #include "dmoe/synth/scene.h"
 
 namespace dmoe::synth {
@@ -47,9 +47,9 @@ struct WalkerBlueprint {
   std::string gender, age;
   double ex, ey, ez;
 };
-WalkerBlueprint random_walker(Rng& rng);
+WalkerBlueprint random_walker(Xoshiro256ss& rng);
 
 // A vehicle colour "R,G,B" (CARLA recommended colours style).
-std::string random_color(Rng& rng, unsigned char rgb[3]);
+std::string random_color(Xoshiro256ss& rng, unsigned char rgb[3]);
 
 }  // namespace dmoe::synth

@@ -29,10 +29,10 @@ bool is_known_scenario(const std::string& name);
 // Places actors in a World.
 class ScenarioBuilder {
  public:
-  ScenarioBuilder(World& w, Rng& rng, bool night, bool fog);
+  ScenarioBuilder(World& w, Xoshiro256ss& rng, bool night, bool fog);
 
   World& world;
-  Rng& rng;
+  Xoshiro256ss& rng;
   const Town& town;
   bool night, fog;
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "dmoe/core/random.h"
 #include "dmoe/dataset/anno_frame.h"
-#include "dmoe/synth/rng.h"
 #include "dmoe/synth/route_path.h"
 #include "dmoe/synth/town.h"
 
@@ -80,7 +80,7 @@ class World {
 
   const Town& town() const { return *town_; }
   double time() const { return time_; }
-  Rng& rng() { return rng_; }
+  Xoshiro256ss& rng() { return rng_; }
 
   int add_actor(Actor a);  // returns its index; actors[0] must be the ego
   int add_agent(std::unique_ptr<Agent> agent, int actor_index);
@@ -115,7 +115,7 @@ class World {
 
  private:
   const Town* town_;
-  Rng rng_;
+  Xoshiro256ss rng_;
   double time_ = 0.0;
   int next_id_ = 100;
   std::vector<Actor> actors_;
