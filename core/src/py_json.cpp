@@ -9,15 +9,10 @@
 namespace dmoe {
 
 void append_py_float(std::string& out, double d) {
-  if (std::isnan(d)) {
-    out += "NaN";
-    return;
-  }
-  if (std::isinf(d)) {
-    out += d > 0 ? "Infinity" : "-Infinity";
-    return;
-  }
-  append_py_float_repr(out, d);
+  if (std::isfinite(d))
+    append_py_float_repr(out, d);
+  else
+    out += std::isnan(d) ? "NaN" : d > 0 ? "Infinity" : "-Infinity";  // allow_nan=True
 }
 
 namespace {

@@ -64,29 +64,33 @@ std::string Reader::scalar(const YAML::Node& n, const std::string& key) {
   return n.Scalar();
 }
 
-double Reader::number(const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar()) fail(source_, key, "expected a number" + where(n));
-  const std::string& s = n.Scalar();
-  double v = 0;
+namespace {
+
+// A whole scalar as T by std::from_chars (a leading '+' allowed).
+template <class T>
+bool parse_all(const std::string& s, T& v) {
   const char* b = s.data();
   const char* e = s.data() + s.size();
-  if (!s.empty() && *b == '+') ++b;
-  auto [p, ec] = std::from_chars(b, e, v);
-  if (ec != std::errc() || p != e || !std::isfinite(v))
-    fail(source_, key, "expected a finite number, got '" + s + "'" + where(n));
+  if (b != e && *b == '+') ++b;
+  const auto [p, ec] = std::from_chars(b, e, v);
+  return ec == std::errc() && p == e;
+}
+
+}  // namespace
+
+double Reader::number(const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar()) fail(source_, key, "expected a number" + where(n));
+  double v = 0;
+  if (!parse_all(n.Scalar(), v) || !std::isfinite(v))
+    fail(source_, key, "expected a finite number, got '" + n.Scalar() + "'" + where(n));
   return v;
 }
 
 int Reader::integer(const YAML::Node& n, const std::string& key) {
   if (!n.IsScalar()) fail(source_, key, "expected an integer" + where(n));
-  const std::string& s = n.Scalar();
   int v = 0;
-  const char* b = s.data();
-  const char* e = s.data() + s.size();
-  if (!s.empty() && *b == '+') ++b;
-  auto [p, ec] = std::from_chars(b, e, v);
-  if (ec != std::errc() || p != e || b == e)
-    fail(source_, key, "expected an integer, got '" + s + "'" + where(n));
+  if (!parse_all(n.Scalar(), v))
+    fail(source_, key, "expected an integer, got '" + n.Scalar() + "'" + where(n));
   return v;
 }
 

@@ -540,8 +540,10 @@ enum : unsigned char {
 }  // namespace op
 
 std::string opcode_label(unsigned char c) {
+  static const char* hex = "0123456789abcdef";
   std::string s = "0x";
-  append_hex(s, c, 2);
+  s += hex[c >> 4];
+  s += hex[c & 15];
   if (c >= 0x20 && c < 0x7f) {
     s += " '";
     s += static_cast<char>(c);

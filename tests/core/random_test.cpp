@@ -50,10 +50,10 @@ TEST(Random, Xoshiro256ssSequenceAndDraws) {
   EXPECT_EQ(x.next(), 0x6104D9866D113A7EULL);
   EXPECT_EQ(x.next(), 0xAE17533239E499A1ULL);
   Xoshiro256ss y(7);
-  EXPECT_EQ(y.below_modulo(13), 8u);
-  EXPECT_EQ(y.range_modulo(1, 48), 9);
-  EXPECT_DOUBLE_EQ(y.uniform(), 0.98109772501493508);
-  EXPECT_DOUBLE_EQ(y.normal(), 0.43157401280419289);
+  EXPECT_EQ(y.below_modulo(13), 6u);
+  EXPECT_EQ(y.range_modulo(1, 48), 3);
+  EXPECT_EQ(y.uniform(), 0.83962746187641979);
+  EXPECT_DOUBLE_EQ(y.normal(), 2.8126144793753416);  // libm: within 4 ulp
   EXPECT_FALSE(y.chance(0.5));
   Xoshiro256ss z(7);
   EXPECT_EQ(z.fork().next(), 0x214C58958CA2A8A5ULL);

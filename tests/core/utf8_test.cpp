@@ -10,7 +10,7 @@
 namespace dmoe {
 namespace {
 
-using namespace std::string_literals;
+using namespace std::literals;
 
 TEST(Utf8, DecodesAndRefusesWhatRfc3629Forbids) {
   char32_t cp = 0;
