@@ -39,6 +39,9 @@ TEST(Npy, RoundTripAndNumpyReadsIt) {
   const std::vector<std::int64_t> ints = {-1, 7};
   const std::size_t ishape[1] = {2};
   write_file_atomic(dir / "b.npy", encode_npy(ints, ishape));
+  std::string quoted = dir.path().string();  // (GCC 12 -Wrestrict false positive on "'" + string)
+  quoted.insert(0, 1, '\'');
+  quoted += '\'';
   const auto r = test::run_python(
       "import numpy as np, sys\n"
       "a = np.load(sys.argv[1] + '/a.npy', allow_pickle=False)\n"
@@ -47,7 +50,7 @@ TEST(Npy, RoundTripAndNumpyReadsIt) {
       "assert b.dtype == np.int64 and list(b) == [-1, 7]\n"
       "np.save(sys.argv[1] + '/c.npy', np.arange(6, dtype='<f4').reshape(2, 3))\n"
       "print('ok')\n",
-      "'" + dir.path().string() + "'");
+      quoted);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string c = read_file(dir / "c.npy");
   const NpyView pc = parse_npy(c, "c.npy", "");
