@@ -1,7 +1,6 @@
 #include "dmoe/audit/audit_config.h"
 
 #include <algorithm>
-#include <cmath>
 #include <initializer_list>
 #include <set>
 
