@@ -24,7 +24,7 @@
 #include <string>
 #include <thread>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 #include "dmoe/shards/dataset_builder.h"
 #include "dmoe/shards/loader.h"
 #include "dmoe/shards/manifest.h"
@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
   // journal commits wait for the TRIMs), and each run starts after a `sync`.
   double tar_s = 1e30, tar_sync_s = 1e30, build_s = 1e30, build_nosync_s = 1e30;
   int tar_rc = 0, tar_sync_rc = 0;
-  dmoe::cli::Json summary;
+  dmoe::Json summary;
   for (int round = 0; round < rounds; ++round) {
     const std::string r = std::to_string(round);
     const std::string tar_to = "tar cf '" + (dir / ("images" + r + ".tar")).string() + "' -P -T '" +
@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
     build(round % 2 == 0);
     build(round % 2 != 0);
   }
-  summary = dmoe::cli::Json::parse(std::ifstream(out / "round0" / "manifest.json"));
+  summary = dmoe::Json::parse(std::ifstream(out / "round0" / "manifest.json"));
   std::error_code rm_ec;
   for (int round = 0; round < rounds; ++round) {
     const std::string r = std::to_string(round);
@@ -198,7 +198,7 @@ int main(int argc, char** argv) {
     basel = loader_rate(shards_dir, dmoe::shards::Decoder::kOpenCvFull, 2, n_base);
   }
 
-  dmoe::cli::Json j;
+  dmoe::Json j;
   j["clips"] = clips;
   j["frames_per_clip"] = frames;
   j["samples"] = samples;

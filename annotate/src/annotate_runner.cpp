@@ -9,12 +9,12 @@
 #include <mutex>
 #include <optional>
 #include <set>
-#include <thread>
 
 #include "clip_labeller.h"
 #include "dmoe/annotate/annotate.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
+#include "dmoe/core/parallel.h"
 #include "dmoe/core/progress.h"
 #include "dmoe/core/version.h"
 #include "dmoe/dataset/clip.h"
@@ -25,7 +25,6 @@
 namespace dmoe::annotate {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-using cli::Json;
 
 namespace {
 
@@ -177,7 +176,7 @@ Json run_annotate(const AnnotateOptions& opt) {
             dataset::try_parse_clip_name(mine[i].filename().string(), dataset::ParseMode::kTolerant))
       towns[i] = n->town;
 
-  const int workers = cli::resolve_workers(opt.workers, mine.size());
+  const int workers = resolve_workers(opt.workers, mine.size());
   Progress progress("annotate", mine.size(), 0, "frames", static_cast<ProgressMode>(opt.progress));
 
   std::vector<ClipOutcome> outcomes(mine.size());
@@ -204,10 +203,7 @@ Json run_annotate(const AnnotateOptions& opt) {
       outcomes[i] = std::move(o);
     }
   };
-  std::vector<std::thread> pool;
-  for (int w = 1; w < workers; ++w) pool.emplace_back(worker, w);
-  worker(0);
-  for (auto& t : pool) t.join();
+  run_workers(workers, worker);
   const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
 
   if (opt.strict)

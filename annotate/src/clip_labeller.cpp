@@ -33,8 +33,8 @@ double thread_cpu_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-cli::Json scheme_names(const std::vector<SkillScheme>& v) {
-  cli::Json a = cli::Json::array();
+Json scheme_names(const std::vector<SkillScheme>& v) {
+  Json a = Json::array();
   for (SkillScheme s : v) a.push_back(rules::scheme_name(s));
   return a;
 }
@@ -170,21 +170,21 @@ bool ClipLabeller::try_reuse(const std::string& name, ClipOutcome& out) const {
   if (!in) return false;
   std::string line;
   if (!std::getline(in, line)) return false;
-  cli::Json h;
+  Json h;
   try {
-    h = cli::Json::parse(line);
+    h = Json::parse(line);
   } catch (const std::exception&) {
     return false;
   }
   if (!h.is_object() || h.value("format", "") != "dmoe-annotate-provenance" ||
       h.value("config_hash", "") != ctx_.config_hash ||
       h.value("tool_version", "") != std::string(version()) ||
-      h.value("schemes", cli::Json()) != scheme_names(ctx_.schemes) || !h.contains("record"))
+      h.value("schemes", Json()) != scheme_names(ctx_.schemes) || !h.contains("record"))
     return false;
   // Every output must be there with the size recorded when it was written (a
   // file lost or cut short by a power failure before the final sync is relabelled).
   std::error_code ec;
-  const cli::Json& sizes = h.value("sizes", cli::Json::object());
+  const Json& sizes = h.value("sizes", Json::object());
   std::vector<std::string> want = {camera_label_path(name), scenario_label_path(name)};
   for (SkillScheme s : ctx_.schemes) want.push_back(skill_label_path(s, name));
   for (const std::string& rel : want) {
@@ -248,7 +248,7 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
     // Skills (drivemoe7 per frame, the route-level schemes).
     const auto skills = rules::scenario_skills(scenario);
     std::vector<std::string_view> skill7(n, cfg.skills.fallback.drivemoe7);
-    cli::Json active = cli::Json::object();
+    Json active = Json::object();
     if (skills) {
       std::vector<rules::TriggerSet> trig(n);
       for (std::size_t i = 0; i < n; ++i) trig[i] = rs[i].triggers;
@@ -270,7 +270,7 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
 
     // Outputs: labels first, provenance (the done marker) last.
     const auto t_write = Clock::now();
-    cli::Json sizes = cli::Json::object();
+    Json sizes = Json::object();
     auto put = [&](const std::string& rel, const std::string& text) {
       // A rerun (--force, or a new config that leaves a file's labels as they
       // were) keeps identical files instead of replacing them.
@@ -310,10 +310,10 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
     }
 
     // The manifest record (integers and strings only: it round-trips byte-exactly).
-    cli::Json rec = cli::Json::object();
+    Json rec = Json::object();
     rec["clip"] = out.name;
     rec["scenario"] = scenario;
-    rec["scenario_type"] = canonical ? cli::Json(std::string(*canonical)) : cli::Json();
+    rec["scenario_type"] = canonical ? Json(std::string(*canonical)) : Json();
     rec["scenario_status"] = scenario_status;
     rec["town"] = town;
     rec["frames"] = n;
@@ -330,24 +330,24 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
       ++rule_counts[static_cast<std::size_t>(r.rule)];
       smoothed += *r.smoothing ? 1 : 0;
     }
-    cli::Json mp = cli::Json::object();
+    Json mp = Json::object();
     mp["town"] = town;
-    mp["file"] = map ? cli::Json(map->file) : cli::Json();
+    mp["file"] = map ? Json(map->file) : Json();
     mp["status"] = map ? map->status : std::string("no_town");
     if (map && map->status == "error") mp["error"] = relative_message(map->error, ctx_.data_root);
     mp["frames_on_lane"] = with_lane;
     rec["map"] = mp;
-    cli::Json cc = cli::Json::object();
+    Json cc = Json::object();
     for (CameraLabel l : rules::kAllCameraLabels)
       cc[rules::camera_label_name(l)] = cam_counts[static_cast<std::size_t>(l)];
     rec["camera"] = cc;
-    cli::Json rc = cli::Json::object();
+    Json rc = Json::object();
     rc["none"] = rule_counts[0];
     for (rules::RuleId r : rules::kAllRules)
       rc[rules::rule_name(r)] = rule_counts[static_cast<std::size_t>(r)];
     rc["smoothed"] = smoothed;
     rec["rules"] = rc;
-    cli::Json sc = cli::Json::object();
+    Json sc = Json::object();
     for (rules::Skill s : rules::kAllSkills) {
       std::size_t k = 0;
       for (auto v : skill7) k += v == rules::skill_name(s) ? 1 : 0;
@@ -356,13 +356,13 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
     rec["drivemoe7"] = sc;
     rec["active_part"] = active;
     rec["rig_fallback_frames"] = rig;
-    cli::Json notes = cli::Json::array();
+    Json notes = Json::array();
     if (clip.name)
       for (const auto& s : clip.name->notes) notes.push_back(s);
     for (const auto& s : clip.notes) notes.push_back(relative_message(s, ctx_.data_root));
     rec["notes"] = notes;
 
-    cli::Json header = cli::Json::object();
+    Json header = Json::object();
     header["format"] = "dmoe-annotate-provenance";
     header["version"] = 1;
     header["clip"] = out.name;

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "dmoe/core/cli.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/json.h"
+#include "dmoe/core/ordered_json.h"
 #include "dmoe/dataset/anno_frame.h"
 #include "dmoe/rules/rules_config.h"
 #include "dmoe/rules/skill_schemes.h"
@@ -48,7 +48,7 @@ struct ClipOutcome {
   bool ok = false;
   bool reused = false;
   std::string name;
-  cli::Json record;         // the manifest record (ok)
+  Json record;              // the manifest record (ok)
   std::string skip_reason;  // (not ok)
   int exit_code = 0;        // the Error's code when not ok
   std::size_t frames = 0;

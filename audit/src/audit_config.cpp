@@ -262,9 +262,9 @@ AuditConfig load_audit_config(const std::filesystem::path& path) {
   return parse_audit_config(read_file(path, std::uint64_t{1} << 24), path.string());
 }
 
-cli::Json to_json(const AuditConfig& c) {
-  auto opt = [](const std::optional<double>& v) { return v ? cli::Json(*v) : cli::Json(nullptr); };
-  cli::Json j;
+Json to_json(const AuditConfig& c) {
+  auto opt = [](const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); };
+  Json j;
   j["schema_version"] = c.schema_version;
   j["name"] = c.name;
   const AuditThresholds& t = c.thresholds;

@@ -20,9 +20,9 @@
 #include "dmoe/audit/label_set.h"
 #include "dmoe/audit/label_stats.h"
 #include "dmoe/audit/pictures.h"
-#include "dmoe/core/cli.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
+#include "dmoe/core/ordered_json.h"
 #include "dmoe/core/parallel.h"
 #include "dmoe/core/sha256.h"
 #include "dmoe/core/version.h"
@@ -38,7 +38,6 @@ namespace dmoe::audit {
 namespace {
 
 namespace fs = std::filesystem;
-using Json = cli::Json;
 
 double r6(double x) { return std::round(x * 1e6) / 1e6; }
 Json rate(std::uint64_t a, std::uint64_t b) {
@@ -67,7 +66,7 @@ void load_data(const fs::path& root, int workers, AuditInputs& in) {
       in.data_notes.push_back("duplicate clip folder name (first kept): " + p.string());
   }
   std::vector<ClipInfo> clips(unique.size());
-  parallel_for(unique.size(), cli::resolve_workers(workers, unique.size()), [&](std::size_t i) {
+  parallel_for(unique.size(), resolve_workers(workers, unique.size()), [&](std::size_t i) {
     ClipInfo& c = clips[i];
     c.name = unique[i].filename().string();
     c.path = unique[i];
@@ -1302,7 +1301,7 @@ AuditResult run_audit(const AuditOptions& o) {
     if (in.splits && c.split.empty()) c.split = "unlisted";
   }
   if (o.truth) {
-    parallel_for(in.clips.size(), cli::resolve_workers(o.workers, in.clips.size()), [&](std::size_t i) {
+    parallel_for(in.clips.size(), resolve_workers(o.workers, in.clips.size()), [&](std::size_t i) {
       if (in.clips[i].in_data && in.clips[i].open_error.empty())
         read_truth(in.clips[i], in.config.truth.front_view_label);
     });

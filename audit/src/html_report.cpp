@@ -11,8 +11,6 @@
 namespace dmoe::audit {
 namespace {
 
-using Json = cli::Json;
-
 std::string num(const Json& v, int decimals = 3) {
   if (v.is_null()) return "–";
   if (v.is_number_integer() || v.is_number_unsigned()) return v.dump();

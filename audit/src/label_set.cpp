@@ -7,10 +7,10 @@
 #include <mutex>
 #include <thread>
 
-#include "dmoe/core/cli.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/json.h"
+#include "dmoe/core/ordered_json.h"
 #include "dmoe/core/parallel.h"
 #include "dmoe/core/sha256.h"
 #include "dmoe/rules/label_file.h"
@@ -268,7 +268,7 @@ LabelSet load_label_set(const fs::path& root, const LabelSetOptions& options) {
     const std::string text = read_file(manifest);
     set.manifest_sha256 = sha256_hex(text);
     try {
-      set.manifest = cli::Json::parse(text);
+      set.manifest = Json::parse(text);
     } catch (const std::exception& e) {
       throw_data_error(manifest.string(), "<root>", std::string("not valid JSON: ") + e.what());
     }
@@ -305,7 +305,7 @@ LabelSet load_label_set(const fs::path& root, const LabelSetOptions& options) {
   std::vector<HeadFile> head_files(label_tasks);
   std::vector<ClipProvenance> provs(tasks.size() - label_tasks);
   std::vector<std::string> shas(tasks.size());
-  parallel_for(tasks.size(), cli::resolve_workers(options.workers, tasks.size()), [&](std::size_t i) {
+  parallel_for(tasks.size(), resolve_workers(options.workers, tasks.size()), [&](std::size_t i) {
     const Task& t = tasks[i];
     if (t.head)
       read_head_file(t.path, *t.head, head_files[i], shas[i]);

@@ -4,11 +4,9 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
-#include <thread>
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/version.h"
@@ -16,8 +14,7 @@
 namespace dmoe::cli {
 
 void print_json(const Json& j, bool pretty) {
-  std::string s = pretty ? j.dump(2, ' ', false, Json::error_handler_t::replace)
-                         : j.dump(-1, ' ', false, Json::error_handler_t::replace);
+  const std::string s = dump_json(j, pretty);
   std::fwrite(s.data(), 1, s.size(), stdout);
   std::fputc('\n', stdout);
   std::fflush(stdout);
@@ -101,12 +98,6 @@ std::pair<int, int> parse_resolution(const std::string& text, const std::string&
   } catch (const std::exception&) {
     throw Error(ExitCode::kUsage, "", option, "expects WIDTHxHEIGHT, e.g. 400x225, got '" + text + "'");
   }
-}
-
-int resolve_workers(int requested, std::size_t tasks) {
-  const std::size_t w = requested > 0 ? static_cast<std::size_t>(requested)
-                                      : std::max(1u, std::thread::hardware_concurrency());
-  return static_cast<int>(std::max<std::size_t>(1, std::min(w, tasks)));
 }
 
 int run_main(int argc, char** argv, const std::vector<Registrar>& modules) {

@@ -86,8 +86,8 @@ FileCoverage coverage(const fs::path& dir, std::string_view ext, const std::vect
   return c;
 }
 
-cli::Json coverage_json(const FileCoverage& c) {
-  cli::Json j;
+Json coverage_json(const FileCoverage& c) {
+  Json j;
   j["folder"] = c.folder;
   j["present"] = c.present;
   j["missing"] = c.missing;
@@ -302,23 +302,23 @@ Clip open_clip(const fs::path& path, const ClipOpenOptions& options) {
   return clip;
 }
 
-cli::Json json_summary(const Clip& clip) {
-  cli::Json j;
+Json json_summary(const Clip& clip) {
+  Json j;
   j["kind"] = "clip";
   j["path"] = clip.path.string();
   j["name"] = clip.folder_name;
   if (clip.name) {
-    cli::Json n;
+    Json n;
     n["scenario"] = clip.name->scenario;
     n["town"] = clip.name->town;
     n["route_id"] = clip.name->route_id;
-    n["weather_id"] = clip.name->weather_id ? cli::Json(*clip.name->weather_id) : cli::Json(nullptr);
+    n["weather_id"] = clip.name->weather_id ? Json(*clip.name->weather_id) : Json(nullptr);
     j["name_parts"] = n;
-    cli::Json sc;
+    Json sc;
     sc["name"] = clip.name->scenario;
     const auto type = find_scenario_type(clip.name->scenario);
-    sc["type"] = type ? cli::Json(std::string(type->name)) : cli::Json(nullptr);
-    cli::Json ab = cli::Json::array();
+    sc["type"] = type ? Json(std::string(type->name)) : Json(nullptr);
+    Json ab = Json::array();
     if (type)
       for (Ability a : type->ability_list()) ab.push_back(ability_name(a));
     sc["abilities"] = ab;
@@ -328,13 +328,13 @@ cli::Json json_summary(const Clip& clip) {
     j["name_error"] = clip.name_error;
   }
 
-  cli::Json fr;
+  Json fr;
   fr["count"] = clip.frame_count();
-  fr["first"] = clip.frames.empty() ? cli::Json(nullptr) : cli::Json(clip.frames.front());
-  fr["last"] = clip.frames.empty() ? cli::Json(nullptr) : cli::Json(clip.frames.back());
+  fr["first"] = clip.frames.empty() ? Json(nullptr) : Json(clip.frames.front());
+  fr["last"] = clip.frames.empty() ? Json(nullptr) : Json(clip.frames.back());
   fr["contiguous"] = clip.contiguous();
   fr["missing"] = clip.missing_frame_count;
-  cli::Json miss = cli::Json::array();
+  Json miss = Json::array();
   for (std::size_t i = 0; i < clip.missing_frames.size() && i < kListMax; ++i)
     miss.push_back(frame_stem(clip.missing_frames[i]));
   fr["missing_first"] = miss;
@@ -342,10 +342,10 @@ cli::Json json_summary(const Clip& clip) {
   fr["json"] = clip.frame_count() - clip.gz_frames;
   j["frames"] = fr;
 
-  cli::Json cams = cli::Json::object();
+  Json cams = Json::object();
   std::size_t complete = 0, missing_total = 0;
   for (std::size_t ci = 0; ci < kCameraCount; ++ci) {
-    cli::Json c;
+    Json c;
     c["folder"] = clip.camera_folder_present[ci];
     c["present"] = clip.frame_count() - clip.missing_images[ci].size();
     c["missing"] = clip.missing_images[ci].size();
@@ -356,12 +356,12 @@ cli::Json json_summary(const Clip& clip) {
   j["cameras"] = cams;
   j["cameras_complete"] = complete;
   j["images_missing"] = missing_total;
-  cli::Json ea = coverage_json(clip.expert_assessment);
+  Json ea = coverage_json(clip.expert_assessment);
   ea["frame_offset"] = -1;  // anno k <-> npz k-1 (§1.4)
   j["expert_assessment"] = ea;
   j["lidar"] = coverage_json(clip.lidar);
   j["radar"] = coverage_json(clip.radar);
-  cli::Json notes = cli::Json::array();
+  Json notes = Json::array();
   for (const std::string& n : clip.notes) notes.push_back(n);
   j["notes"] = notes;
   return j;

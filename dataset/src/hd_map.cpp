@@ -418,7 +418,7 @@ HdMap load_hd_map(const std::filesystem::path& path, const MapLoadOptions& optio
   return hd_map_from_pickle(doc, zip.path(), options);
 }
 
-cli::Json json_summary(const HdMap& map) {
+Json json_summary(const HdMap& map) {
   std::size_t lanes = 0, segments = 0, center_segments = 0, points = 0, center_points = 0, junction_points = 0;
   std::map<std::string, std::size_t> type_counts, color_counts, topo_counts;
   std::vector<std::string> type_order, color_order, topo_order;
@@ -457,7 +457,7 @@ cli::Json json_summary(const HdMap& map) {
       else ++other_triggers;
     }
   }
-  cli::Json j;
+  Json j;
   j["kind"] = "hd_map";
   j["file"] = map.source;
   j["roads"] = map.roads.size();
@@ -466,13 +466,13 @@ cli::Json json_summary(const HdMap& map) {
   j["center_segments"] = center_segments;
   j["points"] = points;
   j["center_points"] = center_points;
-  cli::Json types = cli::Json::object();
+  Json types = Json::object();
   for (const auto& k : type_order) types[k] = type_counts[k];
   j["segment_types"] = types;
-  cli::Json colors = cli::Json::object();
+  Json colors = Json::object();
   for (const auto& k : color_order) colors[k] = color_counts[k];
   j["colors"] = colors;
-  cli::Json topo = cli::Json::object();
+  Json topo = Json::object();
   for (const auto& k : topo_order) topo[k] = topo_counts[k];
   j["topology_types"] = topo;
   if (points > 0) {
@@ -488,7 +488,7 @@ cli::Json json_summary(const HdMap& map) {
   }
   j["center_segments_with_left"] = with_left;
   j["center_segments_with_right"] = with_right;
-  cli::Json tv = cli::Json::object();
+  Json tv = Json::object();
   tv["total"] = stop_signs + lights + other_triggers;
   tv["StopSign"] = stop_signs;
   tv["TrafficLight"] = lights;

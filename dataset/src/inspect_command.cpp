@@ -23,21 +23,21 @@ bool ends_with(const std::string& s, std::string_view suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-cli::Json inspect_data_root(const fs::path& root) {
+Json inspect_data_root(const fs::path& root) {
   const auto clips = discover_clips(root);
   if (clips.empty()) throw_no_input(root.string(), "no clip folders (folders with anno/) found");
-  cli::Json j;
+  Json j;
   j["kind"] = "data_root";
   j["path"] = root.string();
   j["clips"] = clips.size();
-  cli::Json names = cli::Json::array();
+  Json names = Json::array();
   for (const auto& c : clips) names.push_back(fs::relative(c, root).string());
   j["clip_paths"] = std::move(names);
   return j;
 }
 
 // A .json that is not named like an anno frame: look at its top-level keys.
-cli::Json inspect_json_file(const fs::path& p) {
+Json inspect_json_file(const fs::path& p) {
   const std::string name = p.string();
   json::Document doc = json::Document::parse(read_file(p), name);
   const json::Value root = doc.root();
@@ -58,7 +58,7 @@ cli::Json inspect_json_file(const fs::path& p) {
 
 }  // namespace
 
-cli::Json inspect_path(const fs::path& path) {
+Json inspect_path(const fs::path& path) {
   std::error_code ec;
   const std::string name = path.string();
   if (!fs::exists(path, ec)) throw_no_input(name, "no such file or directory");

@@ -90,8 +90,8 @@ Route parse_route(const XmlSource& src, const pugi::xml_node& r, std::size_t ind
 }
 
 template <class Map>
-cli::Json histogram(const Map& m) {
-  cli::Json j = cli::Json::object();
+Json histogram(const Map& m) {
+  Json j = Json::object();
   for (const auto& [k, v] : m) j[k] = v;
   return j;
 }
@@ -130,7 +130,7 @@ std::optional<std::string> RouteFile::scenario_type(std::string_view id) const {
   return r->scenarios.front().type;
 }
 
-cli::Json json_summary(const RouteFile& file) {
+Json json_summary(const RouteFile& file) {
   std::map<std::string, int> types, towns, unknown;
   std::map<std::string, int> abilities;
   for (Ability a : kAllAbilities) abilities[ability_name(a)] = 0;
@@ -152,7 +152,7 @@ cli::Json json_summary(const RouteFile& file) {
       ++unknown[type];
     }
   }
-  cli::Json j;
+  Json j;
   j["kind"] = "route_file";
   j["path"] = file.source();
   j["routes"] = file.size();
@@ -162,10 +162,10 @@ cli::Json json_summary(const RouteFile& file) {
   j["routes_without_weathers"] = without_weathers;
   j["types"] = histogram(types);
   j["towns"] = histogram(towns);
-  cli::Json ab = cli::Json::object();
+  Json ab = Json::object();
   for (Ability a : kAllAbilities) ab[ability_name(a)] = abilities[ability_name(a)];
   j["abilities"] = ab;
-  cli::Json unk = cli::Json::array();
+  Json unk = Json::array();
   for (const auto& [k, v] : unknown) unk.push_back(k);
   j["unknown_types"] = unk;
   return j;

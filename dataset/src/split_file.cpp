@@ -50,23 +50,23 @@ struct NameStats {
     ++towns[n.town];
     ++weathers[n.weather_id ? std::to_string(*n.weather_id) : std::string("unknown")];
   }
-  static cli::Json hist(const std::map<std::string, int>& m) {
-    cli::Json j = cli::Json::object();
+  static Json hist(const std::map<std::string, int>& m) {
+    Json j = Json::object();
     for (const auto& [k, v] : m) j[k] = v;
     return j;
   }
-  void put(cli::Json& j, bool with_weathers) const {
+  void put(Json& j, bool with_weathers) const {
     j["scenarios"] = hist(scenarios);
     j["towns"] = hist(towns);
     if (with_weathers) j["weathers"] = hist(weathers);
-    cli::Json u = cli::Json::array();
+    Json u = Json::array();
     for (const auto& [k, v] : unknown) u.push_back(k);
     j["unknown_scenarios"] = u;
   }
 };
 
-cli::Json notes_json(const std::vector<std::string>& notes) {
-  cli::Json j = cli::Json::array();
+Json notes_json(const std::vector<std::string>& notes) {
+  Json j = Json::array();
   for (const std::string& n : notes) j.push_back(n);
   return j;
 }
@@ -189,11 +189,11 @@ std::vector<std::string> clips_outside(const ClipList& list, const SplitFile& sp
   return out;
 }
 
-cli::Json json_summary(const SplitFile& file) {
-  cli::Json j;
+Json json_summary(const SplitFile& file) {
+  Json j;
   j["kind"] = "split_file";
   j["path"] = file.source();
-  cli::Json splits = cli::Json::object();
+  Json splits = Json::object();
   NameStats stats;
   for (const Split& s : file.splits()) {
     splits[s.name] = s.clips.size();
@@ -205,8 +205,8 @@ cli::Json json_summary(const SplitFile& file) {
   return j;
 }
 
-cli::Json json_summary(const ClipList& list) {
-  cli::Json j;
+Json json_summary(const ClipList& list) {
+  Json j;
   j["kind"] = "clip_list";
   j["path"] = list.source();
   j["clips"] = list.size();

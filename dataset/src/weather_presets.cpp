@@ -153,12 +153,12 @@ std::optional<int> WeatherPresets::match(const std::map<std::string, double, std
   });
 }
 
-cli::Json json_summary(const WeatherPresets& presets) {
-  cli::Json j;
+Json json_summary(const WeatherPresets& presets) {
+  Json j;
   j["kind"] = "weather_presets";
   j["path"] = presets.source();
   j["presets"] = presets.presets().size();
-  cli::Json ids = cli::Json::array();
+  Json ids = Json::array();
   for (const WeatherPreset& p : presets.presets()) ids.push_back(p.id);
   j["ids"] = ids;
   return j;

@@ -49,8 +49,7 @@ void run_bench2drive(const Bench2DriveArgs& a, const CLI::App& cmd) {
     if (ec) throw Error(ExitCode::kCantCreate, a.out, "--out", "cannot create folder: " + ec.message());
     write_file_atomic(dir / "merged.json", merged_json(r.results, r.driving));
     if (r.abilities) write_file_atomic(dir / "merged_ability.json", ability_json(r));
-    write_file_atomic(dir / "dmoe_eval_report.json",
-                      report_json(r).dump(2, ' ', false, cli::Json::error_handler_t::replace) + "\n");
+    write_file_atomic(dir / "dmoe_eval_report.json", dump_json(report_json(r)) + "\n");
     spdlog::info("wrote {}/merged.json{}, dmoe_eval_report.json", a.out,
                  r.abilities ? ", merged_ability.json" : "");
   }

@@ -150,9 +150,9 @@ std::string report_table(const EvalReport& r) {
 
 namespace {
 
-cli::Json ability_count_json(const AbilityResult& a, Ability ab) {
+Json ability_count_json(const AbilityResult& a, Ability ab) {
   const AbilityCount& c = a[ab];
-  cli::Json j = cli::Json::object();
+  Json j = Json::object();
   const bool ts = ab == Ability::kTrafficSigns;
   if (c.rate) {
     j["rate"] = *c.rate;
@@ -177,9 +177,9 @@ cli::Json ability_count_json(const AbilityResult& a, Ability ab) {
   return j;
 }
 
-cli::Json official_ability(const EvalReport& r) {
+Json official_ability(const EvalReport& r) {
   const AbilityResult& a = *r.abilities;
-  cli::Json j = cli::Json::object();
+  Json j = Json::object();
   for (Ability ab : dataset::kAllAbilities) {
     const AbilityCount& c = a[ab];
     if (c.rate)
@@ -193,7 +193,7 @@ cli::Json official_ability(const EvalReport& r) {
     j["mean"] = a.mean_reason;
   if (r.efficiency.value) j["Driving Efficiency"] = *r.efficiency.value;
   if (r.smoothness && r.smoothness->value) j["Driving Smoothness"] = *r.smoothness->value;
-  cli::Json crashed = cli::Json::array();
+  Json crashed = Json::array();
   for (const auto& [type, id] : a.crashed) crashed.push_back({type, id});
   j["crashed"] = crashed;
   return j;
@@ -201,8 +201,7 @@ cli::Json official_ability(const EvalReport& r) {
 
 }  // namespace
 
-cli::Json report_json(const EvalReport& r) {
-  using cli::Json;
+Json report_json(const EvalReport& r) {
   const ResultSet& rs = r.results;
   Json j = Json::object();
   Json input = Json::object();

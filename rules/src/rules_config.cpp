@@ -332,8 +332,8 @@ struct Check {
   }
 };
 
-cli::Json strings(const std::vector<std::string>& v) {
-  cli::Json a = cli::Json::array();
+Json strings(const std::vector<std::string>& v) {
+  Json a = Json::array();
   for (const auto& s : v) a.push_back(s);
   return a;
 }
@@ -505,8 +505,7 @@ void validate(RulesConfig& c) {
   if (f.scenario44.empty()) fail(src, "skills.fallback.scenario44", "must not be empty");
 }
 
-cli::Json to_json(const RulesConfig& c) {
-  using cli::Json;
+Json to_json(const RulesConfig& c) {
   const CameraRulesOptions& o = c.camera;
   Json j = Json::object();
   j["schema_version"] = c.schema_version;

@@ -89,7 +89,7 @@ void register_cli(CLI::App& root) {
   v->add_flag("--decode", *vdecode, "also decode every JPEG");
   cli::add_examples(*v, {"dmoe dataset verify shards"});
   v->callback([vdir, vcommon, vdecode] {
-    const cli::Json r = verify_dataset(*vdir, vcommon->workers, *vdecode);
+    const Json r = verify_dataset(*vdir, vcommon->workers, *vdecode);
     cli::print_json(r);
     if (!r["ok"].get<bool>())
       throw Error(ExitCode::kDataErr, *vdir, "",

@@ -11,18 +11,16 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdlib>
-#include <deque>
 #include <map>
-#include <mutex>
+#include <optional>
 #include <set>
 #include <span>
 #include <thread>
 
 #include <opencv2/imgproc.hpp>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/blocking_queue.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/parallel.h"
@@ -44,13 +42,10 @@
 
 namespace dmoe::shards {
 namespace fs = std::filesystem;
-using cli::Json;
 
 namespace {
 
 // ---------------------------------------------------------------- helpers
-
-int thread_count(int requested) { return cli::resolve_workers(requested, SIZE_MAX); }
 
 std::uint64_t file_size_or_zero(const fs::path& p) {
   struct stat st {};
@@ -853,7 +848,7 @@ int abort_after() {
 
 }  // namespace
 
-cli::Json build_dataset(const BuildConfig& c) {
+Json build_dataset(const BuildConfig& c) {
   if (c.horizon < 1 || c.horizon > 100)
     throw Error(ExitCode::kUsage, "", "--horizon", "must be 1..100 (DriveMoE: 10 or 20)");
   if (!(c.shard_size_mb > 0)) throw Error(ExitCode::kUsage, "", "--shard-size", "must be positive");
@@ -862,7 +857,7 @@ cli::Json build_dataset(const BuildConfig& c) {
   if ((c.resize_width > 0) != (c.resize_height > 0) || c.resize_width < 0 || c.resize_height < 0)
     throw Error(ExitCode::kUsage, "", "--resize", "expects WIDTHxHEIGHT, both positive");
   if (c.max_boxes < 0) throw Error(ExitCode::kUsage, "", "--max-boxes", "must be >= 0");
-  const int threads = thread_count(c.threads);
+  const int threads = resolve_workers(c.threads);
 
   const LabelStore labels = LabelStore::open(c.labels);
   spdlog::info("dataset build: planning ({} threads)", threads);
@@ -914,22 +909,12 @@ cli::Json build_dataset(const BuildConfig& c) {
   // Workers write shards; one finisher thread completes them in the order they
   // are handed over (waits for each fsync, renames, writes the records), so
   // that a worker starts its next shard while the disk catches up.
-  std::mutex fin_mu;
-  std::condition_variable fin_cv;
-  std::deque<ShardDraft> fin_queue;
-  bool fin_closing = false;
-  std::exception_ptr fin_error;
+  BlockingQueue<ShardDraft> fin_queue;  // unbounded: a worker never waits for the disk
+  std::exception_ptr fin_error;         // the finisher's; read after it joined
   std::atomic<bool> fin_failed{false};
   std::thread finisher([&] {
-    for (;;) {
-      ShardDraft d;
-      {
-        std::unique_lock<std::mutex> lock(fin_mu);
-        fin_cv.wait(lock, [&] { return !fin_queue.empty() || fin_closing; });
-        if (fin_queue.empty()) return;
-        d = std::move(fin_queue.front());
-        fin_queue.pop_front();
-      }
+    while (std::optional<ShardDraft> next = fin_queue.pop()) {
+      ShardDraft& d = *next;
       if (fin_failed) continue;  // drop what is left after an error
       try {
         const Json rec = complete_shard(c, d);
@@ -944,27 +929,19 @@ cli::Json build_dataset(const BuildConfig& c) {
           ::_exit(137);
         }
       } catch (...) {
-        std::lock_guard<std::mutex> lock(fin_mu);
         fin_error = std::current_exception();
         fin_failed = true;
       }
     }
   });
   auto stop_finisher = [&] {
-    {
-      std::lock_guard<std::mutex> lock(fin_mu);
-      fin_closing = true;
-    }
-    fin_cv.notify_all();
+    fin_queue.close();
     finisher.join();
   };
   try {
     parallel_for(todo.size(), threads, [&](std::size_t i) {
       if (fin_failed) throw Error(ExitCode::kSoftware, c.out.string(), "", "stopped after an error");
-      ShardDraft d = write_shard(ctx, plan.shards[todo[i]]);
-      std::lock_guard<std::mutex> lock(fin_mu);
-      fin_queue.push_back(std::move(d));
-      fin_cv.notify_all();
+      fin_queue.push(write_shard(ctx, plan.shards[todo[i]]));
     });
   } catch (...) {
     stop_finisher();
@@ -998,7 +975,7 @@ cli::Json build_dataset(const BuildConfig& c) {
   return j;
 }
 
-cli::Json merge_dataset(const fs::path& out, const std::vector<fs::path>& parts) {
+Json merge_dataset(const fs::path& out, const std::vector<fs::path>& parts) {
   std::error_code ec;
   fs::create_directories(build_dir(out) / "done", ec);
   if (ec)

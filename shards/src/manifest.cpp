@@ -1,14 +1,12 @@
 #include "dmoe/shards/manifest.h"
 
 #include <algorithm>
-#include <atomic>
-#include <mutex>
 #include <set>
-#include <thread>
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/json.h"
+#include "dmoe/core/parallel.h"
 #include "dmoe/shards/clip_samples.h"
 #include "dmoe/shards/image_codec.h"
 #include "dmoe/shards/label_store.h"
@@ -18,7 +16,6 @@
 
 namespace dmoe::shards {
 namespace fs = std::filesystem;
-using cli::Json;
 
 Manifest Manifest::load(const fs::path& dir) {
   Manifest m;
@@ -201,20 +198,11 @@ void check_shard(const Manifest& man, const ShardInfo& info, bool decode, ShardC
 
 }  // namespace
 
-cli::Json verify_dataset(const fs::path& dir, int threads, bool decode_images) {
+Json verify_dataset(const fs::path& dir, int threads, bool decode_images) {
   const Manifest man = Manifest::load(dir);
   std::vector<ShardCheck> checks(man.shards().size());
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i; (i = next.fetch_add(1)) < checks.size();)
-      check_shard(man, man.shards()[i], decode_images, checks[i]);
-  };
-  const unsigned t =
-      threads > 0 ? static_cast<unsigned>(threads) : std::max(1u, std::thread::hardware_concurrency());
-  std::vector<std::thread> pool;
-  for (unsigned i = 1; i < t && i < checks.size(); ++i) pool.emplace_back(work);
-  work();
-  for (auto& th : pool) th.join();
+  parallel_for(checks.size(), resolve_workers(threads, checks.size()),
+               [&](std::size_t i) { check_shard(man, man.shards()[i], decode_images, checks[i]); });
 
   Json problems = Json::array();
   std::uint64_t samples = 0;

@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cstring>
+#include <exception>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+#include <thread>
 
+#include "dmoe/core/blocking_queue.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/json.h"
 #include "dmoe/shards/image_codec.h"
@@ -131,14 +135,14 @@ void decode_sample(const RawSample& raw, const StreamOptions& o, std::uint64_t e
   }
 }
 
+// A worker thread and its queue of decoded samples. The worker closes the
+// queue when it is done (after storing its error, if any); stop() closes it to
+// stop the worker.
 struct SampleStream::Worker {
-  std::mutex mu;
-  std::condition_variable cv;
-  std::deque<std::unique_ptr<StreamSample>> queue;
-  std::vector<std::unique_ptr<StreamSample>> spare;  // recycled samples (their buffers are reused)
-  bool done = false;
-  bool stop = false;
-  std::exception_ptr error;
+  explicit Worker(std::size_t capacity) : queue(std::max<std::size_t>(1, capacity)), spare(capacity + 2) {}
+  BlockingQueue<std::unique_ptr<StreamSample>> queue;
+  BlockingQueue<std::unique_ptr<StreamSample>> spare;  // recycled samples (their buffers are reused)
+  std::exception_ptr error;                            // set before the worker closes the queue
   std::thread thread;
 };
 
@@ -151,13 +155,7 @@ SampleStream::SampleStream(StreamOptions options) : opt_(std::move(options)) {
 SampleStream::~SampleStream() { stop(); }
 
 void SampleStream::stop() {
-  for (auto& w : workers_) {
-    {
-      std::lock_guard<std::mutex> lock(w->mu);
-      w->stop = true;
-    }
-    w->cv.notify_all();
-  }
+  for (auto& w : workers_) w->queue.close();
   for (auto& w : workers_)
     if (w->thread.joinable()) w->thread.join();
   workers_.clear();
@@ -168,38 +166,22 @@ void SampleStream::start_epoch(std::uint64_t epoch) {
   stop();
   const auto plan = assignment(opt_, epoch);
   for (std::size_t wi = 0; wi < plan.size(); ++wi) {
-    auto w = std::make_unique<Worker>();
+    auto w = std::make_unique<Worker>(opt_.queue_capacity);
     Worker* wp = w.get();
     std::vector<std::filesystem::path> files;
     for (std::size_t s : plan[wi]) files.push_back(opt_.shards[s]);
     const StreamOptions& o = opt_;
     const std::uint64_t wseed = static_cast<std::uint64_t>(wi);
     wp->thread = std::thread([wp, files, &o, epoch, wseed] {
-      auto push = [&](std::unique_ptr<StreamSample> s) {
-        std::unique_lock<std::mutex> lock(wp->mu);
-        wp->cv.wait(
-            lock, [&] { return wp->stop || wp->queue.size() < std::max<std::size_t>(1, o.queue_capacity); });
-        if (wp->stop) return false;
-        wp->queue.push_back(std::move(s));
-        wp->cv.notify_all();
-        return true;
-      };
       try {
         Rng rng({o.seed, epoch, static_cast<std::uint64_t>(o.rank), wseed, 0x42554646ull});
         std::vector<std::pair<RawSample, std::string>> buffer;
         const std::size_t cap = std::max<std::size_t>(1, o.shuffle_buffer);
         auto emit = [&](std::pair<RawSample, std::string>& item) {
-          std::unique_ptr<StreamSample> s;
-          {
-            std::lock_guard<std::mutex> lock(wp->mu);
-            if (!wp->spare.empty()) {
-              s = std::move(wp->spare.back());
-              wp->spare.pop_back();
-            }
-          }
+          std::unique_ptr<StreamSample> s = wp->spare.try_pop().value_or(nullptr);
           if (!s) s = std::make_unique<StreamSample>();
           decode_sample(item.first, o, epoch, *s, item.second);
-          return push(std::move(s));
+          return wp->queue.push(std::move(s));  // false: stopped
         };
         for (const auto& f : files) {
           SampleReader reader(f);
@@ -220,21 +202,15 @@ void SampleStream::start_epoch(std::uint64_t epoch) {
             std::swap(buffer[j], item);
             if (!emit(item)) return;
           }
-          {
-            std::lock_guard<std::mutex> lock(wp->mu);
-            if (wp->stop) return;
-          }
+          if (wp->queue.closed()) return;
         }
         rng.shuffle(buffer);
         for (auto& item : buffer)
           if (!emit(item)) return;
       } catch (...) {
-        std::lock_guard<std::mutex> lock(wp->mu);
         wp->error = std::current_exception();
       }
-      std::lock_guard<std::mutex> lock(wp->mu);
-      wp->done = true;
-      wp->cv.notify_all();
+      wp->queue.close();
     });
     workers_.push_back(std::move(w));
     active_.push_back(wi);
@@ -246,22 +222,16 @@ bool SampleStream::next(StreamSample& out) {
   while (!active_.empty()) {
     if (turn_ >= active_.size()) turn_ = 0;
     Worker& w = *workers_[active_[turn_]];
-    std::unique_lock<std::mutex> lock(w.mu);
-    w.cv.wait(lock, [&] { return !w.queue.empty() || w.done; });
-    if (!w.queue.empty()) {
+    if (std::optional<std::unique_ptr<StreamSample>> item = w.queue.pop()) {
       // Swap, so that `out`'s old buffers go back to the worker for reuse
       // (no page faults for a fresh multi-MB image buffer per sample).
-      std::unique_ptr<StreamSample> item = std::move(w.queue.front());
-      w.queue.pop_front();
-      std::swap(out, *item);
-      if (w.spare.size() < opt_.queue_capacity + 2) w.spare.push_back(std::move(item));
-      w.cv.notify_all();
+      std::swap(out, **item);
+      (void)w.spare.try_push(std::move(*item));  // dropped when the spares are full
       ++turn_;
       return true;
     }
-    if (w.error) {
+    if (w.error) {  // the queue is closed and drained: the worker has stored its error
       const std::exception_ptr e = w.error;
-      lock.unlock();
       stop();
       std::rethrow_exception(e);
     }

@@ -199,9 +199,9 @@ std::array<FeatureSummary, kFeatureCount> summarize_values(const std::vector<std
   return out;
 }
 
-cli::Json stats_json(const std::array<FeatureSummary, kFeatureCount>& s, int horizon, std::uint64_t samples) {
-  auto num = [](double v) -> cli::Json { return std::isfinite(v) ? cli::Json(v) : cli::Json(nullptr); };
-  cli::Json j;
+Json stats_json(const std::array<FeatureSummary, kFeatureCount>& s, int horizon, std::uint64_t samples) {
+  auto num = [](double v) -> Json { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+  Json j;
   j["format"] = "dmoe-stats-v1";
   j["split"] = "train";
   j["horizon"] = horizon;
@@ -209,8 +209,8 @@ cli::Json stats_json(const std::array<FeatureSummary, kFeatureCount>& s, int hor
   j["percentiles"] = {1, 99};
   j["interpolation"] = "linear (numpy.percentile default)";
   j["normalization"] = "z' = 2 (z - p1) / (p99 - p1) - 1";
-  cli::Json dm = cli::Json::object();
-  cli::Json fam = cli::Json::object();
+  Json dm = Json::object();
+  Json fam = Json::object();
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
     dm[kNames[f]] = {num(s[f].p1), num(s[f].p99)};
     fam[kNames[f]] = {{"count", s[f].count},  {"p1", num(s[f].p1)},   {"p99", num(s[f].p99)},

@@ -198,7 +198,7 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   if (ec)
     throw Error(ExitCode::kCantCreate, stage.string(), "", "cannot create the clip folder: " + ec.message());
 
-  cli::Json truth_frames = cli::Json::array();
+  Json truth_frames = Json::array();
   std::map<std::string, int> seen;
   t.simulate += since(t0);
 
@@ -225,10 +225,10 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
 
     Activity act = ego.activity();
     if (auto o = scenario->override_label(world, ego)) act = *o;
-    cli::Json tf = cli::Json::object();
+    Json tf = Json::object();
     tf["frame"] = frame;
     tf["maneuver"] = act.maneuver;
-    cli::Json ids = cli::Json::array();
+    Json ids = Json::array();
     for (int idx : act.actors)
       if (idx > 0 && idx < static_cast<int>(world.actors().size()))
         ids.push_back(std::to_string(world.actor(idx).id));
@@ -267,7 +267,7 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   res.intended_ok = true;
   for (const auto& m : res.intended) res.intended_ok &= seen.count(m) > 0;
 
-  cli::Json truth = cli::Json::object();
+  Json truth = Json::object();
   truth["format"] = "dmoe-synth-truth";
   truth["version"] = 1;
   truth["clip"] = name;
@@ -280,14 +280,14 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   truth["frames"] = spec.frames;
   truth["ego_id"] = std::to_string(world.ego().id);
   truth["intended_maneuvers"] = res.intended;
-  cli::Json roles = cli::Json::object();
+  Json roles = Json::object();
   for (const auto& [role, idx] : scenario->roles) {
-    cli::Json ids = cli::Json::array();
+    Json ids = Json::array();
     for (int i : idx) ids.push_back(std::to_string(world.actor(i).id));
     roles[role] = ids;
   }
   truth["roles"] = roles;
-  cli::Json counts = cli::Json::object();
+  Json counts = Json::object();
   for (const auto& [m, n] : seen) counts[m] = n;
   truth["maneuver_frames"] = counts;
   truth["collision_frames"] = res.collision_frames;

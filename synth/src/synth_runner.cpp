@@ -10,7 +10,6 @@
 #include <memory>
 #include <mutex>
 #include <set>
-#include <thread>
 
 #include "clip_generator.h"
 #include "dmoe/core/error.h"
@@ -86,7 +85,7 @@ struct TownAssets {
 
 }  // namespace
 
-cli::Json run_synth(const SynthOptions& opt) {
+Json run_synth(const SynthOptions& opt) {
   if (opt.out.empty()) throw Error(ExitCode::kUsage, "", "out", "--out is required");
   if (opt.width < 16 || opt.height < 16 || opt.width > 4096 || opt.height > 4096)
     throw Error(ExitCode::kUsage, "", "resolution", "must be between 16x16 and 4096x4096");
@@ -94,7 +93,7 @@ cli::Json run_synth(const SynthOptions& opt) {
     throw Error(ExitCode::kUsage, "", "jpeg-quality", "must be 1..100");
   const auto wall0 = Clock::now();
   const std::vector<ClipSpec> clips = plan_clips(opt);
-  const int workers = opt.workers > 0 ? opt.workers : std::max(1u, std::thread::hardware_concurrency());
+  const int workers = resolve_workers(opt.workers);
   std::error_code ec;
   fs::create_directories(opt.out, ec);
   if (ec)
@@ -143,21 +142,21 @@ cli::Json run_synth(const SynthOptions& opt) {
 
   // Deterministic manifest (no timings) and the summary (with timings).
   StageTimes total;
-  cli::Json manifest = cli::Json::object();
+  Json manifest = Json::object();
   manifest["format"] = "dmoe-synth-manifest";
   manifest["version"] = 1;
   manifest["preset"] = opt.preset;
   manifest["seed"] = opt.seed;
   manifest["resolution"] = std::to_string(opt.width) + "x" + std::to_string(opt.height);
   manifest["map_step"] = opt.map_step;
-  cli::Json mclips = cli::Json::array();
+  Json mclips = Json::array();
   std::map<std::string, int> per_scenario;
   std::vector<std::string> failed, collided;
   for (const auto& r : results) {
     total += r.times;
     ++per_scenario[r.spec.scenario];
     if (!r.intended_ok) failed.push_back(r.spec.name());
-    cli::Json j = cli::Json::object();
+    Json j = Json::object();
     j["clip"] = r.spec.name();
     j["scenario"] = r.spec.scenario;
     j["town"] = r.spec.town;
@@ -166,7 +165,7 @@ cli::Json run_synth(const SynthOptions& opt) {
     j["intended_ok"] = r.intended_ok;
     j["collision_frames"] = r.collision_frames;
     if (r.collision_frames > 0) collided.push_back(r.spec.name());
-    cli::Json mf = cli::Json::object();
+    Json mf = Json::object();
     for (const auto& [m, n] : r.maneuver_frames) mf[m] = n;
     j["maneuver_frames"] = mf;
     mclips.push_back(std::move(j));
@@ -177,7 +176,7 @@ cli::Json run_synth(const SynthOptions& opt) {
   const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
   double maps_s = 0;
   for (double s : map_seconds) maps_s += s;
-  cli::Json out = cli::Json::object();
+  Json out = Json::object();
   out["out"] = opt.out.string();
   out["preset"] = opt.preset;
   out["seed"] = opt.seed;
@@ -188,7 +187,7 @@ cli::Json run_synth(const SynthOptions& opt) {
   out["frames"] = total_frames;
   out["towns"] = town_list;
   out["maps"] = map_paths;
-  cli::Json ps = cli::Json::object();
+  Json ps = Json::object();
   for (const auto& [k, v] : per_scenario) ps[k] = v;
   out["scenarios"] = ps;
   out["intended_ok"] = failed.empty();
@@ -196,7 +195,7 @@ cli::Json run_synth(const SynthOptions& opt) {
   out["collisions"] = collided;
   out["wall_s"] = wall;
   out["frames_per_s"] = wall > 0 ? total_frames / wall : 0.0;
-  cli::Json ts = cli::Json::object();  // seconds summed over the workers
+  Json ts = Json::object();  // seconds summed over the workers
   ts["towns"] = towns_s;
   ts["maps"] = maps_s;
   ts["simulate"] = total.simulate;

@@ -1,16 +1,12 @@
-// The options shared by every batch subcommand (core/cli.h), the progress
-// line's ETA format (core/progress.h) and the work pool (core/parallel.h).
+// The options shared by every batch subcommand (core/cli.h) and the progress
+// line's ETA format (core/progress.h).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdint>
 #include <cstdlib>
-#include <stdexcept>
 #include <vector>
 
 #include "dmoe/core/cli.h"
 #include "dmoe/core/error.h"
-#include "dmoe/core/parallel.h"
 #include "dmoe/core/progress.h"
 
 namespace dmoe {
@@ -77,45 +73,11 @@ TEST(CommonOptions, Resolution) {
   }
 }
 
-TEST(CommonOptions, Workers) {
-  EXPECT_EQ(cli::resolve_workers(4, 2), 2);  // never more threads than tasks
-  EXPECT_EQ(cli::resolve_workers(4, 0), 1);
-  EXPECT_GE(cli::resolve_workers(0, 100), 1);
-  EXPECT_EQ(cli::resolve_workers(3, 100), 3);
-  EXPECT_EQ(cli::resolve_workers(3, SIZE_MAX), 3);  // "no limit"
-  EXPECT_GE(cli::resolve_workers(0, SIZE_MAX), 1);
-}
-
 TEST(Progress, EtaFormat) {
   EXPECT_EQ(Progress::format_eta(0), "0:00:00");
   EXPECT_EQ(Progress::format_eta(3725.4), "1:02:05");
   EXPECT_EQ(Progress::format_eta(-1), "?");
   EXPECT_EQ(Progress::format_eta(1e9), "?");
-}
-
-TEST(ParallelFor, EveryIndexOnceAndTheFirstErrorWins) {
-  std::vector<std::atomic<int>> hits(1000);
-  parallel_for(hits.size(), 4, [&](std::size_t i) { ++hits[i]; });
-  for (const auto& h : hits) EXPECT_EQ(h.load(), 1);
-  parallel_for(0, 4, [&](std::size_t) { FAIL(); });
-  std::atomic<int> ran{0};
-  EXPECT_THROW(parallel_for(1000, 3,
-                            [&](std::size_t i) {
-                              ++ran;
-                              if (i == 10) throw std::runtime_error("boom");
-                            }),
-               std::runtime_error);
-  // Stops handing out work after the error. With one worker this is exact;
-  // with several, the others may finish tiny tasks before they see the flag
-  // (asserting ran < 1000 there failed once under load).
-  ran = 0;
-  EXPECT_THROW(parallel_for(1000, 1,
-                            [&](std::size_t i) {
-                              ++ran;
-                              if (i == 10) throw std::runtime_error("boom");
-                            }),
-               std::runtime_error);
-  EXPECT_EQ(ran.load(), 11);
 }
 
 }  // namespace

@@ -91,13 +91,13 @@ TEST(Clip, OpensACompleteClip) {
   EXPECT_EQ(c.lidar_file(7), dir / "lidar" / "00007.laz");
   EXPECT_EQ(c.radar_file(7), dir / "radar" / "00007.h5");
 
-  const cli::Json s = json_summary(c);
+  const Json s = json_summary(c);
   EXPECT_EQ(s["kind"], "clip");
   EXPECT_EQ(s["name_parts"]["scenario"], "Accident");
   EXPECT_EQ(s["name_parts"]["town"], "Town03");
   EXPECT_EQ(s["name_parts"]["weather_id"], 25);
   EXPECT_EQ(s["scenario"]["type"], "Accident");
-  EXPECT_EQ(s["scenario"]["abilities"], (cli::Json{"Overtaking"}));
+  EXPECT_EQ(s["scenario"]["abilities"], (Json{"Overtaking"}));
   EXPECT_EQ(s["frames"]["count"], 5);
   EXPECT_EQ(s["frames"]["first"], 0);
   EXPECT_EQ(s["frames"]["last"], 4);
@@ -112,12 +112,12 @@ TEST(Clip, OpensACompleteClip) {
 TEST(Clip, ClipNameAliasesInTheSummary) {
   test::TempDir tmp;
   const Clip c = open_clip(make_clip(tmp / "TJunction_Town06_Route306_Weather20", {.frames = 1}));
-  const cli::Json s = json_summary(c);
+  const Json s = json_summary(c);
   EXPECT_EQ(s["scenario"]["name"], "TJunction");
   EXPECT_EQ(s["scenario"]["type"], "T_Junction");
-  EXPECT_EQ(s["scenario"]["abilities"], (cli::Json{"Traffic_Signs"}));
+  EXPECT_EQ(s["scenario"]["abilities"], (Json{"Traffic_Signs"}));
   const Clip d = open_clip(make_clip(tmp / "CrossingBicycleFlow_Town12_Route977_Weather15", {.frames = 1}));
-  EXPECT_EQ(json_summary(d)["scenario"]["abilities"], (cli::Json{"Merging", "Traffic_Signs"}));
+  EXPECT_EQ(json_summary(d)["scenario"]["abilities"], (Json{"Merging", "Traffic_Signs"}));
 }
 
 TEST(Clip, UnparseableFolderNameIsRecordedNotFatal) {
@@ -125,7 +125,7 @@ TEST(Clip, UnparseableFolderNameIsRecordedNotFatal) {
   const Clip c = open_clip(make_clip(tmp / "my_clip", {.frames = 2}));
   EXPECT_FALSE(c.name.has_value());
   EXPECT_FALSE(c.name_error.empty());
-  const cli::Json s = json_summary(c);
+  const Json s = json_summary(c);
   EXPECT_TRUE(s["name_parts"].is_null());
   EXPECT_FALSE(s["name_error"].get<std::string>().empty());
   EXPECT_EQ(s["frames"]["count"], 2);
@@ -160,9 +160,9 @@ TEST(Clip, GapsAreRecordedOrStrictErrors) {
   EXPECT_EQ(c.missing_frames, (std::vector<long long>{0, 2}));
   ASSERT_EQ(c.notes.size(), 1u);
   EXPECT_NE(c.notes[0].find("00000, 00002"), std::string::npos) << c.notes[0];
-  const cli::Json s = json_summary(c);
+  const Json s = json_summary(c);
   EXPECT_EQ(s["frames"]["missing"], 2);
-  EXPECT_EQ(s["frames"]["missing_first"], (cli::Json{"00000", "00002"}));
+  EXPECT_EQ(s["frames"]["missing_first"], (Json{"00000", "00002"}));
   EXPECT_EQ(s["frames"]["first"], 1);
 
   const Error e = catch_error([&] { open_clip(dir, {.strict = true}); });
@@ -190,7 +190,7 @@ TEST(Clip, MissingImagesAreCountedOrRequired) {
   EXPECT_EQ(c.missing_images[static_cast<int>(Camera::kBack)], (std::vector<long long>{2}));
   EXPECT_FALSE(c.camera_folder_present[static_cast<int>(Camera::kFrontLeft)]);
   EXPECT_EQ(c.missing_images[static_cast<int>(Camera::kFrontLeft)].size(), 4u);
-  const cli::Json s = json_summary(c);
+  const Json s = json_summary(c);
   EXPECT_EQ(s["cameras_complete"], 4);
   EXPECT_EQ(s["images_missing"], 5);
   EXPECT_EQ(s["cameras"]["rgb_back"]["missing"], 1);

@@ -101,7 +101,7 @@ TEST(HdMap, LoadsTheTypedStructure) {
   EXPECT_EQ(map.roads[1].trigger_volumes[0].type, TriggerType::kTrafficLight);
   EXPECT_DOUBLE_EQ(map.roads[1].trigger_volumes[0].points[1][1], 3.5);  // ints read as numbers
 
-  const cli::Json j = json_summary(map);
+  const Json j = json_summary(map);
   EXPECT_EQ(j["kind"], "hd_map");
   EXPECT_EQ(j["roads"], 3);
   EXPECT_EQ(j["lanes"], 4);

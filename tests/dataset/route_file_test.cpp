@@ -48,7 +48,7 @@ void expect_error(Fn&& fn, ExitCode code, const std::string& file, const std::st
 TEST(RouteFile, Bench2Drive220Counts) {
   const RouteFile& f = b2d220();
   ASSERT_EQ(f.size(), 220u);
-  const cli::Json s = json_summary(f);
+  const Json s = json_summary(f);
   EXPECT_EQ(s["kind"], "route_file");
   EXPECT_EQ(s["routes"], 220);
   EXPECT_EQ(s["scenarios"], 220);
@@ -57,11 +57,11 @@ TEST(RouteFile, Bench2Drive220Counts) {
   EXPECT_EQ(s["routes_with_road_id"], 185);
   EXPECT_EQ(s["types"].size(), 44u);
   for (const auto& [type, n] : s["types"].items()) EXPECT_EQ(n, 5) << type;
-  const cli::Json towns = {{"Town01", 4}, {"Town02", 4},   {"Town03", 11}, {"Town04", 12},
-                           {"Town05", 9}, {"Town06", 6},   {"Town07", 5},  {"Town10HD", 4},
-                           {"Town11", 7}, {"Town12", 104}, {"Town13", 47}, {"Town15", 7}};
+  const Json towns = {{"Town01", 4}, {"Town02", 4},   {"Town03", 11}, {"Town04", 12},
+                      {"Town05", 9}, {"Town06", 6},   {"Town07", 5},  {"Town10HD", 4},
+                      {"Town11", 7}, {"Town12", 104}, {"Town13", 47}, {"Town15", 7}};
   EXPECT_EQ(s["towns"], towns);
-  const cli::Json abilities = {
+  const Json abilities = {
       {"Overtaking", 45}, {"Merging", 80}, {"Emergency_Brake", 60}, {"Give_Way", 10}, {"Traffic_Signs", 95}};
   EXPECT_EQ(s["abilities"], abilities);
   EXPECT_TRUE(s["unknown_types"].empty());
@@ -138,7 +138,7 @@ TEST(RouteFile, Dev10) {
 TEST(RouteFile, Val004HasUnevenTypesAndRoutesWithoutWeathers) {
   const RouteFile f = RouteFile::load(data("bench2drive_0.0.4_val.xml"));
   EXPECT_EQ(f.size(), 220u);
-  const cli::Json s = json_summary(f);
+  const Json s = json_summary(f);
   EXPECT_EQ(s["types"].size(), 42u);
   EXPECT_EQ(s["types"]["ConstructionObstacle"], 12);
   EXPECT_EQ(s["types"]["NonSignalizedJunctionRightTurn"], 1);
@@ -259,7 +259,7 @@ TEST(WeatherPresets, TwentyThreePresetsWithTheOfficialIds) {
   EXPECT_EQ(w25->value("sun_altitude_angle"), -90.0);
   EXPECT_FALSE(w25->value("fog_distance").has_value());
   EXPECT_EQ(p.find(4), nullptr);
-  const cli::Json s = json_summary(p);
+  const Json s = json_summary(p);
   EXPECT_EQ(s["presets"], 23);
   EXPECT_EQ(s["ids"].size(), 23u);
 }

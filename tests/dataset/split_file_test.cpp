@@ -51,9 +51,9 @@ TEST(SplitFile, OfficialBaseSplitHas50ValClips) {
   EXPECT_EQ(f.split_of("Accident_Town03_Route156_Weather0"), "");
   EXPECT_TRUE(f.notes().empty());
 
-  const cli::Json s = json_summary(f);
+  const Json s = json_summary(f);
   EXPECT_EQ(s["kind"], "split_file");
-  EXPECT_EQ(s["splits"], (cli::Json{{"val", 50}}));
+  EXPECT_EQ(s["splits"], (Json{{"val", 50}}));
   EXPECT_EQ(s["scenarios"]["T_Junction"], 2);  // clip name TJunction, canonicalized
   EXPECT_EQ(s["scenarios"].size(), 43u);
   EXPECT_TRUE(s["unknown_scenarios"].empty());
@@ -92,7 +92,7 @@ TEST(ClipList, Base1000Tolerant) {
   ASSERT_NE(trunc, nullptr);
   EXPECT_FALSE(trunc->name.weather_id.has_value());
 
-  const cli::Json s = json_summary(l);
+  const Json s = json_summary(l);
   EXPECT_EQ(s["kind"], "clip_list");
   EXPECT_EQ(s["clips"], 1000);
   EXPECT_EQ(s["total_size_bytes"], 334866895691ull);

@@ -46,7 +46,7 @@ class SynthWorld : public ::testing::Test {
     o.map_step = 0.5;
     o.workers = 2;
     o.progress = 0;
-    summary_ = new cli::Json(run_synth(o));
+    summary_ = new Json(run_synth(o));
     for (const auto& e : fs::directory_iterator(dir_->path()))
       if (e.is_directory() && e.path().filename() != "maps") clips_.push_back(e.path());
     std::sort(clips_.begin(), clips_.end());
@@ -72,11 +72,11 @@ class SynthWorld : public ::testing::Test {
   }
 
   static std::unique_ptr<test::TempDir> dir_;
-  static cli::Json* summary_;
+  static Json* summary_;
   static std::vector<fs::path> clips_;
 };
 std::unique_ptr<test::TempDir> SynthWorld::dir_;
-cli::Json* SynthWorld::summary_ = nullptr;
+Json* SynthWorld::summary_ = nullptr;
 std::vector<fs::path> SynthWorld::clips_;
 
 double wrap180(double a) {

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 #include "dmoe/rules/rules_config.h"
 #include "dmoe/rules/skill_schemes.h"
 
@@ -56,12 +56,12 @@ struct AnnotateOptions {
 // Throws Error(kUsage) for bad options, Error(kDataErr = 65) in strict mode
 // on the first bad clip (nothing is written for it), Error(kNoInput) when
 // DATA_ROOT is missing, Error(kConfig) for a bad config.
-cli::Json run_annotate(const AnnotateOptions& options);
+Json run_annotate(const AnnotateOptions& options);
 
 // Joins LABELS/manifest.shard-*.json into LABELS/manifest.json (checks that
 // they agree on tool version, config hash, schemes and shard count, and that
 // every shard is there). Returns a short summary.
-cli::Json merge_manifests(const std::filesystem::path& labels_dir);
+Json merge_manifests(const std::filesystem::path& labels_dir);
 
 // The shard of clip k of the sorted clip list.
 inline int shard_of(std::size_t k, int num_shards) {

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 
 namespace dmoe::audit {
 
@@ -43,7 +43,7 @@ struct AuditOptions {
 };
 
 struct AuditResult {
-  cli::Json summary;                // printed on stdout
+  Json summary;                     // printed on stdout
   std::vector<std::string> failed;  // failed checks, e.g. "min_kappa_against[camera]"
   int exit_code = 0;                // 0, or kChecksFailedExit
 };

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 
 namespace dmoe::audit {
 
@@ -70,7 +70,7 @@ AuditConfig parse_audit_config(std::string_view yaml_text, const std::string& so
 // Range checks (Error(kConfig, source, key)).
 void validate(const AuditConfig& cfg, const std::string& source);
 
-cli::Json to_json(const AuditConfig& cfg);        // canonical values, fixed key order
+Json to_json(const AuditConfig& cfg);             // canonical values, fixed key order
 std::string config_hash(const AuditConfig& cfg);  // sha256 of to_json(cfg).dump()
 
 }  // namespace dmoe::audit

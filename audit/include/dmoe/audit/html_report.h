@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 
 namespace dmoe::audit {
 
@@ -17,8 +17,8 @@ struct SampleImages {
   std::string cams;  // JPEG bytes
 };
 
-std::string render_html(const cli::Json& audit, const std::vector<SampleImages>& samples);
-std::string render_markdown(const cli::Json& audit);
+std::string render_html(const Json& audit, const std::vector<SampleImages>& samples);
+std::string render_markdown(const Json& audit);
 
 // SVG building blocks (exposed for tests).
 // Horizontal bars, one per (label, value); values >= 0.

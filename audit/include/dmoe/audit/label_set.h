@@ -21,7 +21,7 @@
 #include <string_view>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 
 namespace dmoe::audit {
 
@@ -70,7 +70,7 @@ struct ClipProvenance {
 struct LabelSet {
   std::filesystem::path root;
   bool flat = false;                  // a flat folder of camera label files
-  std::optional<cli::Json> manifest;  // manifest.json when present
+  std::optional<Json> manifest;       // manifest.json when present
   std::string manifest_sha256;
   std::vector<std::string> heads;                                // heads with a folder, head_specs() order
   std::map<std::string, std::map<std::string, HeadFile>> files;  // head -> clip -> file

@@ -5,14 +5,15 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "dmoe/core/ordered_json.h"
+
 namespace dmoe::cli {
 
-using Json = nlohmann::ordered_json;
+using Json = dmoe::Json;
 
 // A module's hook: adds its subcommands (with callbacks) to the root app.
 using Registrar = std::function<void(CLI::App& root)>;
@@ -21,8 +22,8 @@ using Registrar = std::function<void(CLI::App& root)>;
 //   dmoe::Error -> its code, CLI11 parse errors -> 64, anything else -> 70.
 int run_main(int argc, char** argv, const std::vector<Registrar>& modules);
 
-// Prints `j` to stdout as one JSON document (pretty when stdout is a TTY or
-// `pretty` is set, compact otherwise), followed by a newline.
+// Prints `j` to stdout as one JSON document (dump_json: pretty or compact),
+// followed by a newline.
 void print_json(const Json& j, bool pretty = true);
 
 // Appends an "Examples:" block to a subcommand's --help.
@@ -31,7 +32,7 @@ void add_examples(CLI::App& app, const std::vector<std::string>& examples);
 // The options every long-running subcommand shares, spelled the same way
 // everywhere:
 //   --progress[=auto|always|never]  (bare --progress = always), --no-progress
-//   --workers,-j N                  worker threads, 0 = all cores
+//   --workers,-j N                  worker threads, 0 = all cores (resolve_workers, core/parallel.h)
 //   --num-shards N --shard-index I  a job array's part; defaults from SLURM
 struct CommonOptions {
   int progress = -1;  // ProgressMode: -1 auto, 0 never, 1 always
@@ -48,7 +49,5 @@ CommonOptions resolve_job_shard(CommonOptions o);
 // "WIDTHxHEIGHT" (e.g. 400x225) -> {width, height}; a usage error (64) naming
 // `option` otherwise.
 std::pair<int, int> parse_resolution(const std::string& text, const std::string& option);
-// Worker threads for a request of `requested` (0: all cores), at most `tasks`, at least 1.
-int resolve_workers(int requested, std::size_t tasks);
 
 }  // namespace dmoe::cli

@@ -63,7 +63,7 @@ class AnnoReader {
 };
 
 // A compact summary for `dmoe inspect` (nlohmann::ordered_json, i.e.
-// dmoe::cli::Json): ego pose/speed/heading, control, commands with names,
+// dmoe::Json): ego pose/speed/heading, control, commands with names,
 // box counts per class, emergency vehicles, traffic lights, sensors.
 nlohmann::ordered_json json_summary(const AnnoFrame& f);
 

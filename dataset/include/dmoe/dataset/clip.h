@@ -21,7 +21,7 @@
 #include <string_view>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 #include "dmoe/dataset/clip_name.h"
 
 namespace dmoe::dataset {
@@ -92,6 +92,6 @@ Clip open_clip(const std::filesystem::path& path, const ClipOpenOptions& options
 // Summary for `dmoe inspect`: name parts, scenario (canonical type +
 // abilities), frame count/range/gaps, per-camera present/missing counts,
 // expert_assessment/lidar/radar coverage, notes.
-cli::Json json_summary(const Clip& clip);
+Json json_summary(const Clip& clip);
 
 }  // namespace dmoe::dataset

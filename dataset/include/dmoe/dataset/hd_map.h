@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 #include "dmoe/dataset/npy.h"
 #include "dmoe/dataset/pickle.h"
 #include "dmoe/dataset/zip_archive.h"
@@ -135,6 +135,6 @@ bool segments_identical(const LaneSegment& a, const LaneSegment& b);
 // Summary for `dmoe inspect`: counts of roads/lanes/segments/points, segment
 // type histogram, bounding box, junction share of centre points, trigger
 // volumes by type.
-cli::Json json_summary(const HdMap& map);
+Json json_summary(const HdMap& map);
 
 }  // namespace dmoe::dataset

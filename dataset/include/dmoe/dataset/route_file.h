@@ -20,7 +20,7 @@
 #include <string_view>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 
 namespace dmoe::dataset {
 
@@ -81,6 +81,6 @@ class RouteFile {
 // {kind, path, routes, scenarios, waypoints, routes_with_road_id,
 //  routes_without_weathers, types{type: n}, towns{town: n}, abilities{name: n},
 //  unknown_types[]} with histograms sorted by key.
-cli::Json json_summary(const RouteFile& file);
+Json json_summary(const RouteFile& file);
 
 }  // namespace dmoe::dataset

@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 #include "dmoe/dataset/clip_name.h"
 
 namespace dmoe::dataset {
@@ -87,9 +87,9 @@ std::vector<std::string> clips_outside(const ClipList& list, const SplitFile& sp
 
 // {kind, path, splits{name: n}, scenarios{canonical type: n}, towns{…},
 //  unknown_scenarios[], notes[]}
-cli::Json json_summary(const SplitFile& file);
+Json json_summary(const SplitFile& file);
 // {kind, path, clips, total_size_bytes, scenarios{canonical type: n}, towns{…},
 //  weathers{id: n}, unknown_scenarios[], notes[]}
-cli::Json json_summary(const ClipList& list);
+Json json_summary(const ClipList& list);
 
 }  // namespace dmoe::dataset

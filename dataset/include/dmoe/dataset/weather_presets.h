@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 #include "dmoe/dataset/route_file.h"
 
 namespace dmoe::dataset {
@@ -60,6 +60,6 @@ class WeatherPresets {
 std::string python_float_str(double v);
 
 // {kind, path, presets, ids[]}.
-cli::Json json_summary(const WeatherPresets& presets);
+Json json_summary(const WeatherPresets& presets);
 
 }  // namespace dmoe::dataset

@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 #include "dmoe/dataset/route_file.h"
 #include "dmoe/eval/ability.h"
 #include "dmoe/eval/driving_score.h"
@@ -53,7 +53,7 @@ EvalReport evaluate(const EvalOptions& options);
 // Human-readable table (stdout without --json).
 std::string report_table(const EvalReport& r);
 // Full JSON report (--json); schema in eval/README.md.
-cli::Json report_json(const EvalReport& r);
+Json report_json(const EvalReport& r);
 // The official <stem>_ability.json shape (Python json.dump(indent=4) text):
 // Overtaking, Merging, Emergency_Brake, Give_Way, Traffic_Signs, mean,
 // [Driving Efficiency, Driving Smoothness,] crashed -- the order of the

@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 #include "dmoe/rules/rule_types.h"
 
 namespace dmoe::rules {
@@ -168,7 +168,7 @@ RulesConfig parse_rules_config(std::string_view yaml_text, const std::string& so
 void validate(RulesConfig& cfg);
 
 // Canonical JSON of every hashed value (fixed key order).
-cli::Json to_json(const RulesConfig& cfg);
+Json to_json(const RulesConfig& cfg);
 std::string canonical_text(const RulesConfig& cfg);
 std::string config_hash(const RulesConfig& cfg);  // sha256_hex(canonical_text(cfg))
 

@@ -32,7 +32,7 @@
 #include <string>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 
 namespace dmoe::shards {
 
@@ -72,12 +72,12 @@ struct BuildConfig {
 
 // Runs (or resumes) a build. Returns a summary: shards written / reused,
 // samples, whether the dataset is complete (manifest written).
-cli::Json build_dataset(const BuildConfig& config);
+Json build_dataset(const BuildConfig& config);
 
 // Joins parts: moves the shards of each PART folder (built with the same
 // plan) into `out`, then writes manifest.json and stats.json. Error(kNoInput)
 // listing the shards still missing when the plan is not complete.
-cli::Json merge_dataset(const std::filesystem::path& out, const std::vector<std::filesystem::path>& parts);
+Json merge_dataset(const std::filesystem::path& out, const std::vector<std::filesystem::path>& parts);
 
 // The official Bench2DriveZoo data/splits/bench2drive_base_train_val_split.json
 // (bench2drive-format.md §1.1; identical to DM data_split.py VAL_LIST), embedded.

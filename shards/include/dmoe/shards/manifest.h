@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 
 namespace dmoe::shards {
 
@@ -22,7 +22,7 @@ struct ShardInfo {
   std::uint64_t samples = 0;
   std::uint64_t bytes = 0;
   std::string sha256;
-  cli::Json record;  // the full per-shard record (label counts, clips, ...)
+  Json record;  // the full per-shard record (label counts, clips, ...)
 };
 
 struct SchemeInfo {
@@ -37,7 +37,7 @@ class Manifest {
   static Manifest load(const std::filesystem::path& dir);
 
   const std::filesystem::path& dir() const { return dir_; }
-  const cli::Json& json() const { return json_; }
+  const Json& json() const { return json_; }
   int horizon() const { return horizon_; }
   const std::vector<ShardInfo>& shards() const { return shards_; }
   const std::vector<SchemeInfo>& schemes() const { return schemes_; }
@@ -47,7 +47,7 @@ class Manifest {
 
  private:
   std::filesystem::path dir_;
-  cli::Json json_;
+  Json json_;
   int horizon_ = 0;
   std::vector<ShardInfo> shards_;
   std::vector<SchemeInfo> schemes_;
@@ -59,6 +59,6 @@ class Manifest {
 // label counts, key uniqueness, and that stats.json loads. Returns a report;
 // report["ok"] is false when any problem was found (report["problems"] lists
 // them, "<file>: <field>: <message>").
-cli::Json verify_dataset(const std::filesystem::path& dir, int threads = 0, bool decode_images = false);
+Json verify_dataset(const std::filesystem::path& dir, int threads = 0, bool decode_images = false);
 
 }  // namespace dmoe::shards

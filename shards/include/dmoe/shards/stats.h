@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 
 namespace dmoe::shards {
 
@@ -69,7 +69,7 @@ std::array<FeatureSummary, kFeatureCount> summarize_values(const std::vector<std
 // numpy.percentile(x, q) (linear) of an already sorted array; for tests and small inputs.
 double percentile_sorted(std::span<const float> sorted, double q);
 
-cli::Json stats_json(const std::array<FeatureSummary, kFeatureCount>& s, int horizon, std::uint64_t samples);
+Json stats_json(const std::array<FeatureSummary, kFeatureCount>& s, int horizon, std::uint64_t samples);
 
 // Loaded stats.json (or DM's b2d_statistics.json) for normalization.
 struct NormStats {

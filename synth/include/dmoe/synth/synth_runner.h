@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/core/ordered_json.h"
 
 namespace dmoe::synth {
 
@@ -57,6 +57,6 @@ const PresetInfo& preset_info(const std::string& name);
 std::vector<ClipSpec> plan_clips(const SynthOptions& opt);
 
 // Runs everything; returns the summary. Throws dmoe::Error on bad options or I/O errors.
-cli::Json run_synth(const SynthOptions& opt);
+Json run_synth(const SynthOptions& opt);
 
 }  // namespace dmoe::synth
