@@ -11,5 +11,5 @@ file(GLOB DMOE_AUDIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*
 add_library(dmoe_audit STATIC ${DMOE_AUDIT_SOURCES})
 target_include_directories(dmoe_audit PUBLIC include PRIVATE src)
 target_link_libraries(dmoe_audit
-  PUBLIC dmoe_rules dmoe_dataset dmoe_core OpenCV::min
+  PUBLIC dmoe_rules dmoe_labels dmoe_dataset dmoe_core OpenCV::min
   PRIVATE yaml-cpp assimp::assimp Threads::Threads)

@@ -115,11 +115,11 @@ DynamicScene traffic() {
   return f;
 }
 
-std::array<dataset::Sensor, dataset::kNumCameras> rig(int w, int h) {
+std::array<dataset::Sensor, dataset::kCameraCount> rig(int w, int h) {
   dataset::Mat4 ego = dataset::Mat4::Identity();
   ego(0, 3) = 160.0;
   ego(1, 3) = 158.25;
-  std::array<dataset::Sensor, dataset::kNumCameras> cams;
+  std::array<dataset::Sensor, dataset::kCameraCount> cams;
   for (const auto& m : dataset::bench2drive_cameras())
     cams[static_cast<std::size_t>(m.id)] = dataset::make_camera_sensor(m, ego, w, h);
   return cams;

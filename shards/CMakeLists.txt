@@ -9,7 +9,7 @@ file(GLOB DMOE_SHARDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/
 add_library(dmoe_shards STATIC ${DMOE_SHARDS_SOURCES})
 target_include_directories(dmoe_shards PUBLIC include PRIVATE src)
 target_link_libraries(dmoe_shards
-  PUBLIC dmoe_dataset dmoe_core OpenCV::min Threads::Threads
+  PUBLIC dmoe_labels dmoe_dataset dmoe_core OpenCV::min Threads::Threads
   PRIVATE libjpeg-turbo::turbojpeg)
 # GCC 12 at -O3 reports a false -Wrestrict inside libstdc++ for
 # `"literal" + std::string(...)` (GCC bug 105651, fixed in GCC 13).

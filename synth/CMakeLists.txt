@@ -5,7 +5,7 @@ file(GLOB DMOE_SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*
 add_library(dmoe_synth STATIC ${DMOE_SYNTH_SOURCES})
 target_include_directories(dmoe_synth PUBLIC include PRIVATE src)
 target_link_libraries(dmoe_synth
-  PUBLIC dmoe_dataset dmoe_core OpenCV::min
+  PUBLIC dmoe_labels dmoe_dataset dmoe_core OpenCV::min
   PRIVATE ZLIB::ZLIB PkgConfig::LIBDEFLATE)
 # Fast JPEG encoding for the camera renderer (falls back to cv::imencode).
 if(TARGET libjpeg-turbo::turbojpeg)

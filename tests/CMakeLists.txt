@@ -21,6 +21,7 @@ endfunction()
 
 dmoe_add_test_dir(core dmoe_core)
 dmoe_add_test_dir(dataset dmoe_dataset dmoe_core)
+dmoe_add_test_dir(labels dmoe_labels dmoe_dataset dmoe_core)
 dmoe_add_test_dir(synth dmoe_synth dmoe_dataset dmoe_core)
 dmoe_add_test_dir(eval dmoe_eval dmoe_dataset dmoe_core)
 dmoe_add_test_dir(rules dmoe_rules dmoe_dataset dmoe_core)

@@ -19,6 +19,8 @@
 #include "dmoe/core/version.h"
 #include "dmoe/dataset/clip.h"
 #include "dmoe/dataset/clip_name.h"
+#include "dmoe/labels/layout.h"
+#include "dmoe/labels/manifest.h"
 #include "map_cache.h"
 #include "town_scheduler.h"
 
@@ -29,81 +31,10 @@ using cli::Json;
 
 namespace {
 
-constexpr const char* kManifestFormat = "dmoe-annotate-manifest";
-
-std::string shard_manifest_name(int index, int count) {
-  return fmt::format("manifest.shard-{:05d}-of-{:05d}.json", index, count);
-}
-
-Json scheme_list(const std::vector<rules::SkillScheme>& v) {
-  Json a = Json::array();
-  for (auto s : v) a.push_back(rules::scheme_name(s));
+std::vector<std::string> scheme_list(const std::vector<labels::SkillScheme>& v) {
+  std::vector<std::string> a;
+  for (auto s : v) a.emplace_back(labels::scheme_name(s));
   return a;
-}
-
-// The manifest from the header fields and the sorted clip records: the same
-// function for a single run, a shard and a merge, so the bytes agree.
-Json build_manifest(const Json& head, std::vector<Json> records, std::vector<Json> skipped,
-                    const Json* shard) {
-  auto by_clip = [](const Json& a, const Json& b) {
-    return a["clip"].get<std::string>() < b["clip"].get<std::string>();
-  };
-  std::sort(records.begin(), records.end(), by_clip);
-  std::sort(skipped.begin(), skipped.end(), by_clip);
-  Json m = Json::object();
-  m["format"] = kManifestFormat;
-  m["version"] = 1;
-  m["tool"] = "dmoe annotate";
-  m["tool_version"] = head["tool_version"];
-  m["config"] = head["config"];
-  m["schemes"] = head["schemes"];
-  m["outputs"] = {{"camera_labels", "camera_labels/<clip>.json"},
-                  {"scenario_labels", "scenario_labels/<clip>.json (drivemoe7)"},
-                  {"skill_labels", "skill_labels/<scheme>/<clip>.json"},
-                  {"provenance", "provenance/<clip>.jsonl"}};
-  if (shard) m["shard"] = *shard;
-
-  std::size_t frames = 0, with_map = 0, without_map = 0;
-  std::map<std::string, std::size_t> map_status;
-  std::map<std::string, std::size_t> scenario_status;
-  Json cam = Json::object(), skill = Json::object(), rule = Json::object();
-  auto add_counts = [](Json& dst, const Json& src) {
-    for (auto it = src.begin(); it != src.end(); ++it) {
-      if (!dst.contains(it.key())) dst[it.key()] = 0;
-      dst[it.key()] = dst[it.key()].get<std::size_t>() + it.value().get<std::size_t>();
-    }
-  };
-  for (const Json& r : records) {
-    frames += r["frames"].get<std::size_t>();
-    const std::string st = r["map"]["status"].get<std::string>();
-    ++map_status[st];
-    (st == "loaded" ? with_map : without_map) += 1;
-    ++scenario_status[r["scenario_status"].get<std::string>()];
-    add_counts(cam, r["camera"]);
-    add_counts(skill, r["drivemoe7"]);
-    add_counts(rule, r["rules"]);
-  }
-  m["clips_labelled"] = records.size();
-  m["clips_skipped"] = skipped.size();
-  m["frames"] = frames;
-  Json counts = Json::object();
-  counts["camera"] = cam;
-  counts["drivemoe7"] = skill;
-  counts["rules"] = rule;
-  m["counts"] = counts;
-  Json maps = Json::object();
-  maps["clips_with_map"] = with_map;
-  maps["clips_without_map"] = without_map;
-  Json ms = Json::object();
-  for (const auto& [k, v] : map_status) ms[k] = v;
-  maps["status"] = ms;
-  m["maps"] = maps;
-  Json ss = Json::object();
-  for (const auto& [k, v] : scenario_status) ss[k] = v;
-  m["scenarios"] = ss;
-  m["skipped"] = skipped;
-  m["clips"] = records;
-  return m;
 }
 
 }  // namespace
@@ -147,26 +78,24 @@ Json run_annotate(const AnnotateOptions& opt) {
   // Clips, sorted by path; a repeated folder name is skipped (outputs are keyed by it).
   const std::vector<fs::path> all = dataset::discover_clips(opt.data_root);
   std::vector<fs::path> mine;
-  std::vector<Json> skipped;
+  std::vector<labels::SkippedClip> skipped;
   {
     std::set<std::string> names;
     for (std::size_t k = 0; k < all.size(); ++k) {
       if (shard_of(k, opt.num_shards) != opt.shard_index) continue;
       const std::string name = all[k].filename().string();
       if (!names.insert(name).second) {
-        skipped.push_back(
-            {{"clip", name},
-             {"reason", "duplicate clip folder name: " + relative_message(all[k].string(), opt.data_root)}});
+        skipped.push_back({name, "duplicate clip folder name: " + relative_message(all[k].string(), opt.data_root)});
         continue;
       }
       mine.push_back(all[k]);
     }
   }
 
-  for (const char* d : {"camera_labels", "scenario_labels", "provenance"})
+  for (std::string_view d : {labels::kCameraLabelsDir, labels::kScenarioLabelsDir, labels::kProvenanceDir})
     fs::create_directories(opt.out / d, ec);
-  for (auto s : ctx.schemes) fs::create_directories(opt.out / "skill_labels" / rules::scheme_name(s), ec);
-  if (!fs::is_directory(opt.out / "provenance", ec))
+  for (auto s : ctx.schemes) fs::create_directories(opt.out / labels::skill_label_dir(labels::scheme_name(s)), ec);
+  if (!fs::is_directory(opt.out / labels::kProvenanceDir, ec))
     throw Error(ExitCode::kCantCreate, opt.out.string(), "", "cannot create the output folders");
 
   // Work order: by town (maps stay hot, workers load different towns at
@@ -221,37 +150,32 @@ Json run_annotate(const AnnotateOptions& opt) {
                     "clip not labelled (--strict): " + o.skip_reason);
       }
 
-  std::vector<Json> records;
+  labels::Manifest manifest;
   std::size_t frames = 0;
   for (ClipOutcome& o : outcomes) {
     if (o.name.empty()) continue;
     if (o.ok) {
       frames += o.frames;
-      records.push_back(std::move(o.record));
+      manifest.clips.push_back(std::move(o.record));
     } else {
-      skipped.push_back({{"clip", o.name}, {"reason", o.skip_reason}});
+      skipped.push_back({o.name, o.skip_reason});
     }
   }
-  Json head = Json::object();
-  head["tool_version"] = version();
-  head["config"] = {{"name", cfg.name},
-                    {"schema_version", cfg.schema_version},
-                    {"hash", ctx.config_hash},
-                    {"values", rules::to_json(cfg)}};
-  head["schemes"] = scheme_list(ctx.schemes);
-  Json shard;
-  const Json* shard_ptr = nullptr;
-  std::string manifest_name = "manifest.json";
+  const std::size_t labelled = manifest.clips.size();
+  manifest.tool_version = version();
+  manifest.config = {cfg.name, cfg.schema_version, ctx.config_hash, rules::to_json(cfg)};
+  manifest.schemes = scheme_list(ctx.schemes);
+  manifest.skipped = skipped;
+  std::string manifest_name(labels::kManifestFile);
   if (opt.num_shards > 1) {
-    shard = {{"index", opt.shard_index}, {"count", opt.num_shards}, {"clips_total", all.size()}};
-    shard_ptr = &shard;
-    manifest_name = shard_manifest_name(opt.shard_index, opt.num_shards);
+    manifest.shard = labels::ShardRef{opt.shard_index, opt.num_shards, all.size()};
+    manifest_name = labels::shard_manifest_name(opt.shard_index, opt.num_shards);
   }
-  const Json manifest = build_manifest(head, records, skipped, shard_ptr);
+  const std::string manifest_text = labels::format_manifest(std::move(manifest));
   const auto t_sync = Clock::now();
   if (!opt.sync_each_file) sync_filesystem(opt.out);  // the label files are durable before the manifest
   const double sync_s = std::chrono::duration<double>(Clock::now() - t_sync).count();
-  write_file_atomic(opt.out / manifest_name, manifest.dump(2) + "\n");
+  write_file_atomic(opt.out / manifest_name, manifest_text);
 
   Json prof = Json::object();
   const double t_sum = total.total();
@@ -287,7 +211,7 @@ Json run_annotate(const AnnotateOptions& opt) {
   s["config_hash"] = ctx.config_hash;
   s["clips_found"] = all.size();
   s["clips_in_shard"] = mine.size();
-  s["clips_labelled"] = records.size();
+  s["clips_labelled"] = labelled;
   s["clips_reused"] = reused;
   s["clips_skipped"] = skipped.size();
   s["frames"] = frames;
@@ -299,50 +223,33 @@ Json merge_manifests(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw_no_input(dir.string(), "no such labels folder");
   std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    const std::string n = e.path().filename().string();
-    if (n.rfind("manifest.shard-", 0) == 0 && n.size() > 5 && n.substr(n.size() - 5) == ".json")
-      files.push_back(e.path());
-  }
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (labels::is_shard_manifest_name(e.path().filename().string())) files.push_back(e.path());
   std::sort(files.begin(), files.end());
   if (files.empty()) throw_no_input(dir.string(), "no manifest.shard-*.json files to merge");
-  Json head;
-  int count = -1;
+  std::optional<labels::Manifest> merged;
   std::set<int> seen;
-  std::vector<Json> records, skipped;
   for (const fs::path& f : files) {
-    Json m;
-    try {
-      m = Json::parse(read_file(f));
-    } catch (const Error&) {
-      throw;
-    } catch (const std::exception& e) {
-      throw_data_error(f.string(), "", std::string("not valid JSON: ") + e.what());
-    }
-    if (!m.is_object() || m.value("format", "") != kManifestFormat || !m.contains("shard"))
-      throw_data_error(f.string(), "format", "not a dmoe annotate shard manifest");
-    Json h = Json::object();
-    h["tool_version"] = m["tool_version"];
-    h["config"] = m["config"];
-    h["schemes"] = m["schemes"];
-    const int c = m["shard"].value("count", -1), i = m["shard"].value("index", -1);
-    if (head.is_null()) {
-      head = h;
-      count = c;
+    labels::Manifest m = labels::read_manifest(f);
+    if (!m.shard) throw_data_error(f.string(), "shard", "not a dmoe annotate shard manifest");
+    const int i = m.shard->index;
+    if (!merged) {
+      merged = labels::Manifest{m.tool_version, m.config, m.schemes, m.shard, {}, {}};
     } else {
-      if (h["tool_version"] != head["tool_version"])
+      if (m.tool_version != merged->tool_version)
         throw_data_error(f.string(), "tool_version", "differs from the other shards");
-      if (h["config"]["hash"] != head["config"]["hash"])
+      if (m.config.hash != merged->config.hash)
         throw_data_error(f.string(), "config.hash", "differs from the other shards (different rules config)");
-      if (h["schemes"] != head["schemes"])
-        throw_data_error(f.string(), "schemes", "differs from the other shards");
-      if (c != count) throw_data_error(f.string(), "shard.count", "differs from the other shards");
+      if (m.schemes != merged->schemes) throw_data_error(f.string(), "schemes", "differs from the other shards");
+      if (m.shard->count != merged->shard->count)
+        throw_data_error(f.string(), "shard.count", "differs from the other shards");
     }
-    if (i < 0 || i >= count || !seen.insert(i).second)
+    if (i < 0 || i >= merged->shard->count || !seen.insert(i).second)
       throw_data_error(f.string(), "shard.index", "invalid or repeated shard index");
-    for (const Json& r : m["clips"]) records.push_back(r);
-    for (const Json& r : m["skipped"]) skipped.push_back(r);
+    for (labels::ClipRecord& r : m.clips) merged->clips.push_back(std::move(r));
+    for (labels::SkippedClip& r : m.skipped) merged->skipped.push_back(std::move(r));
   }
+  const int count = merged->shard->count;
   if (static_cast<int>(seen.size()) != count) {
     std::string missing;
     for (int i = 0; i < count; ++i)
@@ -350,15 +257,19 @@ Json merge_manifests(const fs::path& dir) {
     throw_data_error(dir.string(), "shards",
                      fmt::format("{} of {} shards present; missing: {}", seen.size(), count, missing));
   }
-  const Json manifest = build_manifest(head, records, skipped, nullptr);
-  write_file_atomic(dir / "manifest.json", manifest.dump(2) + "\n");
+  merged->shard.reset();
+  std::uint64_t frames = 0;
+  for (const labels::ClipRecord& r : merged->clips) frames += r.frames;
+  const std::size_t labelled = merged->clips.size(), skipped = merged->skipped.size();
+  const fs::path out = dir / labels::kManifestFile;
+  write_file_atomic(out, labels::format_manifest(std::move(*merged)));
   Json s = Json::object();
   s["command"] = "annotate merge";
-  s["manifest"] = (dir / "manifest.json").string();
+  s["manifest"] = out.string();
   s["shards"] = count;
-  s["clips_labelled"] = manifest["clips_labelled"];
-  s["clips_skipped"] = manifest["clips_skipped"];
-  s["frames"] = manifest["frames"];
+  s["clips_labelled"] = labelled;
+  s["clips_skipped"] = skipped;
+  s["frames"] = frames;
   return s;
 }
 

@@ -14,14 +14,15 @@
 #include "dmoe/dataset/anno_reader.h"
 #include "dmoe/dataset/clip.h"
 #include "dmoe/dataset/scenario_types.h"
+#include "dmoe/labels/label_file.h"
+#include "dmoe/labels/layout.h"
+#include "dmoe/labels/provenance.h"
 #include "dmoe/rules/camera_rules.h"
-#include "dmoe/rules/label_file.h"
 
 namespace dmoe::annotate {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-using rules::CameraLabel;
-using rules::SkillScheme;
+using labels::SkillScheme;
 
 namespace {
 
@@ -33,93 +34,53 @@ double thread_cpu_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-cli::Json scheme_names(const std::vector<SkillScheme>& v) {
-  cli::Json a = cli::Json::array();
-  for (SkillScheme s : v) a.push_back(rules::scheme_name(s));
-  return a;
+std::vector<std::string> scheme_names(const std::vector<SkillScheme>& v) {
+  std::vector<std::string> out;
+  for (SkillScheme s : v) out.emplace_back(labels::scheme_name(s));
+  return out;
 }
 
-void append_escaped(std::string& out, std::string_view s) {
-  out.push_back('"');
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out.push_back('\\');
-      out.push_back(c);
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      out += fmt::format("\\u{:04x}", static_cast<unsigned>(static_cast<unsigned char>(c)));
-    } else {
-      out.push_back(c);
-    }
-  }
-  out.push_back('"');
-}
-
-// One provenance line (compact JSON, fixed number formats: byte-stable).
-void append_frame_line(std::string& out, std::size_t i, const rules::FrameResult& r, std::string_view skill) {
-  auto it = std::back_inserter(out);
-  fmt::format_to(it,
-                 "{{\"i\":{},\"frame\":{},\"label\":\"{}\",\"raw\":\"{}\",\"rule\":\"{}\",\"reason\":\"{}\"",
-                 i, r.frame, rules::camera_label_name(r.label), rules::camera_label_name(r.raw),
-                 rules::rule_name(r.rule), r.reason);
-  if (*r.smoothing) fmt::format_to(it, ",\"smoothing\":\"{}\"", r.smoothing);
-  out += ",\"skill\":";
-  append_escaped(out, skill);
-  fmt::format_to(it, ",\"map\":{}", r.map ? "true" : "false");
-  if (r.ego_lane) fmt::format_to(it, ",\"lane\":[{},{}]", r.ego_lane->road, r.ego_lane->lane);
-  fmt::format_to(it, ",\"junction\":{},\"opposing\":{}", r.in_junction ? "true" : "false",
-                 r.ego_opposing ? "true" : "false");
-  if (r.rig_fallback) out += ",\"rig_fallback\":true";
-  out += ",\"triggers\":[";
-  bool first = true;
+// The provenance record of one frame (views into `r`, which must outlive it).
+void provenance_frame(std::size_t i, const rules::FrameResult& r, std::string_view skill,
+                      labels::ProvenanceFrame& f) {
+  f.i = i;
+  f.frame = r.frame;
+  f.label = labels::camera_label_name(r.label);
+  f.raw = labels::camera_label_name(r.raw);
+  f.rule = rules::rule_name(r.rule);
+  f.reason = r.reason;
+  f.smoothing = r.smoothing;
+  f.skill = skill;
+  f.map = r.map;
+  f.lane = r.ego_lane;
+  f.junction = r.in_junction;
+  f.opposing = r.ego_opposing;
+  f.rig_fallback = r.rig_fallback;
+  f.triggers.clear();
   for (std::size_t k = 0; k < rules::kTriggerCount; ++k)
-    if (r.triggers.test(k)) {
-      if (!first) out.push_back(',');
-      first = false;
-      fmt::format_to(it, "\"{}\"", rules::trigger_name(static_cast<rules::Trigger>(k)));
-    }
-  out += "],\"considered\":{";
+    if (r.triggers.test(k)) f.triggers.push_back(rules::trigger_name(static_cast<rules::Trigger>(k)));
+  f.considered.clear();
   for (std::size_t k = 0; k < r.considered_count; ++k) {
     const rules::RuleOutcome& o = r.considered[k];
-    if (k) out.push_back(',');
-    fmt::format_to(it, "\"{}\":\"{}{}\"", rules::rule_name(o.rule), o.fired ? "fired:" : "", o.reason);
+    f.considered.push_back({rules::rule_name(o.rule), o.fired, o.reason});
   }
-  out += "}";
+  f.evidence.reset();
   if (r.rule != rules::RuleId::kNone) {
     const rules::Evidence& e = r.evidence;
-    out += ",\"evidence\":{";
-    bool f = true;
-    auto sep = [&] {
-      if (!f) out.push_back(',');
-      f = false;
-    };
-    if (!e.actor_id.empty()) {
-      sep();
-      out += "\"actor\":";
-      append_escaped(out, e.actor_id);
-    }
-    if (e.distance) sep(), fmt::format_to(it, "\"distance\":{:.2f}", *e.distance);
-    if (e.x && e.y) sep(), fmt::format_to(it, "\"ego_xy\":[{:.2f},{:.2f}]", *e.x, *e.y);
-    if (e.bearing) sep(), fmt::format_to(it, "\"bearing\":{:.1f}", *e.bearing);
-    if (e.target_lane)
-      sep(), fmt::format_to(it, "\"target_lane\":[{},{}]", e.target_lane->road, e.target_lane->lane);
-    if (e.merge_x && e.merge_y)
-      sep(), fmt::format_to(it, "\"merge_point\":[{:.2f},{:.2f}]", *e.merge_x, *e.merge_y);
-    if (e.side) sep(), fmt::format_to(it, "\"side\":\"{}\"", e.side < 0 ? "left" : "right");
-    if (*e.direction) sep(), fmt::format_to(it, "\"direction\":\"{}\"", e.direction);
-    if (*e.camera) sep(), fmt::format_to(it, "\"camera\":\"{}\"", e.camera);
-    out += "}";
+    labels::ProvenanceEvidence& v = f.evidence.emplace();
+    v.actor = e.actor_id;
+    v.distance = e.distance;
+    if (e.x && e.y) v.ego_xy = std::array<double, 2>{*e.x, *e.y};
+    v.bearing = e.bearing;
+    v.target_lane = e.target_lane;
+    if (e.merge_x && e.merge_y) v.merge_point = std::array<double, 2>{*e.merge_x, *e.merge_y};
+    v.side = e.side;
+    v.direction = e.direction;
+    v.camera = e.camera;
   }
-  out += "}\n";
 }
 
 }  // namespace
-
-std::string camera_label_path(const std::string& clip) { return "camera_labels/" + clip + ".json"; }
-std::string scenario_label_path(const std::string& clip) { return "scenario_labels/" + clip + ".json"; }
-std::string skill_label_path(SkillScheme s, const std::string& clip) {
-  return std::string("skill_labels/") + rules::scheme_name(s) + "/" + clip + ".json";
-}
-std::string provenance_path(const std::string& clip) { return "provenance/" + clip + ".jsonl"; }
 
 std::string relative_message(const std::string& message, const fs::path& data_root) {
   std::string root = data_root.lexically_normal().string();
@@ -166,36 +127,33 @@ void ClipLabeller::read_frame(const fs::path& p, StageTimes& t) {
 }
 
 bool ClipLabeller::try_reuse(const std::string& name, ClipOutcome& out) const {
-  std::ifstream in(ctx_.out / provenance_path(name));
+  std::ifstream in(ctx_.out / labels::provenance_path(name));
   if (!in) return false;
   std::string line;
   if (!std::getline(in, line)) return false;
-  cli::Json h;
+  labels::ProvenanceHeader h;
   try {
-    h = cli::Json::parse(line);
-  } catch (const std::exception&) {
+    h = labels::parse_provenance_header(line, name);
+  } catch (const Error&) {
     return false;
   }
-  if (!h.is_object() || h.value("format", "") != "dmoe-annotate-provenance" ||
-      h.value("config_hash", "") != ctx_.config_hash ||
-      h.value("tool_version", "") != std::string(version()) ||
-      h.value("schemes", cli::Json()) != scheme_names(ctx_.schemes) || !h.contains("record"))
+  if (h.config_hash != ctx_.config_hash || h.tool_version != version() || h.schemes != scheme_names(ctx_.schemes))
     return false;
   // Every output must be there with the size recorded when it was written (a
   // file lost or cut short by a power failure before the final sync is relabelled).
   std::error_code ec;
-  const cli::Json& sizes = h.value("sizes", cli::Json::object());
-  std::vector<std::string> want = {camera_label_path(name), scenario_label_path(name)};
-  for (SkillScheme s : ctx_.schemes) want.push_back(skill_label_path(s, name));
+  std::vector<std::string> want = {labels::camera_label_path(name), labels::scenario_label_path(name)};
+  for (SkillScheme s : ctx_.schemes) want.push_back(labels::skill_label_path(labels::scheme_name(s), name));
   for (const std::string& rel : want) {
-    if (!sizes.contains(rel)) return false;
+    const auto it = std::find_if(h.sizes.begin(), h.sizes.end(), [&](const auto& e) { return e.first == rel; });
+    if (it == h.sizes.end()) return false;
     const auto n = fs::file_size(ctx_.out / rel, ec);
-    if (ec || n != sizes[rel].get<std::uintmax_t>()) return false;
+    if (ec || n != it->second) return false;
   }
-  const auto total = fs::file_size(ctx_.out / provenance_path(name), ec);
-  if (ec || total != line.size() + 1 + h.value("body_bytes", std::uintmax_t{0})) return false;
-  out.record = h["record"];
-  out.frames = out.record.value("frames", std::size_t{0});
+  const auto total = fs::file_size(ctx_.out / labels::provenance_path(name), ec);
+  if (ec || total != line.size() + 1 + h.body_bytes) return false;
+  out.frames = h.record.frames;
+  out.record = std::move(h.record);
   out.ok = true;
   out.reused = true;
   return true;
@@ -248,50 +206,50 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
     // Skills (drivemoe7 per frame, the route-level schemes).
     const auto skills = rules::scenario_skills(scenario);
     std::vector<std::string_view> skill7(n, cfg.skills.fallback.drivemoe7);
-    cli::Json active = cli::Json::object();
+    labels::ClipRecord rec;
+    labels::ActivePartRecord& active = rec.active_part;
     if (skills) {
       std::vector<rules::TriggerSet> trig(n);
       for (std::size_t i = 0; i < n; ++i) trig[i] = rs[i].triggers;
       const rules::ActivePart part = rules::find_active_part(skills->drivemoe7, trig, cfg.skills.active_part);
-      const std::vector<rules::Skill> per = rules::drivemoe7_frames(skills->drivemoe7, part, n);
-      for (std::size_t i = 0; i < n; ++i) skill7[i] = rules::skill_name(per[i]);
-      active["class"] = rules::skill_name(skills->drivemoe7);
-      active["how"] = part.how;
+      const std::vector<labels::Skill> per = rules::drivemoe7_frames(skills->drivemoe7, part, n);
+      for (std::size_t i = 0; i < n; ++i) skill7[i] = labels::skill_name(per[i]);
+      active.cls = labels::skill_name(skills->drivemoe7);
+      active.how = part.how;
       if (part.any) {
-        active["first"] = part.first;
-        active["last"] = part.last;
+        active.first = part.first;
+        active.last = part.last;
       }
-      active["trigger_frames"] = part.trigger_frames;
+      active.trigger_frames = part.trigger_frames;
     } else {
-      active["class"] = cfg.skills.fallback.drivemoe7;
-      active["how"] = "fallback";
+      active.cls = cfg.skills.fallback.drivemoe7;
+      active.how = "fallback";
     }
     t.rules += since(t_skill);
 
     // Outputs: labels first, provenance (the done marker) last.
     const auto t_write = Clock::now();
-    cli::Json sizes = cli::Json::object();
-    auto put = [&](const std::string& rel, const std::string& text) {
+    labels::ProvenanceHeader header;
+    auto put = [&](std::string rel, const std::string& text) {
       // A rerun (--force, or a new config that leaves a file's labels as they
       // were) keeps identical files instead of replacing them.
       write_file_if_changed(ctx_.out / rel, text, ctx_.durability, scratch_);
-      sizes[rel] = text.size();
+      header.sizes.emplace_back(std::move(rel), text.size());
     };
     {
       std::vector<std::string_view> cam(n);
-      for (std::size_t i = 0; i < n; ++i) cam[i] = rules::camera_label_name(rs[i].label);
-      put(camera_label_path(out.name), rules::format_label_file(cam));
+      for (std::size_t i = 0; i < n; ++i) cam[i] = labels::camera_label_name(rs[i].label);
+      put(labels::camera_label_path(out.name), labels::format_label_file(cam));
     }
-    const std::string scenario_text = rules::format_label_file(skill7);
-    put(scenario_label_path(out.name), scenario_text);
+    const std::string scenario_text = labels::format_label_file(skill7);
+    put(labels::scenario_label_path(out.name), scenario_text);
     for (SkillScheme s : ctx_.schemes) {
       std::string text;
       if (s == SkillScheme::kDriveMoE7) {
         text = scenario_text;
       } else if (s == SkillScheme::kB2d5) {
-        const std::vector<std::string> labels =
-            skills ? rules::scheme_labels(s, *skills) : cfg.skills.fallback.b2d5;
-        text = rules::format_multi_label_file(std::vector<std::vector<std::string>>(n, labels));
+        const std::vector<std::string> b2d5 = skills ? rules::scheme_labels(s, *skills) : cfg.skills.fallback.b2d5;
+        text = labels::format_multi_label_file(std::vector<std::vector<std::string>>(n, b2d5));
       } else {
         std::string label;
         if (skills) {
@@ -304,24 +262,23 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
           label = cfg.skills.fallback.scenario44;
         }
         std::vector<std::string_view> v(n, label);
-        text = rules::format_label_file(v);
+        text = labels::format_label_file(v);
       }
-      put(skill_label_path(s, out.name), text);
+      put(labels::skill_label_path(labels::scheme_name(s), out.name), text);
     }
 
     // The manifest record (integers and strings only: it round-trips byte-exactly).
-    cli::Json rec = cli::Json::object();
-    rec["clip"] = out.name;
-    rec["scenario"] = scenario;
-    rec["scenario_type"] = canonical ? cli::Json(std::string(*canonical)) : cli::Json();
-    rec["scenario_status"] = scenario_status;
-    rec["town"] = town;
-    rec["frames"] = n;
-    rec["first_frame"] = clip.frames.empty() ? 0 : clip.frames.front();
-    rec["frame_gaps"] = clip.missing_frame_count;
+    rec.clip = out.name;
+    rec.scenario = scenario;
+    if (canonical) rec.scenario_type = std::string(*canonical);
+    rec.scenario_status = scenario_status;
+    rec.town = town;
+    rec.frames = n;
+    rec.first_frame = clip.frames.empty() ? 0 : clip.frames.front();
+    rec.frame_gaps = clip.missing_frame_count;
     std::size_t with_lane = 0, rig = 0;
-    std::array<std::size_t, 6> cam_counts{};
-    std::array<std::size_t, 5> rule_counts{};
+    std::array<std::size_t, labels::kCameraLabelCount> cam_counts{};
+    std::array<std::size_t, rules::kAllRules.size() + 1> rule_counts{};
     std::size_t smoothed = 0;
     for (const auto& r : rs) {
       with_lane += r.map ? 1 : 0;
@@ -330,59 +287,45 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
       ++rule_counts[static_cast<std::size_t>(r.rule)];
       smoothed += *r.smoothing ? 1 : 0;
     }
-    cli::Json mp = cli::Json::object();
-    mp["town"] = town;
-    mp["file"] = map ? cli::Json(map->file) : cli::Json();
-    mp["status"] = map ? map->status : std::string("no_town");
-    if (map && map->status == "error") mp["error"] = relative_message(map->error, ctx_.data_root);
-    mp["frames_on_lane"] = with_lane;
-    rec["map"] = mp;
-    cli::Json cc = cli::Json::object();
-    for (CameraLabel l : rules::kAllCameraLabels)
-      cc[rules::camera_label_name(l)] = cam_counts[static_cast<std::size_t>(l)];
-    rec["camera"] = cc;
-    cli::Json rc = cli::Json::object();
-    rc["none"] = rule_counts[0];
+    rec.map.town = town;
+    if (map) rec.map.file = map->file;
+    rec.map.status = map ? map->status : std::string("no_town");
+    if (map && map->status == "error") rec.map.error = relative_message(map->error, ctx_.data_root);
+    rec.map.frames_on_lane = with_lane;
+    for (labels::CameraLabel l : labels::kAllCameraLabels)
+      rec.camera.emplace_back(labels::camera_label_name(l), cam_counts[static_cast<std::size_t>(l)]);
+    rec.rules.emplace_back(rules::rule_name(rules::RuleId::kNone), rule_counts[0]);
     for (rules::RuleId r : rules::kAllRules)
-      rc[rules::rule_name(r)] = rule_counts[static_cast<std::size_t>(r)];
-    rc["smoothed"] = smoothed;
-    rec["rules"] = rc;
-    cli::Json sc = cli::Json::object();
-    for (rules::Skill s : rules::kAllSkills) {
+      rec.rules.emplace_back(rules::rule_name(r), rule_counts[static_cast<std::size_t>(r)]);
+    rec.rules.emplace_back("smoothed", smoothed);
+    for (labels::Skill s : labels::kAllSkills) {
       std::size_t k = 0;
-      for (auto v : skill7) k += v == rules::skill_name(s) ? 1 : 0;
-      sc[rules::skill_name(s)] = k;
+      for (auto v : skill7) k += v == labels::skill_name(s) ? 1 : 0;
+      rec.drivemoe7.emplace_back(labels::skill_name(s), k);
     }
-    rec["drivemoe7"] = sc;
-    rec["active_part"] = active;
-    rec["rig_fallback_frames"] = rig;
-    cli::Json notes = cli::Json::array();
-    if (clip.name)
-      for (const auto& s : clip.name->notes) notes.push_back(s);
-    for (const auto& s : clip.notes) notes.push_back(relative_message(s, ctx_.data_root));
-    rec["notes"] = notes;
+    rec.rig_fallback_frames = rig;
+    if (clip.name) rec.notes = clip.name->notes;
+    for (const auto& s : clip.notes) rec.notes.push_back(relative_message(s, ctx_.data_root));
 
-    cli::Json header = cli::Json::object();
-    header["format"] = "dmoe-annotate-provenance";
-    header["version"] = 1;
-    header["clip"] = out.name;
-    header["tool_version"] = version();
-    header["config_hash"] = ctx_.config_hash;
-    header["schemes"] = scheme_names(ctx_.schemes);
-    header["record"] = rec;
-    header["sizes"] = sizes;
+    header.clip = out.name;
+    header.tool_version = version();
+    header.config_hash = ctx_.config_hash;
+    header.schemes = scheme_names(ctx_.schemes);
+    header.record = std::move(rec);
     body_.clear();
     if (ctx_.provenance)
-      for (std::size_t i = 0; i < n; ++i) append_frame_line(body_, i, rs[i], skill7[i]);
-    header["body_bytes"] = body_.size();
-    buf_.clear();
-    buf_ += header.dump();
+      for (std::size_t i = 0; i < n; ++i) {
+        provenance_frame(i, rs[i], skill7[i], frame_record_);
+        labels::append_provenance_frame(body_, frame_record_);
+      }
+    header.body_bytes = body_.size();
+    buf_ = labels::format_provenance_header(header);
     buf_.push_back('\n');
     buf_ += body_;
-    write_file_if_changed(ctx_.out / provenance_path(out.name), buf_, ctx_.durability, scratch_);
+    write_file_if_changed(ctx_.out / labels::provenance_path(out.name), buf_, ctx_.durability, scratch_);
+    out.record = std::move(header.record);
     t.write += since(t_write);
     t.cpu = thread_cpu_s() - cpu0;
-    out.record = std::move(rec);
     out.ok = true;
   } catch (const Error& e) {
     out.ok = false;

@@ -8,10 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "dmoe/core/cli.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/json.h"
 #include "dmoe/dataset/anno_frame.h"
+#include "dmoe/labels/manifest.h"
+#include "dmoe/labels/provenance.h"
 #include "dmoe/rules/rules_config.h"
 #include "dmoe/rules/skill_schemes.h"
 #include "map_cache.h"
@@ -32,7 +33,7 @@ struct StageTimes {
 struct RunContext {
   const rules::RulesConfig* config = nullptr;
   std::string config_hash;
-  std::vector<rules::SkillScheme> schemes;  // skill_labels/ schemes
+  std::vector<labels::SkillScheme> schemes;  // skill_labels/ schemes
   std::filesystem::path data_root, out;
   MapCache* maps = nullptr;
   bool strict = false;
@@ -48,18 +49,12 @@ struct ClipOutcome {
   bool ok = false;
   bool reused = false;
   std::string name;
-  cli::Json record;         // the manifest record (ok)
+  labels::ClipRecord record;  // the manifest record (ok)
   std::string skip_reason;  // (not ok)
   int exit_code = 0;        // the Error's code when not ok
   std::size_t frames = 0;
   StageTimes times;
 };
-
-// The file names of a clip's outputs, relative to LABELS.
-std::string camera_label_path(const std::string& clip);
-std::string scenario_label_path(const std::string& clip);
-std::string skill_label_path(rules::SkillScheme s, const std::string& clip);
-std::string provenance_path(const std::string& clip);
 
 class ClipLabeller {
  public:
@@ -76,6 +71,7 @@ class ClipLabeller {
   json::Document doc_;
   dataset::AnnoFrame frame_;
   std::string buf_, body_, scratch_;
+  labels::ProvenanceFrame frame_record_;
 };
 
 // Messages with DATA_ROOT stripped from paths (outputs must not depend on where the data is mounted).

@@ -11,6 +11,7 @@
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/sha256.h"
+#include "dmoe/labels/camera_label.h"
 #include "dmoe/rules/rule_types.h"
 
 namespace dmoe::audit {
@@ -176,7 +177,7 @@ void validate(const AuditConfig& c, const std::string& src) {
   check_range(src, "balance.warn_min_entropy", c.balance.warn_min_entropy, 0, 1);
   check_range(src, "temporal.short_segment_frames", c.temporal.short_segment_frames, 1, 1000);
   check_heads(src, "temporal.heads", c.temporal.heads);
-  if (!rules::camera_label_from_name(c.truth.front_view_label))
+  if (!labels::camera_label_from_name(c.truth.front_view_label))
     fail(src, "truth.front_view_label", "not a camera label: '" + c.truth.front_view_label + "'");
   for (std::size_t i = 0; i < c.truth.compare_maneuvers.size(); ++i)
     if (c.truth.compare_maneuvers[i].empty())

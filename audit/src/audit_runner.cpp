@@ -32,6 +32,8 @@
 #include "dmoe/dataset/hd_map.h"
 #include "dmoe/dataset/scenario_types.h"
 #include "dmoe/dataset/split_file.h"
+#include "dmoe/labels/camera_label.h"
+#include "dmoe/labels/truth.h"
 #include "dmoe/rules/rule_types.h"
 
 namespace dmoe::audit {
@@ -50,6 +52,9 @@ Json opt_json(const std::optional<double>& v) { return v ? Json(r6(*v)) : Json(n
 constexpr std::size_t kMaxListed = 200;
 
 std::string frame_id(const std::string& clip, std::size_t pos) { return clip + ":" + std::to_string(pos); }
+
+// The front camera: always an input, never a camera label.
+bool front_view(std::string_view camera) { return camera == dataset::camera_sensor(dataset::Camera::kFront); }
 
 // ---------------------------------------------------------------- inputs
 
@@ -87,46 +92,33 @@ void load_data(const fs::path& root, int workers, AuditInputs& in) {
 }
 
 void read_truth(ClipInfo& c, const std::string& front_view_label) {
-  const fs::path p = c.path / "synth_truth.json";
+  const fs::path p = c.path / labels::kTruthFile;
   std::error_code ec;
   if (!fs::is_regular_file(p, ec)) return;
   ClipTruth t;
   try {
     const std::string text = read_file(p, std::uint64_t{1} << 28);
     t.sha = sha256_hex(text);
-    const Json j = Json::parse(text);
-    if (!j.is_object() || j.value("format", "") != "dmoe-synth-truth")
-      throw_data_error(p.string(), "format", "expected \"dmoe-synth-truth\"");
-    const Json& labels = j.at("labels");
-    if (!labels.is_array()) throw_data_error(p.string(), "labels", "expected a list");
+    const labels::SynthTruth truth = labels::parse_truth(text, p.string());
     t.frames.resize(c.frames);
-    for (std::size_t i = 0; i < labels.size(); ++i) {
-      const Json& e = labels[i];
-      const std::string f = "labels[" + std::to_string(i) + "]";
-      if (!e.is_object() || !e.contains("frame") || !e["frame"].is_number_integer())
-        throw_data_error(p.string(), f + ".frame", "expected an integer");
-      const long long frame = e["frame"].get<long long>();
+    for (const labels::TruthFrame& e : truth.labels) {
       // The sidecar's frame numbers are the anno frame numbers (synth/README.md).
-      const auto it = std::lower_bound(c.frame_numbers.begin(), c.frame_numbers.end(), frame);
-      if (it == c.frame_numbers.end() || *it != frame) {
+      const auto it = std::lower_bound(c.frame_numbers.begin(), c.frame_numbers.end(), e.frame);
+      if (it == c.frame_numbers.end() || *it != e.frame) {
         ++t.frames_outside;
         continue;
       }
       TruthFrame& tf = t.frames[static_cast<std::size_t>(it - c.frame_numbers.begin())];
       tf.present = true;
-      tf.maneuver = e.value("maneuver", "");
-      std::string cam = e.value("critical_camera", "");
-      tf.camera_name = cam;
-      if (cam == "CAM_FRONT") cam = front_view_label;
-      const auto l = rules::camera_label_from_name(cam);
+      tf.maneuver = e.maneuver;
+      tf.camera_name = e.critical_camera;
+      const auto l =
+          labels::camera_label_from_name(front_view(e.critical_camera) ? front_view_label : e.critical_camera);
       tf.camera = l ? static_cast<std::uint8_t>(*l) : std::uint8_t{0xFF};
     }
   } catch (const Error& e) {
     t.frames.clear();
     t.error = e.what();
-  } catch (const std::exception& e) {
-    t.frames.clear();
-    t.error = p.string() + ": " + e.what();
   }
   c.truth = std::move(t);
 }
@@ -151,15 +143,11 @@ Json labels_provenance(const LabelSet& s) {
   j["labels_sha256"] = s.labels_sha256;
   j["manifest"] = s.manifest.has_value();
   if (s.manifest) {
-    const Json& m = *s.manifest;
+    const labels::Manifest& m = *s.manifest;
     j["manifest_sha256"] = s.manifest_sha256;
-    j["annotate_tool_version"] = m.value("tool_version", "");
-    Json rc = Json::object();
-    if (m.contains("config") && m["config"].is_object())
-      for (const char* k : {"name", "schema_version", "hash"})
-        if (m["config"].contains(k)) rc[k] = m["config"][k];
-    j["rules_config"] = rc;
-    j["schemes"] = m.value("schemes", Json::array());
+    j["annotate_tool_version"] = m.tool_version;
+    j["rules_config"] = {{"name", m.config.name}, {"schema_version", m.config.schema_version}, {"hash", m.config.hash}};
+    j["schemes"] = m.schemes;
   }
   if (!s.provenance.empty()) {
     j["provenance_files"] = s.provenance.size();
@@ -236,10 +224,9 @@ Integrity section_integrity(const AuditInputs& in) {
   std::map<std::string, std::string> skipped;  // clip -> reason (manifest)
   Json skipped_list = Json::array();
   std::map<std::string, std::size_t> by_reason;
-  if (L.manifest && L.manifest->contains("skipped") && (*L.manifest)["skipped"].is_array())
-    for (const Json& s : (*L.manifest)["skipped"]) {
-      if (!s.is_object()) continue;
-      const std::string clip = s.value("clip", ""), reason = s.value("reason", "");
+  if (L.manifest)
+    for (const labels::SkippedClip& s : L.manifest->skipped) {
+      const std::string &clip = s.clip, &reason = s.reason;
       skipped[clip] = reason;
       // The reason's kind: the text before the first ':' (e.g. "frame gaps: 3 missing").
       ++by_reason[reason.substr(0, reason.find(':'))];
@@ -466,7 +453,7 @@ Json balance_json(const HeadSpec& h, const Tally& t, const AuditConfig& cfg) {
     std::vector<std::uint64_t> ids(5, 0);
     std::map<std::string, Json> members;
     for (std::size_t k = 0; k < h.classes.size(); ++k) {
-      const int id = rules::camera_training_id(static_cast<rules::CameraLabel>(k));
+      const int id = labels::camera_training_id(static_cast<labels::CameraLabel>(k));
       ids[static_cast<std::size_t>(id)] += t.counts[k];
       members[std::to_string(id)].push_back(h.classes[k]);
     }
@@ -670,8 +657,8 @@ Json section_rules(const AuditInputs& in) {
     const PerRule& pr = per[k];
     Json pol = Json::array();
     for (std::uint8_t l : pr.polarity)
-      pol.push_back(l < rules::kAllCameraLabels.size()
-                        ? rules::camera_label_name(static_cast<rules::CameraLabel>(l))
+      pol.push_back(l < labels::kCameraLabelCount
+                        ? labels::camera_label_name(static_cast<labels::CameraLabel>(l))
                         : "<unknown>");
     Json by_scen = Json::object();
     for (const auto& [s, n] : frames_by_scenario) {
@@ -706,8 +693,8 @@ Json section_rules(const AuditInputs& in) {
   for (std::size_t k = 1; k < kSmoothingNames.size(); ++k) sm[kSmoothingNames[k]] = smoothing[k];
   Json priority = nullptr;
   if (L.manifest) {
-    const Json* m = &*L.manifest;
-    for (const char* k : {"config", "values", "camera", "priority"}) {
+    const Json* m = &L.manifest->config.values;
+    for (const char* k : {"camera", "priority"}) {
       if (!m->is_object() || !m->contains(k)) {
         m = nullptr;
         break;
@@ -1240,7 +1227,7 @@ bool AuditInputs::comparable(const std::string& maneuver) const {
 }
 bool AuditInputs::compared(const TruthFrame& t) const {
   if (!comparable(t.maneuver)) return false;
-  return !config.truth.side_views_only || (t.camera_name != "CAM_FRONT" && t.camera_name != "NULL");
+  return !config.truth.side_views_only || (!front_view(t.camera_name) && t.camera_name != labels::kNullLabel);
 }
 
 // ---------------------------------------------------------------- run

@@ -7,6 +7,7 @@
 
 #include "dmoe/dataset/camera_rig.h"
 #include "dmoe/dataset/geometry.h"
+#include "dmoe/labels/camera_label.h"
 
 namespace dmoe::audit {
 namespace {
@@ -18,8 +19,9 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kLaneWidth =
     3.5;  // drawn road strip per centre line, metres (rules_v1 camera.lane.lane_width)
 
+// A mark's view is drawn unless it names no camera, NULL or the front view (always an input).
 bool draws_view(const std::string& camera) {
-  return !camera.empty() && camera != "NULL" && camera != "CAM_FRONT";
+  return !camera.empty() && camera != labels::kNullLabel && camera != dataset::camera_sensor(dataset::Camera::kFront);
 }
 
 struct EgoView {
@@ -66,7 +68,7 @@ std::vector<cv::Point> box_outline(const EgoView& v, const dataset::BoundingBox&
 
 // Camera position (ego frame), yaw (rad, + right) and FOV (deg) of a sensor name.
 bool camera_pose(const dataset::AnnoFrame& f, const std::string& name, Vec3& pos, double& yaw, double& fov) {
-  const auto id = dataset::camera_from_name(name);
+  const auto id = dataset::camera_from_sensor(name);
   if (!id) return false;
   const dataset::CameraMount& m = dataset::camera_mount(*id);
   pos = Vec3(m.x, m.y, m.z);

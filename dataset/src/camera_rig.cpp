@@ -8,26 +8,20 @@
 
 namespace dmoe::dataset {
 
-const std::array<CameraMount, kNumCameras>& bench2drive_cameras() {
+const std::array<CameraMount, kCameraCount>& bench2drive_cameras() {
   // bench2drive-format.md §3 (data_collect.py::sensors).
-  static const std::array<CameraMount, kNumCameras> kRig = {{
-      {CameraId::kFront, "CAM_FRONT", "rgb_front", 0.80, 0.00, 1.60, 0.0, 70.0},
-      {CameraId::kFrontLeft, "CAM_FRONT_LEFT", "rgb_front_left", 0.27, -0.55, 1.60, -55.0, 70.0},
-      {CameraId::kFrontRight, "CAM_FRONT_RIGHT", "rgb_front_right", 0.27, 0.55, 1.60, 55.0, 70.0},
-      {CameraId::kBack, "CAM_BACK", "rgb_back", -2.00, 0.00, 1.60, 180.0, 110.0},
-      {CameraId::kBackLeft, "CAM_BACK_LEFT", "rgb_back_left", -0.32, -0.55, 1.60, -110.0, 70.0},
-      {CameraId::kBackRight, "CAM_BACK_RIGHT", "rgb_back_right", -0.32, 0.55, 1.60, 110.0, 70.0},
+  static const std::array<CameraMount, kCameraCount> kRig = {{
+      {Camera::kFront, 0.80, 0.00, 1.60, 0.0, 70.0},
+      {Camera::kFrontLeft, 0.27, -0.55, 1.60, -55.0, 70.0},
+      {Camera::kFrontRight, 0.27, 0.55, 1.60, 55.0, 70.0},
+      {Camera::kBack, -2.00, 0.00, 1.60, 180.0, 110.0},
+      {Camera::kBackLeft, -0.32, -0.55, 1.60, -110.0, 70.0},
+      {Camera::kBackRight, -0.32, 0.55, 1.60, 110.0, 70.0},
   }};
   return kRig;
 }
 
-const CameraMount& camera_mount(CameraId id) { return bench2drive_cameras()[static_cast<int>(id)]; }
-
-std::optional<CameraId> camera_from_name(std::string_view sensor_name) {
-  for (const auto& m : bench2drive_cameras())
-    if (m.name == sensor_name) return m.id;
-  return std::nullopt;
-}
+const CameraMount& camera_mount(Camera id) { return bench2drive_cameras()[static_cast<std::size_t>(id)]; }
 
 Mat4 camera_to_ego(const CameraMount& mount) {
   return carla_transform(Vec3{mount.x, mount.y, mount.z}, Vec3{0.0, 0.0, mount.yaw_deg});
@@ -35,7 +29,7 @@ Mat4 camera_to_ego(const CameraMount& mount) {
 
 Sensor make_camera_sensor(const CameraMount& mount, const Mat4& ego_to_world, int width, int height) {
   Sensor s;
-  s.name = std::string(mount.name);
+  s.name = camera_sensor(mount.id);
   s.kind = SensorKind::kCamera;
   s.sensor2ego = camera_to_ego(mount);
   const Mat4 cam_to_world = ego_to_world * s.sensor2ego;

@@ -103,42 +103,6 @@ std::string join_stems(const std::vector<long long>& v, std::size_t max) {
 
 }  // namespace
 
-const char* camera_folder(Camera c) {
-  switch (c) {
-    case Camera::kFront:
-      return "rgb_front";
-    case Camera::kFrontLeft:
-      return "rgb_front_left";
-    case Camera::kFrontRight:
-      return "rgb_front_right";
-    case Camera::kBack:
-      return "rgb_back";
-    case Camera::kBackLeft:
-      return "rgb_back_left";
-    case Camera::kBackRight:
-      return "rgb_back_right";
-  }
-  return "?";
-}
-
-const char* camera_sensor(Camera c) {
-  switch (c) {
-    case Camera::kFront:
-      return "CAM_FRONT";
-    case Camera::kFrontLeft:
-      return "CAM_FRONT_LEFT";
-    case Camera::kFrontRight:
-      return "CAM_FRONT_RIGHT";
-    case Camera::kBack:
-      return "CAM_BACK";
-    case Camera::kBackLeft:
-      return "CAM_BACK_LEFT";
-    case Camera::kBackRight:
-      return "CAM_BACK_RIGHT";
-  }
-  return "?";
-}
-
 std::string frame_stem(long long frame) {
   // Python's f'{frame:05}': width 5 including the sign, zero padded after it.
   const bool neg = frame < 0;

@@ -38,13 +38,8 @@ bool id_less(const std::string& a, const std::string& b) {
   return a < b;
 }
 
-const std::array<std::string_view, 6> kCameraNames = {"CAM_FRONT", "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
-                                                      "CAM_BACK",  "CAM_BACK_LEFT",  "CAM_BACK_RIGHT"};
-
-std::optional<CameraLabel> label_of_camera(std::string_view name) {
-  if (name == "CAM_FRONT") return std::nullopt;
-  return camera_label_from_name(name);
-}
+// The six cameras in rig order (dmoe/dataset/camera.h).
+std::string_view camera_name(std::size_t i) { return dataset::camera_sensor(dataset::kAllCameras[i]); }
 
 // The six camera sensors of a frame, or the nominal rig when any is missing.
 struct Cameras {
@@ -54,7 +49,7 @@ struct Cameras {
 
   explicit Cameras(const AnnoFrame& f) {
     for (std::size_t i = 0; i < 6; ++i) {
-      const Sensor* p = f.find_sensor(kCameraNames[i]);
+      const Sensor* p = f.find_sensor(camera_name(i));
       if (!p || p->kind != dataset::SensorKind::kCamera || !(p->fov > 0)) {
         fallback = true;
         break;
@@ -88,7 +83,7 @@ FacingResult facing_among(const Cameras& cams, const Vec3& p, const FacingOption
     if (!have || score < best.score - o.tie_epsilon ||
         (std::fabs(score - best.score) <= o.tie_epsilon && rank < best_rank)) {
       have = true;
-      best.camera = kCameraNames[i];
+      best.camera = camera_name(i);
       best.bearing = b;
       best.score = score;
       best_rank = rank;
@@ -102,7 +97,7 @@ std::optional<CameraLabel> side_among(const Cameras& cams, double ego_yaw, int s
   std::optional<CameraLabel> out;
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < 6; ++i) {
-    const auto label = label_of_camera(kCameraNames[i]);
+    const auto label = labels::camera_label_of(dataset::kAllCameras[i]);
     if (!label) continue;
     const double rel = wrap_deg(cams.s[i]->rotation.z() - ego_yaw);
     const double a = std::fabs(rel);

@@ -10,6 +10,7 @@
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/sha256.h"
+#include "dmoe/dataset/camera.h"
 #include "dmoe/dataset/scenario_types.h"
 #include "dmoe/rules/skill_schemes.h"
 
@@ -405,16 +406,14 @@ void validate(RulesConfig& c) {
   }
   k.non_negative("camera.facing.tie_epsilon", o.facing.tie_epsilon);
   {
-    static const std::set<std::string> kCams = {"CAM_FRONT", "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
-                                                "CAM_BACK",  "CAM_BACK_LEFT",  "CAM_BACK_RIGHT"};
     std::set<std::string> seen;
     for (std::size_t i = 0; i < o.facing.tie_order.size(); ++i) {
       const std::string& n = o.facing.tie_order[i];
       const std::string key = "camera.facing.tie_order[" + std::to_string(i) + "]";
-      if (!kCams.count(n)) fail(src, key, "not one of the six cameras: '" + n + "'");
+      if (!dataset::camera_from_sensor(n)) fail(src, key, "not one of the six cameras: '" + n + "'");
       if (!seen.insert(n).second) fail(src, key, "'" + n + "' is listed twice");
     }
-    if (seen.size() != kCams.size()) fail(src, "camera.facing.tie_order", "must list all six cameras");
+    if (seen.size() != dataset::kCameraCount) fail(src, "camera.facing.tie_order", "must list all six cameras");
   }
   k.positive("camera.lane.lane_width", o.lane.lane_width);
   k.positive("camera.lane.max_distance", o.lane.max_distance);

@@ -58,38 +58,8 @@ constexpr std::array<Own, 8> kScenario13Own = {{
     {"OppositeVehicleRunningRedLight", 12},
 }};
 
-constexpr std::array<SchemeClass, 5> kB2d5Classes = {
-    {{0, "Overtaking"}, {1, "Merging"}, {2, "Emergency_Brake"}, {3, "Give_Way"}, {4, "Traffic_Signs"}}};
-constexpr std::array<SchemeClass, 6> kDriveMoE6Classes = {{{0, "MERGING"},
-                                                           {1, "PARKING_EXIT"},
-                                                           {2, "OVERTAKING"},
-                                                           {3, "EMERGENCY_BRAKE"},
-                                                           {4, "GIVEWAY"},
-                                                           {5, "TRAFFIC_SIGN"}}};
-constexpr std::array<SchemeClass, 7> kDriveMoE7Classes = {{{0, "MERGING"},
-                                                           {1, "PARKING_EXIT"},
-                                                           {2, "OVERTAKING"},
-                                                           {3, "EMERGENCY_BRAKE"},
-                                                           {4, "GIVEWAY"},
-                                                           {5, "TRAFFIC_SIGN"},
-                                                           {6, "NORMAL"}}};
-constexpr std::array<SchemeClass, 13> kScenario13Classes = {{{0, "MERGING"},
-                                                             {1, "PARKING_EXIT"},
-                                                             {2, "OVERTAKING"},
-                                                             {3, "EMERGENCY_BRAKE"},
-                                                             {4, "GIVEWAY"},
-                                                             {5, "TRAFFIC_SIGN"},
-                                                             {6, "SIGNALIZED_JUNCTION_LEFT_TURN"},
-                                                             {7, "SIGNALIZED_JUNCTION_RIGHT_TURN"},
-                                                             {8, "VEHICLE_TURNING_ROUTE"},
-                                                             {9, "VEHICLE_TURNING_ROUTE_PEDESTRIAN"},
-                                                             {10, "OPPOSITE_VEHICLE_TAKING_PRIORITY"},
-                                                             {11, "NON_SIGNALIZED_JUNCTION_TURN"},
-                                                             {12, "OPPOSITE_VEHICLE_RUNNING_RED_LIGHT"}}};
-
 struct Tables {
   std::array<ScenarioSkills, dataset::kScenarioTypeCount> rows{};
-  std::array<SchemeClass, dataset::kScenarioTypeCount> classes44{};
 };
 
 std::size_t type_index(std::string_view canonical) {
@@ -107,7 +77,6 @@ Tables build_tables() {
     t.rows[i].canonical = types[i].name;
     t.rows[i].abilities = types[i].abilities;
     t.rows[i].scenario44 = static_cast<int>(i);
-    t.classes44[i] = {static_cast<int>(i), types[i].name};
   }
   for (const Row& r : kDriveMoE6)
     for (std::string_view n : r.names) {
@@ -141,53 +110,6 @@ const Tables& tables() {
 
 }  // namespace
 
-const char* scheme_name(SkillScheme s) {
-  switch (s) {
-    case SkillScheme::kB2d5:
-      return "b2d5";
-    case SkillScheme::kDriveMoE6:
-      return "drivemoe6";
-    case SkillScheme::kDriveMoE7:
-      return "drivemoe7";
-    case SkillScheme::kScenario13:
-      return "scenario13";
-    case SkillScheme::kScenario44:
-      return "scenario44";
-  }
-  return "?";
-}
-
-std::optional<SkillScheme> scheme_from_name(std::string_view s) {
-  for (SkillScheme k : kAllSchemes)
-    if (s == scheme_name(k)) return k;
-  return std::nullopt;
-}
-
-bool scheme_multi_label(SkillScheme s) { return s == SkillScheme::kB2d5; }
-bool scheme_per_frame(SkillScheme s) { return s == SkillScheme::kDriveMoE7; }
-
-std::span<const SchemeClass> scheme_classes(SkillScheme s) {
-  switch (s) {
-    case SkillScheme::kB2d5:
-      return kB2d5Classes;
-    case SkillScheme::kDriveMoE6:
-      return kDriveMoE6Classes;
-    case SkillScheme::kDriveMoE7:
-      return kDriveMoE7Classes;
-    case SkillScheme::kScenario13:
-      return kScenario13Classes;
-    case SkillScheme::kScenario44:
-      return tables().classes44;
-  }
-  return {};
-}
-
-std::optional<int> scheme_class_id(SkillScheme s, std::string_view label) {
-  for (const SchemeClass& c : scheme_classes(s))
-    if (c.name == label) return c.id;
-  return std::nullopt;
-}
-
 std::optional<ScenarioSkills> scenario_skills(std::string_view scenario_name) {
   const auto c = dataset::canonical_scenario_type(scenario_name);
   if (!c || *c == dataset::kNoScenario) return std::nullopt;
@@ -207,7 +129,7 @@ std::vector<std::string> scheme_labels(SkillScheme s, const ScenarioSkills& k) {
     case SkillScheme::kDriveMoE7:
       return {skill_name(k.drivemoe7)};
     case SkillScheme::kScenario13:
-      return {std::string(kScenario13Classes[static_cast<std::size_t>(k.scenario13)].name)};
+      return {std::string(scheme_classes(s)[static_cast<std::size_t>(k.scenario13)].name)};
     case SkillScheme::kScenario44:
       return {std::string(k.canonical)};
   }

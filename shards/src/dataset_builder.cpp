@@ -405,7 +405,7 @@ struct Pending {
   std::string key;
   std::array<std::string, kMemberCount> arrays;  // non-image members, encoded
   std::array<fs::path, kMemberCount> images;
-  int camera_code = 0;
+  labels::CameraLabel camera = labels::CameraLabel::kNull;
   std::vector<int> skill;
   std::array<float, kHistoryFrames * kStateDim> state{};
   std::vector<float> traj;
@@ -430,9 +430,8 @@ Json meta_json(const ClipEntry& clip, const SampleArrays& s, const ClipLabels& l
     m["weather"] = nullptr;
   }
   const auto t = static_cast<std::size_t>(s.frame);
-  const int code = labels.camera_code[t];
-  m["camera_label"] = std::string(kCameraLabels[static_cast<std::size_t>(code)]);
-  m["camera_id"] = camera_id_of_code(code);
+  m["camera_label"] = labels::camera_label_name(labels.camera[t]);
+  m["camera_id"] = labels::camera_training_id(labels.camera[t]);
   Json skills = Json::object();
   for (std::size_t k = 0; k < store.schemes().size(); ++k) {
     const int id = labels.skill[k][t];
@@ -508,7 +507,7 @@ Pending make_pending(const ShardContext& ctx, const ClipEntry& clip, const ClipL
     q.images[member_index(m)] =
         clip.dir / "camera" / dataset::camera_folder(member_camera(m)) / (dataset::frame_stem(k) + ".jpg");
   }
-  q.camera_code = labels.camera_code[static_cast<std::size_t>(t)];
+  q.camera = labels.camera[static_cast<std::size_t>(t)];
   for (const auto& v : labels.skill) q.skill.push_back(v[static_cast<std::size_t>(t)]);
   q.state = s.state;
   q.traj = s.traj;
@@ -549,8 +548,8 @@ class ShardOutput {
     }
     write_sample(*tar_, q.key, views, pass_through);
     ++samples_;
-    ++cam_counts_[static_cast<std::size_t>(q.camera_code)];
-    ++id_counts_[static_cast<std::size_t>(camera_id_of_code(q.camera_code))];
+    ++cam_counts_[static_cast<std::size_t>(q.camera)];
+    ++id_counts_[static_cast<std::size_t>(labels::camera_training_id(q.camera))];
     for (std::size_t k = 0; k < schemes_.size(); ++k) {
       if (q.skill[k] < 0)
         ++skill_missing_[k];
@@ -578,8 +577,8 @@ class ShardOutput {
     rec["sha256"] = "";  // known once the writer is done (complete_shard)
     rec["clips"] = clips_in_;
     Json cams = Json::object();
-    for (std::size_t k = 0; k < kCameraLabels.size(); ++k)
-      cams[std::string(kCameraLabels[k])] = cam_counts_[k];
+    for (labels::CameraLabel l : labels::kAllCameraLabels)
+      cams[labels::camera_label_name(l)] = cam_counts_[static_cast<std::size_t>(l)];
     rec["camera_labels"] = cams;
     rec["camera_ids"] = id_counts_;
     Json sk = Json::object();
@@ -608,8 +607,8 @@ class ShardOutput {
   std::unique_ptr<TarWriter> tar_;
   std::size_t samples_ = 0;
   FeatureValues values_;
-  std::array<std::uint64_t, kCameraLabels.size()> cam_counts_{};
-  std::array<std::uint64_t, kCandidateViews.size()> id_counts_{};
+  std::array<std::uint64_t, labels::kCameraLabelCount> cam_counts_{};
+  std::array<std::uint64_t, labels::kCandidateViewCount> id_counts_{};
   std::vector<std::vector<std::uint64_t>> skill_counts_;
   std::vector<std::uint64_t> skill_missing_;
   std::set<std::string> clips_in_;
@@ -828,7 +827,7 @@ std::vector<std::string> finalize(const fs::path& out, Durability dur = Durabili
                  {"views",
                   {"rgb_front.jpg", "rgb_front_prev.jpg", "rgb_front_left.jpg", "rgb_front_right.jpg",
                    "rgb_back.jpg", "rgb_back_left.jpg", "rgb_back_right.jpg"}},
-                 {"camera_ids", kCandidateViews},
+                 {"camera_ids", labels::candidate_view_names()},
                  {"schemes", schemes}};
   m["splits"] = splits;
   m["shards"] = shards;

@@ -11,7 +11,7 @@
 #include "dmoe/core/json.h"
 #include "dmoe/shards/clip_samples.h"
 #include "dmoe/shards/image_codec.h"
-#include "dmoe/shards/label_store.h"
+#include "dmoe/labels/camera_label.h"
 #include "dmoe/shards/npy.h"
 #include "dmoe/shards/sample.h"
 #include "dmoe/shards/stats.h"
@@ -100,8 +100,8 @@ void check_shard(const Manifest& man, const ShardInfo& info, bool decode, ShardC
   if (size != info.bytes)
     problem("bytes", std::to_string(size) + " bytes, the manifest says " + std::to_string(info.bytes));
   const int H = man.horizon();
-  std::array<std::uint64_t, kCameraLabels.size()> cams{};
-  std::array<std::uint64_t, kCandidateViews.size()> ids{};
+  std::array<std::uint64_t, labels::kCameraLabelCount> cams{};
+  std::array<std::uint64_t, labels::kCandidateViewCount> ids{};
   std::vector<std::vector<std::uint64_t>> skill(man.schemes().size());
   std::vector<std::uint64_t> skill_null(man.schemes().size(), 0);
   for (std::size_t k = 0; k < skill.size(); ++k) skill[k].assign(man.schemes()[k].classes.size(), 0);
@@ -143,11 +143,11 @@ void check_shard(const Manifest& man, const ShardInfo& info, bool decode, ShardC
       const std::string clip = s.key.substr(0, s.key.rfind('/'));
       if (meta.find("clip").as_string() != clip)
         throw_data_error(file, mfield + ".clip", "does not match the key");
-      const auto cl = camera_label_code(
+      const auto cl = labels::camera_label_from_name(
           meta.find("camera_label").is_string() ? meta.find("camera_label").as_string() : "");
       if (!cl) throw_data_error(file, mfield + ".camera_label", "unknown camera label");
       const json::Value cid = meta.find("camera_id");
-      if (!cid.is_integer() || cid.as_int64() != camera_id_of_code(*cl))
+      if (!cid.is_integer() || cid.as_int64() != labels::camera_training_id(*cl))
         throw_data_error(file, mfield + ".camera_id", "does not match camera_label");
       ++cams[static_cast<std::size_t>(*cl)];
       ++ids[static_cast<std::size_t>(cid.as_int64())];
@@ -185,7 +185,8 @@ void check_shard(const Manifest& man, const ShardInfo& info, bool decode, ShardC
     problem("samples",
             std::to_string(out.samples) + " samples, the manifest says " + std::to_string(info.samples));
   Json c = Json::object();
-  for (std::size_t k = 0; k < kCameraLabels.size(); ++k) c[std::string(kCameraLabels[k])] = cams[k];
+  for (labels::CameraLabel l : labels::kAllCameraLabels)
+    c[labels::camera_label_name(l)] = cams[static_cast<std::size_t>(l)];
   if (info.record.contains("camera_labels") && info.record["camera_labels"] != c)
     problem("camera_labels", "counts differ from the manifest");
   Json sj = Json::object();

@@ -15,6 +15,8 @@
 #include "dmoe/dataset/anno_writer.h"
 #include "dmoe/dataset/camera_rig.h"
 #include "dmoe/dataset/geometry.h"
+#include "dmoe/labels/camera_label.h"
+#include "dmoe/labels/truth.h"
 #include "dmoe/synth/anno_builder.h"
 #include "dmoe/synth/route_planner.h"
 #include "dmoe/synth/scenario.h"
@@ -107,31 +109,33 @@ std::string frame_name(int i) {
 //  3. merging / exiting / a cut-in: the side camera facing the merge point;
 //  4. an emergency vehicle: the camera that sees it best;
 //  5. anything else (following, stopping, braking, yielding): NULL.
-std::string critical_camera(const World& w, const Activity& act,
-                            const std::vector<dataset::Sensor>& sensors) {
-  auto by_actor = [&](const Vec3& p) -> std::string {
-    std::string best = "NULL";
+labels::CameraLabel critical_camera(const World& w, const Activity& act,
+                                    const std::vector<dataset::Sensor>& sensors) {
+  using labels::CameraLabel;
+  auto by_actor = [&](const Vec3& p) -> CameraLabel {
+    std::optional<dataset::Camera> best;
     double best_score = 1e9;
-    for (int c = 0; c < dataset::kNumCameras; ++c) {
+    for (dataset::Camera c : dataset::kAllCameras) {
       const dataset::Sensor& s = sensors[static_cast<std::size_t>(c)];
       const double b = std::abs(dataset::bearing_deg(s, p));
       const double score = b - s.fov / 2.0;  // < 0 inside the view; most central wins
       if (score < best_score) {
         best_score = score;
-        best = s.name;
+        best = c;
       }
     }
-    return best == "CAM_FRONT" ? "NULL" : best;  // the front view is always an input, never the pick
+    // The front view is always an input, never the pick.
+    return best ? labels::camera_label_of(*best).value_or(CameraLabel::kNull) : CameraLabel::kNull;
   };
   const std::string& m = act.maneuver;
   if (m == "turn_left_in_junction" || m == "merge_into_highway" || m == "cut_in_from_left" ||
       m == "lane_change_left_opposite_direction" || (m == "pass_obstacle" && act.opposite_lane))
-    return "CAM_FRONT_LEFT";
+    return CameraLabel::kFrontLeft;
   if (m == "turn_right_in_junction" || m == "exit_highway" || m == "cut_in_from_right" ||
       (m == "return_right" && act.opposite_lane))
-    return "CAM_FRONT_RIGHT";
-  if (m == "lane_change_left_same_direction" || m == "parking_exit") return "CAM_BACK_LEFT";
-  if (m == "lane_change_right_same_direction" || m == "return_right") return "CAM_BACK_RIGHT";
+    return CameraLabel::kFrontRight;
+  if (m == "lane_change_left_same_direction" || m == "parking_exit") return CameraLabel::kBackLeft;
+  if (m == "lane_change_right_same_direction" || m == "return_right") return CameraLabel::kBackRight;
   if (m == "yield_emergency_from_back_left" || m == "yield_emergency_from_back_right") {
     for (int idx : act.actors) {
       if (idx <= 0 || idx >= static_cast<int>(w.actors().size())) continue;
@@ -139,7 +143,7 @@ std::string critical_camera(const World& w, const Activity& act,
       if (a.alive) return by_actor(Vec3(a.pos.x(), a.pos.y(), a.z + a.bbx_loc.z()));
     }
   }
-  return "NULL";
+  return CameraLabel::kNull;
 }
 
 }  // namespace
@@ -193,12 +197,11 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   std::error_code ec;
   fs::remove_all(stage, ec);
   fs::create_directories(stage / "anno", ec);
-  for (const auto& m : dataset::bench2drive_cameras())
-    fs::create_directories(stage / "camera" / std::string(m.folder), ec);
+  for (dataset::Camera c : dataset::kAllCameras) fs::create_directories(stage / "camera" / dataset::camera_folder(c), ec);
   if (ec)
     throw Error(ExitCode::kCantCreate, stage.string(), "", "cannot create the clip folder: " + ec.message());
 
-  cli::Json truth_frames = cli::Json::array();
+  labels::SynthTruth truth;
   std::map<std::string, int> seen;
   t.simulate += since(t0);
 
@@ -225,19 +228,16 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
 
     Activity act = ego.activity();
     if (auto o = scenario->override_label(world, ego)) act = *o;
-    cli::Json tf = cli::Json::object();
-    tf["frame"] = frame;
-    tf["maneuver"] = act.maneuver;
-    cli::Json ids = cli::Json::array();
+    labels::TruthFrame& tf = truth.labels.emplace_back();
+    tf.frame = frame;
+    tf.maneuver = act.maneuver;
     for (int idx : act.actors)
       if (idx > 0 && idx < static_cast<int>(world.actors().size()))
-        ids.push_back(std::to_string(world.actor(idx).id));
-    for (int l : act.lights) ids.push_back(std::to_string(anno.light_id(l)));
-    for (int s : act.signs) ids.push_back(std::to_string(anno.sign_id(s)));
-    tf["actors"] = ids;
-    tf["critical_camera"] = critical_camera(world, act, f.sensors);
-    tf["opposite_lane"] = act.opposite_lane;
-    truth_frames.push_back(std::move(tf));
+        tf.actors.push_back(std::to_string(world.actor(idx).id));
+    for (int l : act.lights) tf.actors.push_back(std::to_string(anno.light_id(l)));
+    for (int s : act.signs) tf.actors.push_back(std::to_string(anno.sign_id(s)));
+    tf.critical_camera = labels::camera_label_name(critical_camera(world, act, f.sensors));
+    tf.opposite_lane = act.opposite_lane;
     ++seen[act.maneuver];
     if (ego_collides(f)) ++res.collision_frames;
     const DynamicScene scene = snapshot_scene(world, weather);
@@ -246,18 +246,15 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
     t0 = Clock::now();
     const std::string gz = gzip_compress(dataset::write_anno_json(f), 6);
     t.encode += since(t0);
-    std::string jpgs[dataset::kNumCameras];
-    for (int c = 0; c < dataset::kNumCameras; ++c)
-      jpgs[c] = renderer.render_jpeg(scene, f.sensors[static_cast<std::size_t>(c)], t.render, t.encode);
+    std::string jpgs[dataset::kCameraCount];
+    for (std::size_t c = 0; c < dataset::kCameraCount; ++c)
+      jpgs[c] = renderer.render_jpeg(scene, f.sensors[c], t.render, t.encode);
 
     t0 = Clock::now();
     const std::string fn = frame_name(frame);
     write_plain(stage / "anno" / (fn + ".json.gz"), gz);
-    for (int c = 0; c < dataset::kNumCameras; ++c)
-      write_plain(stage / "camera" /
-                      std::string(dataset::bench2drive_cameras()[static_cast<std::size_t>(c)].folder) /
-                      (fn + ".jpg"),
-                  jpgs[c]);
+    for (std::size_t c = 0; c < dataset::kCameraCount; ++c)
+      write_plain(stage / "camera" / dataset::camera_folder(dataset::kAllCameras[c]) / (fn + ".jpg"), jpgs[c]);
     t.write += since(t0);
   }
 
@@ -267,32 +264,23 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   res.intended_ok = true;
   for (const auto& m : res.intended) res.intended_ok &= seen.count(m) > 0;
 
-  cli::Json truth = cli::Json::object();
-  truth["format"] = "dmoe-synth-truth";
-  truth["version"] = 1;
-  truth["clip"] = name;
-  truth["scenario"] = spec.scenario;
-  truth["town"] = spec.town;
-  truth["route_id"] = spec.route_id;
-  truth["weather_id"] = spec.weather_id;
-  truth["seed"] = spec.seed;
-  truth["fps"] = 10;
-  truth["frames"] = spec.frames;
-  truth["ego_id"] = std::to_string(world.ego().id);
-  truth["intended_maneuvers"] = res.intended;
-  cli::Json roles = cli::Json::object();
+  truth.clip = name;
+  truth.scenario = spec.scenario;
+  truth.town = spec.town;
+  truth.route_id = spec.route_id;
+  truth.weather_id = spec.weather_id;
+  truth.seed = spec.seed;
+  truth.fps = 10;
+  truth.frames = spec.frames;
+  truth.ego_id = std::to_string(world.ego().id);
+  truth.intended_maneuvers = res.intended;
   for (const auto& [role, idx] : scenario->roles) {
-    cli::Json ids = cli::Json::array();
+    std::vector<std::string>& ids = truth.roles.emplace_back(role, std::vector<std::string>{}).second;
     for (int i : idx) ids.push_back(std::to_string(world.actor(i).id));
-    roles[role] = ids;
   }
-  truth["roles"] = roles;
-  cli::Json counts = cli::Json::object();
-  for (const auto& [m, n] : seen) counts[m] = n;
-  truth["maneuver_frames"] = counts;
-  truth["collision_frames"] = res.collision_frames;
-  truth["labels"] = std::move(truth_frames);
-  write_plain(stage / "synth_truth.json", truth.dump(1));
+  for (const auto& [m, n] : seen) truth.maneuver_frames.emplace_back(m, static_cast<std::uint64_t>(n));
+  truth.collision_frames = res.collision_frames;
+  write_plain(stage / labels::kTruthFile, labels::format_truth(truth));
   fs::remove_all(final_dir, ec);
   fs::rename(stage, final_dir, ec);
   if (ec)

@@ -12,12 +12,18 @@
 #include "../dataset/hd_map_support.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
-#include "dmoe/rules/label_file.h"
+#include "dmoe/labels/camera_label.h"
+#include "dmoe/labels/label_file.h"
 #include "dmoe/rules/rule_types.h"
 #include "dmoe/rules/skill_schemes.h"
 #include "test_support.h"
 
 namespace {
+
+// A single-label file's values, frame by frame.
+std::vector<std::string> read_labels(const std::filesystem::path& p) {
+  return dmoe::labels::read_label_file(p, {std::nullopt, dmoe::labels::LabelValues::kStrings}).strings();
+}
 
 namespace fs = std::filesystem;
 using dmoe::annotate::AnnotateOptions;
@@ -102,25 +108,25 @@ TEST_F(AnnotateTest, LabelsGoodClipsAndRecordsTheCorruptOne) {
   EXPECT_EQ(s["frames"], 10 + 8 + 5 + 7);
   const fs::path o = out("run1");
   // Upstream-format files, one entry per anno frame.
-  const auto cam = dmoe::rules::read_label_file(o / "camera_labels/Accident_Town03_Route101_Weather23.json");
+  const auto cam = read_labels(o / "camera_labels/Accident_Town03_Route101_Weather23.json");
   ASSERT_EQ(cam.size(), 10u);
-  for (const auto& l : cam) EXPECT_TRUE(dmoe::rules::camera_label_from_name(l).has_value()) << l;
+  for (const auto& l : cam) EXPECT_TRUE(dmoe::labels::camera_label_from_name(l).has_value()) << l;
   const auto sc =
-      dmoe::rules::read_label_file(o / "scenario_labels/ParkingExit_Town12_Route1305_Weather18.json");
+      read_labels(o / "scenario_labels/ParkingExit_Town12_Route1305_Weather18.json");
   ASSERT_EQ(sc.size(), 8u);
   for (const auto& l : sc) EXPECT_TRUE(l == "PARKING_EXIT" || l == "NORMAL") << l;
   EXPECT_EQ(sc.front(), "PARKING_EXIT");  // clip_start opens its active part
   // The lane-change command frames of the ParkingExit clip (no map for Town12): rear-left.
   const auto pcam =
-      dmoe::rules::read_label_file(o / "camera_labels/ParkingExit_Town12_Route1305_Weather18.json");
+      read_labels(o / "camera_labels/ParkingExit_Town12_Route1305_Weather18.json");
   EXPECT_EQ(pcam[3], "CAM_BACK_LEFT");
   EXPECT_EQ(pcam[6], "CAM_BACK_LEFT");
   EXPECT_EQ(pcam[0], "NULL");
   // Skill schemes.
   const auto d6 =
-      dmoe::rules::read_label_file(o / "skill_labels/drivemoe6/Accident_Town03_Route101_Weather23.json");
+      read_labels(o / "skill_labels/drivemoe6/Accident_Town03_Route101_Weather23.json");
   EXPECT_EQ(d6, std::vector<std::string>(10, "OVERTAKING"));
-  const auto s44 = dmoe::rules::read_label_file(
+  const auto s44 = read_labels(
       o / "skill_labels/scenario44/SignalizedJunctionLeftTurn_Town05_Route232_Weather23.json");
   EXPECT_EQ(s44, std::vector<std::string>(7, "SignalizedJunctionLeftTurn"));
   const Json b2d5 = Json::parse(
@@ -129,10 +135,10 @@ TEST_F(AnnotateTest, LabelsGoodClipsAndRecordsTheCorruptOne) {
   EXPECT_EQ(b2d5.size(), 7u);
   EXPECT_FALSE(fs::exists(o / "skill_labels/drivemoe7"));  // drivemoe7 lives in scenario_labels/
   // Unknown scenario: the fallbacks.
-  EXPECT_EQ(dmoe::rules::read_label_file(o / "scenario_labels/NotAScenario_Town03_Route7_Weather2.json"),
+  EXPECT_EQ(read_labels(o / "scenario_labels/NotAScenario_Town03_Route7_Weather2.json"),
             std::vector<std::string>(5, "NORMAL"));
   EXPECT_EQ(
-      dmoe::rules::read_label_file(o / "skill_labels/scenario44/NotAScenario_Town03_Route7_Weather2.json"),
+      read_labels(o / "skill_labels/scenario44/NotAScenario_Town03_Route7_Weather2.json"),
       std::vector<std::string>(5, "UNKNOWN"));
   // The corrupt clip: nothing written, recorded with its reason.
   EXPECT_FALSE(fs::exists(o / "camera_labels/Accident_Town03_Route102_Weather1.json"));

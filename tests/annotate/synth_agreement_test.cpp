@@ -24,10 +24,16 @@
 #include "dmoe/core/file_io.h"
 #include "dmoe/dataset/anno_reader.h"
 #include "dmoe/dataset/clip.h"
-#include "dmoe/rules/label_file.h"
+#include "dmoe/labels/label_file.h"
+#include "dmoe/labels/truth.h"
 #include "test_support.h"
 
 namespace {
+
+// A single-label file's values, frame by frame.
+std::vector<std::string> read_labels(const std::filesystem::path& p) {
+  return dmoe::labels::read_label_file(p, {std::nullopt, dmoe::labels::LabelValues::kStrings}).strings();
+}
 
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
@@ -47,11 +53,11 @@ TEST(SynthAgreement, CameraLabelsAgreeWithTheTruthSidecar) {
                                         " --preset mini --seed 1 --resolution 160x90 --progress never");
   ASSERT_EQ(syn.exit_code, 0) << syn.err;
 
-  std::map<std::string, Json> truth;
+  std::map<std::string, dmoe::labels::SynthTruth> truth;
   for (const fs::path& clip : dmoe::dataset::discover_clips(world)) {
-    const fs::path t = clip / "synth_truth.json";
+    const fs::path t = clip / dmoe::labels::kTruthFile;
     ASSERT_TRUE(fs::exists(t)) << t;
-    truth[clip.filename().string()] = Json::parse(dmoe::read_file(t));
+    truth[clip.filename().string()] = dmoe::labels::read_truth(t);
     fs::remove(t);
   }
   ASSERT_EQ(truth.size(), 20u);
@@ -68,23 +74,22 @@ TEST(SynthAgreement, CameraLabelsAgreeWithTheTruthSidecar) {
   Count all_plain, all_critical;
   dmoe::dataset::AnnoReader reader;
   for (const auto& [name, t] : truth) {
-    const std::string scenario = t["scenario"];
-    const auto cam = dmoe::rules::read_label_file(labels / ("camera_labels/" + name + ".json"));
+    const std::string& scenario = t.scenario;
+    const auto cam = read_labels(labels / ("camera_labels/" + name + ".json"));
     const dmoe::dataset::Clip clip = dmoe::dataset::open_clip(world / name);
     ASSERT_EQ(cam.size(), clip.frame_count()) << name;
     std::set<std::string> roles;
-    for (const auto& [role, ids] : t["roles"].items())
-      for (const auto& id : ids) roles.insert(id.get<std::string>());
-    for (const Json& e : t["labels"]) {
-      const std::size_t k = e["frame"].get<std::size_t>();
+    for (const auto& [role, ids] : t.roles) roles.insert(ids.begin(), ids.end());
+    for (const dmoe::labels::TruthFrame& e : t.labels) {
+      const auto k = static_cast<std::size_t>(e.frame);
       ASSERT_LT(k, cam.size());
-      const std::string want = e["critical_camera"], got = cam[k], m = e["maneuver"];
+      const std::string &want = e.critical_camera, &got = cam[k], &m = e.maneuver;
       if (names_view(want)) {
         critical[scenario].add(got == want);
         all_critical.add(got == want);
         by_maneuver[m].add(got == want);
       }
-      if (m == "lane_follow" && e["actors"].empty()) {
+      if (m == "lane_follow" && e.actors.empty()) {
         const dmoe::dataset::AnnoFrame f = reader.read(clip.anno_files[k]);
         bool near = false;
         for (const auto& b : f.boxes)
@@ -100,7 +105,7 @@ TEST(SynthAgreement, CameraLabelsAgreeWithTheTruthSidecar) {
 
   std::printf("\n%-44s %17s %17s\n", "scenario type", "critical view", "plain -> NULL");
   std::set<std::string> types;
-  for (const auto& [k, v] : truth) types.insert(v["scenario"].get<std::string>());
+  for (const auto& [k, v] : truth) types.insert(v.scenario);
   auto cell = [](const std::map<std::string, Count>& m, const std::string& k) {
     const auto it = m.find(k);
     if (it == m.end() || it->second.n == 0) return std::string("-");

@@ -165,12 +165,12 @@ TEST(AuditLabelSet, ReadsHeadsRecordsBadFilesAndFlatFolders) {
   EXPECT_EQ(a->invalid.at("CAM_SIDEWAYS"), 1u);
   const HeadFile* b = s.find("camera", "B_Town01_Route2_Weather1");
   ASSERT_NE(b, nullptr);
-  EXPECT_NE(b->error.find("key 1"), std::string::npos) << b->error;  // keys must start at "0"
+  EXPECT_NE(b->error.find("\"1\": frame index outside 0..0"), std::string::npos) << b->error;
   const HeadFile* m = s.find("b2d5", "A_Town01_Route1_Weather1");
   ASSERT_NE(m, nullptr);
   ASSERT_EQ(m->codes.size(), 2u);
   EXPECT_EQ(code_name(*find_head("b2d5"), m->codes[0]), "Merging+Traffic_Signs");
-  EXPECT_EQ(code_name(*find_head("b2d5"), m->codes[1]), "[]");
+  EXPECT_EQ(code_name(*find_head("b2d5"), m->codes[1]), "NONE");  // labels::multi_label_key
   EXPECT_EQ(s.labels_sha256.size(), 64u);
 
   // The upstream release: a flat folder of camera label files.

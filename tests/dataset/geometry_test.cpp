@@ -46,20 +46,20 @@ TEST(Geometry, CameraWorld2CamAgreesWithLocationRotationAndCam2Ego) {
   const Mat4 w2e = f.ego().world2local;
   int cameras = 0;
   for (const auto& mount : bench2drive_cameras()) {
-    const Sensor* cam = f.find_sensor(mount.name);
-    ASSERT_NE(cam, nullptr) << mount.name;
+    const Sensor* cam = f.find_sensor(camera_sensor(mount.id));
+    ASSERT_NE(cam, nullptr) << camera_sensor(mount.id);
     ++cameras;
     const Mat4 from_pose = rigid_inverse(carla_transform(cam->location, cam->rotation));
-    EXPECT_LT((from_pose - cam->world2sensor).cwiseAbs().maxCoeff(), 1e-4) << mount.name;
+    EXPECT_LT((from_pose - cam->world2sensor).cwiseAbs().maxCoeff(), 1e-4) << camera_sensor(mount.id);
     const Mat4 chained = rigid_inverse(cam->sensor2ego) * w2e;
-    EXPECT_LT((chained - cam->world2sensor).cwiseAbs().maxCoeff(), 2e-4) << mount.name;
+    EXPECT_LT((chained - cam->world2sensor).cwiseAbs().maxCoeff(), 2e-4) << camera_sensor(mount.id);
     // The rig table (§3) reproduces cam2ego and K exactly.
-    EXPECT_LT((camera_to_ego(mount) - cam->sensor2ego).cwiseAbs().maxCoeff(), 1e-6) << mount.name;
+    EXPECT_LT((camera_to_ego(mount) - cam->sensor2ego).cwiseAbs().maxCoeff(), 1e-6) << camera_sensor(mount.id);
     EXPECT_LT((intrinsic_from_fov(cam->image_width, cam->image_height, mount.fov_deg) - cam->intrinsic)
                   .cwiseAbs()
                   .maxCoeff(),
               1e-6)
-        << mount.name;
+        << camera_sensor(mount.id);
   }
   EXPECT_EQ(cameras, 6);
 }
@@ -69,10 +69,10 @@ TEST(Geometry, MakeCameraSensorReproducesRealCalibration) {
   const Mat4 ego_to_world = rigid_inverse(f.ego().world2local);
   for (const auto& mount : bench2drive_cameras()) {
     const Sensor made = make_camera_sensor(mount, ego_to_world);
-    const Sensor* real = f.find_sensor(mount.name);
+    const Sensor* real = f.find_sensor(camera_sensor(mount.id));
     ASSERT_NE(real, nullptr);
-    EXPECT_LT((made.world2sensor - real->world2sensor).cwiseAbs().maxCoeff(), 2e-4) << mount.name;
-    EXPECT_LT((made.location - real->location).cwiseAbs().maxCoeff(), 1e-3) << mount.name;
+    EXPECT_LT((made.world2sensor - real->world2sensor).cwiseAbs().maxCoeff(), 2e-4) << camera_sensor(mount.id);
+    EXPECT_LT((made.location - real->location).cwiseAbs().maxCoeff(), 1e-3) << camera_sensor(mount.id);
     EXPECT_EQ(made.image_width, 1600);
     EXPECT_EQ(made.image_height, 900);
   }

@@ -19,7 +19,7 @@
 namespace dmoe::synth {
 namespace {
 
-using dataset::CameraId;
+using dataset::Camera;
 using dataset::Sensor;
 
 GroundPolygon rect(SurfaceKind kind, double x0, double x1, double y0, double y1, double h = 0.0) {
@@ -66,13 +66,13 @@ StaticScene test_world() {
 }
 
 // The ego at the world origin, heading +x: ego frame == world frame.
-std::array<Sensor, dataset::kNumCameras> rig(int w = 400, int h = 225) {
-  std::array<Sensor, dataset::kNumCameras> cams;
+std::array<Sensor, dataset::kCameraCount> rig(int w = 400, int h = 225) {
+  std::array<Sensor, dataset::kCameraCount> cams;
   for (const auto& m : dataset::bench2drive_cameras())
     cams[static_cast<std::size_t>(m.id)] = dataset::make_camera_sensor(m, dataset::Mat4::Identity(), w, h);
   return cams;
 }
-const Sensor& cam(const std::array<Sensor, dataset::kNumCameras>& c, CameraId id) {
+const Sensor& cam(const std::array<Sensor, dataset::kCameraCount>& c, Camera id) {
   return c[static_cast<std::size_t>(id)];
 }
 
@@ -109,9 +109,9 @@ TEST(SceneRenderer, CarBackLeftOnlyInBackLeftCamera) {
   const auto cams = rig();
   DynamicScene empty, with_car;
   with_car.actors.push_back(car(-6, -4));
-  const auto bl = cam(cams, CameraId::kBackLeft);
+  const auto bl = cam(cams, Camera::kBackLeft);
   EXPECT_GT(changed_pixels(r.render(empty, bl), r.render(with_car, bl)), 400 * 225 / 20);
-  for (CameraId id : {CameraId::kFront, CameraId::kFrontRight}) {
+  for (Camera id : {Camera::kFront, Camera::kFrontRight}) {
     const auto& c = cam(cams, id);
     EXPECT_EQ(changed_pixels(r.render(empty, c), r.render(with_car, c)), 0) << c.name;
   }
@@ -121,7 +121,7 @@ TEST(SceneRenderer, CarBackLeftOnlyInBackLeftCamera) {
 void expect_car_at_projection(int w, int h) {
   const SceneRenderer r(test_world(), RenderOptions{w, h});
   const auto cams = rig(w, h);
-  const auto& front = cam(cams, CameraId::kFront);
+  const auto& front = cam(cams, Camera::kFront);
   DynamicScene empty, scene;
   scene.actors.push_back(car(15, 0));
   const cv::Mat a = r.render(empty, front), b = r.render(scene, front);
@@ -158,15 +158,15 @@ TEST(SceneRenderer, BoxStraddlingTheCameraPlaneDoesNotWrapAround) {
   truck.extent = {5.0, 1.2, 1.6};
   truck.center.z() = 1.6;
   scene.actors.push_back(truck);
-  for (CameraId id : {CameraId::kFront, CameraId::kBack}) {
+  for (Camera id : {Camera::kFront, Camera::kBack}) {
     const auto& c = cam(cams, id);
     const cv::Mat a = r.render(empty, c), b = r.render(scene, c);
     cv::Mat diff;
     cv::absdiff(a, b, diff);
     const int w = a.cols;
     // The truck is on the right of the front camera and on the left of the back one.
-    const cv::Rect near_side = id == CameraId::kFront ? cv::Rect(w / 2, 0, w / 2, a.rows) : cv::Rect(0, 0, w / 2, a.rows);
-    const cv::Rect far_side = id == CameraId::kFront ? cv::Rect(0, 0, w / 2, a.rows) : cv::Rect(w / 2, 0, w / 2, a.rows);
+    const cv::Rect near_side = id == Camera::kFront ? cv::Rect(w / 2, 0, w / 2, a.rows) : cv::Rect(0, 0, w / 2, a.rows);
+    const cv::Rect far_side = id == Camera::kFront ? cv::Rect(0, 0, w / 2, a.rows) : cv::Rect(w / 2, 0, w / 2, a.rows);
     cv::Mat g;
     cv::cvtColor(diff, g, cv::COLOR_BGR2GRAY);
     EXPECT_GT(cv::countNonZero(g(near_side)), 500) << c.name;
@@ -191,7 +191,7 @@ TEST(SceneRenderer, CameraInsideABoxAndPointsBehindAreSafe) {
 TEST(SceneRenderer, GroundAndMarkingsAreDrawnWhereTheyProject) {
   const SceneRenderer r(test_world(), RenderOptions{});
   const auto cams = rig();
-  const auto& front = cam(cams, CameraId::kFront);
+  const auto& front = cam(cams, Camera::kFront);
   const cv::Mat img = r.render(DynamicScene{}, front);
   auto near = [&](const dataset::Vec3& p, auto pred) {
     const auto ip = dataset::project_world_point(front, p);
@@ -288,7 +288,7 @@ TEST(SceneRenderer, DeterministicAndThreadSafe) {
   const SceneRenderer r2(test_world(), RenderOptions{});
   const auto cams = rig();
   const DynamicScene f = busy_frame();
-  std::array<cv::Mat, dataset::kNumCameras> seq, par;
+  std::array<cv::Mat, dataset::kCameraCount> seq, par;
   for (std::size_t i = 0; i < cams.size(); ++i) seq[i] = r.render(f, cams[i]);
   std::vector<std::thread> threads;
   for (std::size_t i = 0; i < cams.size(); ++i) threads.emplace_back([&, i] { par[i] = r.render(f, cams[i]); });
@@ -303,7 +303,7 @@ TEST(SceneRenderer, DeterministicAndThreadSafe) {
 TEST(SceneRenderer, TrafficLightShowsItsState) {
   const SceneRenderer r(test_world(), RenderOptions{});
   const auto cams = rig();
-  const auto& front = cam(cams, CameraId::kFront);
+  const auto& front = cam(cams, Camera::kFront);
   TrafficLightHead tl;
   tl.position = {20, -3, 4.5};
   tl.yaw_deg = 180.0;  // lamps face -x, towards the ego
@@ -335,7 +335,7 @@ TEST(SceneRenderer, TrafficLightShowsItsState) {
 TEST(SceneRenderer, EmergencyVehiclesDifferFromAPlainCar) {
   const SceneRenderer r(test_world(), RenderOptions{});
   const auto cams = rig();
-  const auto& front = cam(cams, CameraId::kFront);
+  const auto& front = cam(cams, Camera::kFront);
   DynamicScene plain;
   plain.actors.push_back(car(12, 0));
   plain.actors[0].r = plain.actors[0].g = plain.actors[0].b = 235;  // a white car
@@ -360,7 +360,7 @@ TEST(SceneRenderer, JpegRoundTrip) {
   for (auto [w, h] : {std::pair{400, 225}, std::pair{1600, 900}}) {
     const SceneRenderer r(test_world(), RenderOptions{w, h});
     const auto cams = rig(w, h);
-    const cv::Mat img = r.render(busy_frame(), cam(cams, CameraId::kFront));
+    const cv::Mat img = r.render(busy_frame(), cam(cams, Camera::kFront));
     ASSERT_EQ(img.type(), CV_8UC3);
     const std::string jpg = r.encode_jpeg(img);
     ASSERT_GT(jpg.size(), 100u);
@@ -380,7 +380,7 @@ TEST(SceneRenderer, RejectsMismatchedCameraAndBadOptions) {
   const SceneRenderer r(test_world(), RenderOptions{});
   const auto big = rig(1600, 900);
   try {
-    (void)r.render(DynamicScene{}, cam(big, CameraId::kFront));
+    (void)r.render(DynamicScene{}, cam(big, Camera::kFront));
     FAIL() << "expected an error";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::kDataErr);
@@ -394,7 +394,7 @@ TEST(SceneRenderer, RejectsMismatchedCameraAndBadOptions) {
 TEST(SceneRenderer, WeatherChangesTheSkyAndNonFiniteInputIsIgnored) {
   const SceneRenderer r(test_world(), RenderOptions{});
   const auto cams = rig();
-  const auto& front = cam(cams, CameraId::kFront);
+  const auto& front = cam(cams, Camera::kFront);
   DynamicScene day = busy_frame(), night = day, fog = day;
   night.sky.sun_altitude_deg = -30;
   fog.sky.fog_density = 90;
@@ -430,7 +430,7 @@ TEST(SceneRenderer, OutOfRangeInputsAreSafe) {
   f.actors[0].center.x() = 1e8;
   f.actors[1].extent = {1e6, 1e6, 1e6};  // an absurd box around everything: drawn, not a crash
   for (const auto& c : cams) EXPECT_EQ(r.render(f, c).size(), cv::Size(400, 225));
-  Sensor far = cam(cams, CameraId::kFront);
+  Sensor far = cam(cams, Camera::kFront);
   far.world2sensor(0, 3) = 1e200;
   EXPECT_THROW((void)r.render(f, far), Error);
 }
@@ -439,8 +439,8 @@ TEST(SceneRenderer, OutOfRangeInputsAreSafe) {
 TEST(SceneRenderer, WritesContactSheet) {
   const SceneRenderer r(test_world(), RenderOptions{});
   const auto cams = rig();
-  const std::array<CameraId, 6> layout = {CameraId::kFrontLeft, CameraId::kFront, CameraId::kFrontRight,
-                                          CameraId::kBackLeft,  CameraId::kBack,  CameraId::kBackRight};
+  const std::array<Camera, 6> layout = {Camera::kFrontLeft, Camera::kFront, Camera::kFrontRight,
+                                          Camera::kBackLeft,  Camera::kBack,  Camera::kBackRight};
   std::vector<cv::Mat> sheets;
   for (int weather = 0; weather < 3; ++weather) {
     DynamicScene f = busy_frame();
@@ -477,10 +477,10 @@ TEST(SceneRenderer, WritesContactSheet) {
     em.actors.push_back(a);
   }
   cv::Mat em_sheet;
-  cv::vconcat(r.render(em, cam(cams, CameraId::kFront)), r.render(em, cam(cams, CameraId::kBack)), em_sheet);
+  cv::vconcat(r.render(em, cam(cams, Camera::kFront)), r.render(em, cam(cams, Camera::kBack)), em_sheet);
   EXPECT_TRUE(cv::imwrite("render_emergency.png", em_sheet));
   const SceneRenderer big(test_world(), RenderOptions{1600, 900});
-  EXPECT_TRUE(cv::imwrite("render_front_1600x900.png", big.render(busy_frame(), cam(rig(1600, 900), CameraId::kFront))));
+  EXPECT_TRUE(cv::imwrite("render_front_1600x900.png", big.render(busy_frame(), cam(rig(1600, 900), Camera::kFront))));
 }
 
 }  // namespace

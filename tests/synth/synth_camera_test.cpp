@@ -65,7 +65,7 @@ TEST(SynthCamera, AVehicleBackLeftShowsInTheBackLeftViewOnly) {
   const DynamicScene with_car = snapshot_scene(w, weather);
   ASSERT_EQ(with_car.actors.size(), 1u);
   // The box centre projects into CAM_BACK_LEFT (the reader's own projection).
-  const auto* bl = &sensors[static_cast<std::size_t>(dataset::CameraId::kBackLeft)];
+  const auto* bl = &sensors[static_cast<std::size_t>(dataset::Camera::kBackLeft)];
   const auto ip = dataset::project_world_point(*bl, with_car.actors[0].center);
   ASSERT_TRUE(ip.has_value());
   EXPECT_TRUE(ip->inside);

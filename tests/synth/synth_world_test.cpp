@@ -98,8 +98,8 @@ TEST_F(SynthWorld, EveryScenarioTypeHasAClipWithTheBench2DriveLayout) {
       std::snprintf(fn, sizeof fn, "%05d", i);
       ASSERT_TRUE(fs::is_regular_file(c / "anno" / (std::string(fn) + ".json.gz"))) << name << " " << fn;
       for (const auto& m : dataset::bench2drive_cameras())
-        ASSERT_TRUE(fs::is_regular_file(c / "camera" / std::string(m.folder) / (std::string(fn) + ".jpg")))
-            << name << " " << m.folder << " " << fn;
+        ASSERT_TRUE(fs::is_regular_file(c / "camera" / dataset::camera_folder(m.id) / (std::string(fn) + ".jpg")))
+            << name << " " << dataset::camera_folder(m.id) << " " << fn;
     }
     EXPECT_FALSE(fs::exists(c / "anno" / "00150.json.gz"));
     EXPECT_TRUE(fs::is_regular_file(c / "synth_truth.json"));
@@ -125,7 +125,7 @@ TEST_F(SynthWorld, TheDatasetReaderReadsEveryFrame) {
       EXPECT_EQ(f.boxes[0].cls, BoxClass::kEgoVehicle);
       EXPECT_EQ(f.sensors.size(), 13u);
       for (const auto& m : dataset::bench2drive_cameras()) {
-        const auto* s = f.find_sensor(m.name);
+        const auto* s = f.find_sensor(dataset::camera_sensor(m.id));
         ASSERT_NE(s, nullptr);
         EXPECT_EQ(s->image_width, 96);
         EXPECT_EQ(s->image_height, 54);

@@ -1,14 +1,10 @@
-// A labels folder as `dmoe annotate` writes it (annotate/README.md "Outputs"),
-// read for an audit:
-//   LABELS/camera_labels/<clip>.json           head "camera"
-//   LABELS/scenario_labels/<clip>.json         head "drivemoe7"
-//   LABELS/skill_labels/<scheme>/<clip>.json   heads "b2d5" (multi-label), "drivemoe6", "scenario13",
-//   "scenario44" LABELS/provenance/<clip>.jsonl             per-frame rule, reasons, smoothing
-//   LABELS/manifest.json                       config hash, skipped clips with reasons
-// or a flat folder of camera label files (the upstream release,
-// ../shared/fixtures/drivemoe-camera-labels/). Single-label files go through
-// rules::read_label_file; a file that cannot be read is recorded with its
-// error (an integrity finding), not thrown.
+// A LABELS folder (dmoe/labels/layout.h), read for an audit with
+// labels::LabelsFolder: the heads the audit knows ("camera"; "drivemoe7";
+// "b2d5" (multi-label), "drivemoe6", "scenario13", "scenario44"), the
+// provenance files and manifest.json; or a flat folder of camera label files
+// (the upstream release, ../shared/fixtures/drivemoe-camera-labels/). A file
+// that cannot be read is recorded with its error (an integrity finding), not
+// thrown.
 #pragma once
 
 #include <array>
@@ -21,14 +17,13 @@
 #include <string_view>
 #include <vector>
 
-#include "dmoe/core/cli.h"
+#include "dmoe/labels/manifest.h"
 
 namespace dmoe::audit {
 
-// One label head: a folder of per-clip label files.
+// One label head: a folder of per-clip label files (labels::LabelHead).
 struct HeadSpec {
   std::string name;                  // "camera", "drivemoe7", "b2d5", ...
-  std::string folder;                // under LABELS: "camera_labels", "scenario_labels", "skill_labels/b2d5"
   bool multi_label = false;          // b2d5: each frame maps to a list of classes
   bool per_frame = false;            // camera, drivemoe7 (the route-level schemes repeat one class)
   std::vector<std::string> classes;  // vocabulary in id order (rules' names)
@@ -40,7 +35,7 @@ const HeadSpec* find_head(std::string_view name);
 // A frame's value: the class id (single-label) or the bit mask of class ids
 // (multi-label); kInvalidCode for a value outside the head's classes.
 inline constexpr std::uint16_t kInvalidCode = 0xFFFF;
-// "CAM_BACK_LEFT"; multi-label: the names joined by '+', "[]" for none.
+// "CAM_BACK_LEFT"; multi-label: labels::multi_label_key of the classes.
 std::string code_name(const HeadSpec& head, std::uint16_t code);
 
 struct HeadFile {
@@ -54,7 +49,7 @@ struct ProvFrame {
   std::uint8_t winner = 0;     // rules::RuleId of the label (0 = none: the NULL default)
   std::uint8_t fired = 0;      // bit k: rules::kAllRules[k] fired on this frame
   std::uint8_t smoothing = 0;  // 0 none, 1 hold, 2 fill_gap, 3 min_run, 4 other
-  std::uint8_t label = 0xFF;   // camera label id (rules::CameraLabel) after smoothing, 0xFF unknown
+  std::uint8_t label = 0xFF;   // labels::CameraLabel after smoothing, 0xFF unknown
   std::uint8_t raw = 0xFF;     // before smoothing
 };
 inline constexpr std::array<const char*, 5> kSmoothingNames = {"", "hold", "fill_gap", "min_run", "other"};
@@ -70,7 +65,7 @@ struct ClipProvenance {
 struct LabelSet {
   std::filesystem::path root;
   bool flat = false;                  // a flat folder of camera label files
-  std::optional<cli::Json> manifest;  // manifest.json when present
+  std::optional<labels::Manifest> manifest;  // manifest.json when present
   std::string manifest_sha256;
   std::vector<std::string> heads;                                // heads with a folder, head_specs() order
   std::map<std::string, std::map<std::string, HeadFile>> files;  // head -> clip -> file
@@ -89,8 +84,8 @@ struct LabelSetOptions {
 };
 
 // Error(kNoInput) when `root` is no directory or holds no label folder and
-// no *.json; Error(kDataErr, manifest.json, ...) for a manifest that is not JSON.
+// no *.json; Error(kDataErr, manifest.json, field) for a manifest of another
+// shape (labels::parse_manifest).
 LabelSet load_label_set(const std::filesystem::path& root, const LabelSetOptions& options = {});
-
 
 }  // namespace dmoe::audit

@@ -3,29 +3,22 @@
 #pragma once
 
 #include <array>
-#include <optional>
-#include <string_view>
 
 #include "dmoe/dataset/anno_frame.h"
+#include "dmoe/dataset/camera.h"
 
 namespace dmoe::dataset {
 
-enum class CameraId : int { kFront = 0, kFrontLeft, kFrontRight, kBack, kBackLeft, kBackRight };
-inline constexpr int kNumCameras = 6;
-
 struct CameraMount {
-  CameraId id;
-  std::string_view name;    // sensor key in anno: "CAM_FRONT", ...
-  std::string_view folder;  // image folder under camera/: "rgb_front", ...
-  double x, y, z;           // mount in the ego frame (CARLA axes), metres
+  Camera id;       // its sensor name and image folder: camera_sensor(id), camera_folder(id)
+  double x, y, z;  // mount in the ego frame (CARLA axes), metres
   double yaw_deg;           // positive = right
   double fov_deg;
 };
 
-// The six cameras in CameraId order (§3 table).
-const std::array<CameraMount, kNumCameras>& bench2drive_cameras();
-const CameraMount& camera_mount(CameraId id);
-std::optional<CameraId> camera_from_name(std::string_view sensor_name);  // "CAM_BACK_LEFT" -> kBackLeft
+// The six cameras in Camera order (§3 table).
+const std::array<CameraMount, kCameraCount>& bench2drive_cameras();
+const CameraMount& camera_mount(Camera id);
 
 inline constexpr int kDefaultImageWidth = 1600, kDefaultImageHeight = 900;
 

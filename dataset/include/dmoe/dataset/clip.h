@@ -22,18 +22,10 @@
 #include <vector>
 
 #include "dmoe/core/cli.h"
+#include "dmoe/dataset/camera.h"
 #include "dmoe/dataset/clip_name.h"
 
 namespace dmoe::dataset {
-
-// The six RGB cameras, in the sensor order of §3 (CAM_FRONT … CAM_BACK_RIGHT).
-enum class Camera : std::uint8_t { kFront, kFrontLeft, kFrontRight, kBack, kBackLeft, kBackRight };
-inline constexpr std::size_t kCameraCount = 6;
-inline constexpr std::array<Camera, kCameraCount> kAllCameras = {Camera::kFront,      Camera::kFrontLeft,
-                                                                 Camera::kFrontRight, Camera::kBack,
-                                                                 Camera::kBackLeft,   Camera::kBackRight};
-const char* camera_folder(Camera c);  // "rgb_front", …
-const char* camera_sensor(Camera c);  // "CAM_FRONT", … (anno `sensors` keys)
 
 // f'{frame:05}' as Python writes it: 00093, 123456, and -0001 for -1.
 std::string frame_stem(long long frame);

@@ -1,4 +1,5 @@
-// Scenario name -> skill under the named schemes (Action-router labels).
+// Scenario name -> skill under the named schemes (Action-router labels); the
+// schemes' names and class tables: dmoe/labels/skill_classes.h.
 //
 //   b2d5        Bench2Drive's five abilities, multi-label (bench2drive-format.md §5.2,
 //               the Ability dict; 14 types carry two abilities).
@@ -26,30 +27,22 @@
 #include <vector>
 
 #include "dmoe/dataset/scenario_types.h"
+#include "dmoe/labels/skill_classes.h"
 #include "dmoe/rules/rule_types.h"
 #include "dmoe/rules/rules_config.h"
 
 namespace dmoe::rules {
 
-enum class SkillScheme : std::uint8_t { kB2d5, kDriveMoE6, kDriveMoE7, kScenario13, kScenario44 };
-inline constexpr std::array<SkillScheme, 5> kAllSchemes = {SkillScheme::kB2d5, SkillScheme::kDriveMoE6,
-                                                           SkillScheme::kDriveMoE7, SkillScheme::kScenario13,
-                                                           SkillScheme::kScenario44};
-const char* scheme_name(SkillScheme s);  // "b2d5", "drivemoe6", "drivemoe7", "scenario13", "scenario44"
-std::optional<SkillScheme> scheme_from_name(std::string_view s);
-bool scheme_multi_label(SkillScheme s);  // b2d5 only
-bool scheme_per_frame(SkillScheme s);    // drivemoe7 only
-
-struct SchemeClass {
-  int id;
-  std::string_view name;  // the label string written to files
-};
-// The classes of a scheme in id order: b2d5 the ability names (Overtaking,
-// Merging, Emergency_Brake, Give_Way, Traffic_Signs), drivemoe6 the first six
-// Skill names, drivemoe7 all seven, scenario13 thirteen, scenario44 the XML types.
-std::span<const SchemeClass> scheme_classes(SkillScheme s);
-// nullopt when `label` is not a class of the scheme.
-std::optional<int> scheme_class_id(SkillScheme s, std::string_view label);
+// The schemes and their class tables are dmoe_labels' (dmoe/labels/skill_classes.h).
+using labels::kAllSchemes;
+using labels::scheme_class_id;
+using labels::scheme_classes;
+using labels::scheme_from_name;
+using labels::scheme_multi_label;
+using labels::scheme_name;
+using labels::scheme_per_frame;
+using labels::SchemeClass;
+using labels::SkillScheme;
 
 // Everything a scenario maps to. Only for known names.
 struct ScenarioSkills {
