@@ -83,7 +83,7 @@ void register_cli(CLI::App& root) {
       o.schemes.clear();
       for (const std::string& s : *schemes) {
         if (s == "none") continue;
-        const auto k = rules::scheme_from_name(s);
+        const auto k = labels::scheme_from_name(s);
         if (!k)
           throw Error(
               ExitCode::kUsage, "", "--schemes",

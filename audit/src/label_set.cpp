@@ -10,6 +10,7 @@
 #include "dmoe/labels/camera_label.h"
 #include "dmoe/labels/label_file.h"
 #include "dmoe/labels/labels_folder.h"
+#include "dmoe/labels/layout.h"
 #include "dmoe/labels/provenance.h"
 #include "dmoe/labels/skill_classes.h"
 #include "dmoe/rules/rule_types.h"

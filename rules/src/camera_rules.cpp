@@ -89,7 +89,7 @@ FacingResult facing_among(const Cameras& cams, const Vec3& p, const FacingOption
       best_rank = rank;
     }
   }
-  best.label = label_of_camera(best.camera);
+  if (const auto cam = dataset::camera_from_sensor(best.camera)) best.label = labels::camera_label_of(*cam);
   return best;
 }
 

@@ -129,7 +129,7 @@ std::vector<std::string> scheme_labels(SkillScheme s, const ScenarioSkills& k) {
     case SkillScheme::kDriveMoE7:
       return {skill_name(k.drivemoe7)};
     case SkillScheme::kScenario13:
-      return {std::string(scheme_classes(s)[static_cast<std::size_t>(k.scenario13)].name)};
+      return {std::string(labels::scheme_classes(s)[static_cast<std::size_t>(k.scenario13)].name)};
     case SkillScheme::kScenario44:
       return {std::string(k.canonical)};
   }

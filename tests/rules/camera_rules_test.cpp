@@ -454,7 +454,7 @@ TEST(MergeCutIn, EgoOnTheRampSeesTheMainLineOnItsLeft) {
   const auto r = one(FrameBuilder(110, 4, yaw, 12), map.get(), "MergerIntoSlowTraffic");
   EXPECT_EQ(r.rule, RuleId::kMergeCutIn);
   EXPECT_TRUE(r.label == CameraLabel::kFrontLeft || r.label == CameraLabel::kBackLeft)
-      << dmoe::rules::camera_label_name(r.label);
+      << dmoe::labels::camera_label_name(r.label);
   EXPECT_EQ(r.evidence.side, -1);
 }
 

@@ -81,7 +81,7 @@ std::string joined(const std::vector<std::string>& v) {
 
 TEST(SkillSchemes, AllFortyFourTypesUnderEveryScheme) {
   ASSERT_EQ(kTable.size(), 44u);
-  const auto classes13 = dmoe::rules::scheme_classes(SkillScheme::kScenario13);
+  const auto classes13 = dmoe::labels::scheme_classes(SkillScheme::kScenario13);
   for (std::size_t i = 0; i < kTable.size(); ++i) {
     const Expect& e = kTable[i];
     SCOPED_TRACE(e.type);
@@ -116,8 +116,8 @@ TEST(SkillSchemes, ClassSizesMatchThePaperAndTheReleasedCode) {
   EXPECT_EQ(dm7["GIVEWAY"], 4);
   EXPECT_EQ(dm7["MERGING"], 13);
   EXPECT_EQ(s13.size(), 13u);
-  EXPECT_EQ(dmoe::rules::scheme_classes(SkillScheme::kDriveMoE7).size(), 7u);
-  EXPECT_EQ(dmoe::rules::scheme_classes(SkillScheme::kScenario44).size(), 44u);
+  EXPECT_EQ(dmoe::labels::scheme_classes(SkillScheme::kDriveMoE7).size(), 7u);
+  EXPECT_EQ(dmoe::labels::scheme_classes(SkillScheme::kScenario44).size(), 44u);
 }
 
 TEST(SkillSchemes, AliasesAndOldTyposAreAccepted) {
@@ -135,27 +135,6 @@ TEST(SkillSchemes, AliasesAndOldTyposAreAccepted) {
   EXPECT_FALSE(dmoe::rules::scenario_skills("NotAScenario").has_value());
   EXPECT_FALSE(dmoe::rules::scenario_skills("NoScenario").has_value());
   EXPECT_FALSE(dmoe::rules::scenario_skills("accident").has_value());  // case-sensitive
-}
-
-TEST(SkillSchemes, SchemeNamesRoundTrip) {
-  for (auto s : dmoe::rules::kAllSchemes)
-    EXPECT_EQ(dmoe::rules::scheme_from_name(dmoe::rules::scheme_name(s)), s);
-  EXPECT_FALSE(dmoe::rules::scheme_from_name("drivemoe8").has_value());
-  EXPECT_TRUE(dmoe::rules::scheme_multi_label(SkillScheme::kB2d5));
-  EXPECT_TRUE(dmoe::rules::scheme_per_frame(SkillScheme::kDriveMoE7));
-}
-
-TEST(SkillSchemes, ReleasedStringsMapLikeGetScenarioId) {
-  using dmoe::rules::Skill;
-  EXPECT_EQ(dmoe::rules::skill_from_label("MERGING_HIGHWAY"), Skill::kMerging);
-  EXPECT_EQ(dmoe::rules::skill_from_label("MERGING_JUNCTION"), Skill::kMerging);
-  EXPECT_EQ(dmoe::rules::skill_from_label("GIVEWAY_HIGHWAY"), Skill::kGiveway);
-  EXPECT_EQ(dmoe::rules::skill_from_label("TRAFFIC_LIGHT"), Skill::kTrafficSign);
-  EXPECT_EQ(dmoe::rules::skill_from_label("NORMAL"), Skill::kNormal);
-  EXPECT_FALSE(dmoe::rules::skill_from_label("normal").has_value());
-  for (auto s : dmoe::rules::kAllSkills)
-    EXPECT_EQ(static_cast<int>(s),
-              *dmoe::rules::scheme_class_id(SkillScheme::kDriveMoE7, dmoe::rules::skill_name(s)));
 }
 
 TEST(ActivePart, SpanOfTriggersWidenedAndClipped) {

@@ -15,15 +15,10 @@
 namespace dmoe::rules {
 
 // The label vocabulary is dmoe_labels' (dmoe/labels/camera_label.h,
-// skill_classes.h); the rules speak it under their own namespace.
-using labels::camera_label_from_name;
-using labels::camera_label_name;
-using labels::camera_training_id;
+// skill_classes.h); the rules' code uses these names of it unqualified.
 using labels::CameraLabel;
-using labels::kAllCameraLabels;
 using labels::kAllSkills;
 using labels::Skill;
-using labels::skill_from_label;
 using labels::skill_name;
 
 // The camera rules (paper appendix "Annotation for Router"; issue 4 rules 1-4).

@@ -34,14 +34,7 @@
 namespace dmoe::rules {
 
 // The schemes and their class tables are dmoe_labels' (dmoe/labels/skill_classes.h).
-using labels::kAllSchemes;
 using labels::scheme_class_id;
-using labels::scheme_classes;
-using labels::scheme_from_name;
-using labels::scheme_multi_label;
-using labels::scheme_name;
-using labels::scheme_per_frame;
-using labels::SchemeClass;
 using labels::SkillScheme;
 
 // Everything a scenario maps to. Only for known names.
