@@ -85,7 +85,8 @@ Json run_annotate(const AnnotateOptions& opt) {
       if (shard_of(k, opt.num_shards) != opt.shard_index) continue;
       const std::string name = all[k].filename().string();
       if (!names.insert(name).second) {
-        skipped.push_back({name, "duplicate clip folder name: " + relative_message(all[k].string(), opt.data_root)});
+        skipped.push_back(
+            {name, "duplicate clip folder name: " + relative_message(all[k].string(), opt.data_root)});
         continue;
       }
       mine.push_back(all[k]);
@@ -94,7 +95,8 @@ Json run_annotate(const AnnotateOptions& opt) {
 
   for (std::string_view d : {labels::kCameraLabelsDir, labels::kScenarioLabelsDir, labels::kProvenanceDir})
     fs::create_directories(opt.out / d, ec);
-  for (auto s : ctx.schemes) fs::create_directories(opt.out / labels::skill_label_dir(labels::scheme_name(s)), ec);
+  for (auto s : ctx.schemes)
+    fs::create_directories(opt.out / labels::skill_label_dir(labels::scheme_name(s)), ec);
   if (!fs::is_directory(opt.out / labels::kProvenanceDir, ec))
     throw Error(ExitCode::kCantCreate, opt.out.string(), "", "cannot create the output folders");
 
@@ -240,7 +242,8 @@ Json merge_manifests(const fs::path& dir) {
         throw_data_error(f.string(), "tool_version", "differs from the other shards");
       if (m.config.hash != merged->config.hash)
         throw_data_error(f.string(), "config.hash", "differs from the other shards (different rules config)");
-      if (m.schemes != merged->schemes) throw_data_error(f.string(), "schemes", "differs from the other shards");
+      if (m.schemes != merged->schemes)
+        throw_data_error(f.string(), "schemes", "differs from the other shards");
       if (m.shard->count != merged->shard->count)
         throw_data_error(f.string(), "shard.count", "differs from the other shards");
     }

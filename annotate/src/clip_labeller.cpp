@@ -137,7 +137,8 @@ bool ClipLabeller::try_reuse(const std::string& name, ClipOutcome& out) const {
   } catch (const Error&) {
     return false;
   }
-  if (h.config_hash != ctx_.config_hash || h.tool_version != version() || h.schemes != scheme_names(ctx_.schemes))
+  if (h.config_hash != ctx_.config_hash || h.tool_version != version() ||
+      h.schemes != scheme_names(ctx_.schemes))
     return false;
   // Every output must be there with the size recorded when it was written (a
   // file lost or cut short by a power failure before the final sync is relabelled).
@@ -145,7 +146,8 @@ bool ClipLabeller::try_reuse(const std::string& name, ClipOutcome& out) const {
   std::vector<std::string> want = {labels::camera_label_path(name), labels::scenario_label_path(name)};
   for (SkillScheme s : ctx_.schemes) want.push_back(labels::skill_label_path(labels::scheme_name(s), name));
   for (const std::string& rel : want) {
-    const auto it = std::find_if(h.sizes.begin(), h.sizes.end(), [&](const auto& e) { return e.first == rel; });
+    const auto it =
+        std::find_if(h.sizes.begin(), h.sizes.end(), [&](const auto& e) { return e.first == rel; });
     if (it == h.sizes.end()) return false;
     const auto n = fs::file_size(ctx_.out / rel, ec);
     if (ec || n != it->second) return false;
@@ -248,7 +250,8 @@ ClipOutcome ClipLabeller::run(const fs::path& clip_dir) {
       if (s == SkillScheme::kDriveMoE7) {
         text = scenario_text;
       } else if (s == SkillScheme::kB2d5) {
-        const std::vector<std::string> b2d5 = skills ? rules::scheme_labels(s, *skills) : cfg.skills.fallback.b2d5;
+        const std::vector<std::string> b2d5 =
+            skills ? rules::scheme_labels(s, *skills) : cfg.skills.fallback.b2d5;
         text = labels::format_multi_label_file(std::vector<std::vector<std::string>>(n, b2d5));
       } else {
         std::string label;

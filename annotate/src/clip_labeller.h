@@ -50,8 +50,8 @@ struct ClipOutcome {
   bool reused = false;
   std::string name;
   labels::ClipRecord record;  // the manifest record (ok)
-  std::string skip_reason;  // (not ok)
-  int exit_code = 0;        // the Error's code when not ok
+  std::string skip_reason;    // (not ok)
+  int exit_code = 0;          // the Error's code when not ok
   std::size_t frames = 0;
   StageTimes times;
 };

@@ -112,8 +112,8 @@ void read_truth(ClipInfo& c, const std::string& front_view_label) {
       tf.present = true;
       tf.maneuver = e.maneuver;
       tf.camera_name = e.critical_camera;
-      const auto l =
-          labels::camera_label_from_name(front_view(e.critical_camera) ? front_view_label : e.critical_camera);
+      const auto l = labels::camera_label_from_name(front_view(e.critical_camera) ? front_view_label
+                                                                                  : e.critical_camera);
       tf.camera = l ? static_cast<std::uint8_t>(*l) : std::uint8_t{0xFF};
     }
   } catch (const Error& e) {
@@ -146,7 +146,8 @@ Json labels_provenance(const LabelSet& s) {
     const labels::Manifest& m = *s.manifest;
     j["manifest_sha256"] = s.manifest_sha256;
     j["annotate_tool_version"] = m.tool_version;
-    j["rules_config"] = {{"name", m.config.name}, {"schema_version", m.config.schema_version}, {"hash", m.config.hash}};
+    j["rules_config"] = {
+        {"name", m.config.name}, {"schema_version", m.config.schema_version}, {"hash", m.config.hash}};
     j["schemes"] = m.schemes;
   }
   if (!s.provenance.empty()) {

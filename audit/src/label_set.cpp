@@ -140,11 +140,12 @@ const std::vector<HeadSpec>& head_specs() {
   static const std::vector<HeadSpec> specs = [] {
     std::vector<HeadSpec> v;
     HeadSpec cam{"camera", false, true, {}};
-    for (labels::CameraLabel l : labels::kAllCameraLabels) cam.classes.emplace_back(labels::camera_label_name(l));
+    for (labels::CameraLabel l : labels::kAllCameraLabels)
+      cam.classes.emplace_back(labels::camera_label_name(l));
     v.push_back(cam);
-    for (labels::SkillScheme s : {labels::SkillScheme::kDriveMoE7, labels::SkillScheme::kB2d5,
-                                  labels::SkillScheme::kDriveMoE6, labels::SkillScheme::kScenario13,
-                                  labels::SkillScheme::kScenario44})
+    for (labels::SkillScheme s :
+         {labels::SkillScheme::kDriveMoE7, labels::SkillScheme::kB2d5, labels::SkillScheme::kDriveMoE6,
+          labels::SkillScheme::kScenario13, labels::SkillScheme::kScenario44})
       v.push_back({labels::scheme_name(s), labels::scheme_multi_label(s), labels::scheme_per_frame(s),
                    scheme_class_names(s)});
     // scenario44's default fallback for an unknown scenario / NoScenario ("UNKNOWN", rules/README.md
@@ -207,8 +208,9 @@ LabelSet load_label_set(const fs::path& root, const LabelSetOptions& options) {
       tasks.push_back({&h, clip, folder.file(*lh, clip), prefix + clip + ".json"});
   }
   if (set.heads.empty())
-    throw_no_input(root.string(),
-                   "no label folder (camera_labels/, scenario_labels/, skill_labels/<scheme>/) and no *.json");
+    throw_no_input(
+        root.string(),
+        "no label folder (camera_labels/, scenario_labels/, skill_labels/<scheme>/) and no *.json");
   const std::size_t label_tasks = tasks.size();
   if (options.provenance)
     for (const std::string& clip : folder.provenance_clips())

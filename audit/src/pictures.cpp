@@ -21,7 +21,8 @@ constexpr double kLaneWidth =
 
 // A mark's view is drawn unless it names no camera, NULL or the front view (always an input).
 bool draws_view(const std::string& camera) {
-  return !camera.empty() && camera != labels::kNullLabel && camera != dataset::camera_sensor(dataset::Camera::kFront);
+  return !camera.empty() && camera != labels::kNullLabel &&
+         camera != dataset::camera_sensor(dataset::Camera::kFront);
 }
 
 struct EgoView {

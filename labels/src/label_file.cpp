@@ -94,9 +94,9 @@ LabelFile parse_label_file(std::string text, std::string_view source, const Labe
   const json::Value root = doc.root();
   const std::string src(source);
   if (!root.is_object())
-    throw_data_error(src, "<root>",
-                     std::string("expected an object of frame index -> label, got ") +
-                         json::type_name(root.type()));
+    throw_data_error(
+        src, "<root>",
+        std::string("expected an object of frame index -> label, got ") + json::type_name(root.type()));
   const std::size_t n = root.size();
   if (shape.frames && n != *shape.frames)
     throw_data_error(src, "frames",

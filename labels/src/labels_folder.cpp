@@ -43,7 +43,8 @@ LabelsFolder LabelsFolder::open(const fs::path& root) {
   if (!is_dir(root)) throw_no_input(root.string(), "labels folder not found");
   LabelsFolder f;
   f.root_ = root;
-  if (is_dir(root / kCameraLabelsDir)) f.heads_.push_back({"camera", std::string(kCameraLabelsDir), true, {}});
+  if (is_dir(root / kCameraLabelsDir))
+    f.heads_.push_back({"camera", std::string(kCameraLabelsDir), true, {}});
   const bool have_scenario = is_dir(root / kScenarioLabelsDir);
   if (have_scenario)
     f.heads_.push_back({scheme_name(SkillScheme::kDriveMoE7), std::string(kScenarioLabelsDir), false,
@@ -104,7 +105,8 @@ std::optional<std::vector<std::string>> LabelsFolder::classes(const LabelHead& h
   const std::string src = cf.string();
   const json::Document doc = json::Document::parse(read_file(cf, std::uint64_t{1} << 20), src);
   const json::Value r = doc.root();
-  if (!r.is_array() || r.size() == 0) throw_data_error(src, "<root>", "expected a non-empty array of class names");
+  if (!r.is_array() || r.size() == 0)
+    throw_data_error(src, "<root>", "expected a non-empty array of class names");
   std::vector<std::string> out;
   std::set<std::string, std::less<>> seen;
   for (std::size_t i = 0; i < r.size(); ++i) {

@@ -21,7 +21,9 @@ constexpr std::string_view kShardManifestPrefix = "manifest.shard-";
 
 }  // namespace
 
-std::string camera_label_path(std::string_view clip) { return join(kCameraLabelsDir, clip, kLabelFileSuffix); }
+std::string camera_label_path(std::string_view clip) {
+  return join(kCameraLabelsDir, clip, kLabelFileSuffix);
+}
 std::string scenario_label_path(std::string_view clip) {
   return join(kScenarioLabelsDir, clip, kLabelFileSuffix);
 }
@@ -36,7 +38,8 @@ std::string shard_manifest_name(int index, int count) {
 }
 
 bool is_shard_manifest_name(std::string_view n) {
-  return n.size() > kShardManifestPrefix.size() + 5 && n.substr(0, kShardManifestPrefix.size()) == kShardManifestPrefix &&
+  return n.size() > kShardManifestPrefix.size() + 5 &&
+         n.substr(0, kShardManifestPrefix.size()) == kShardManifestPrefix &&
          n.substr(n.size() - 5) == ".json";
 }
 

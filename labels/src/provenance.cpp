@@ -6,10 +6,9 @@
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/json.h"
-#include "json_fields.h"
+#include "record_fields.h"
 
 namespace dmoe::labels {
-using detail::Fields;
 using detail::Json;
 
 namespace {
@@ -25,7 +24,8 @@ void append_string(std::string& out, std::string_view s, std::string_view prefix
       out.push_back('\\');
       out.push_back(c);
     } else if (static_cast<unsigned char>(c) < 0x20) {
-      fmt::format_to(std::back_inserter(out), "\\u{:04x}", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      fmt::format_to(std::back_inserter(out), "\\u{:04x}",
+                     static_cast<unsigned>(static_cast<unsigned char>(c)));
     } else {
       out.push_back(c);
     }
@@ -48,31 +48,16 @@ std::string format_provenance_header(const ProvenanceHeader& h) {
   Json j = Json::object();
   j["format"] = kProvenanceFormat;
   j["version"] = kProvenanceVersion;
-  j["clip"] = h.clip;
-  j["tool_version"] = h.tool_version;
-  j["config_hash"] = h.config_hash;
-  j["schemes"] = h.schemes;
-  j["record"] = to_json(h.record);
-  Json sizes = Json::object();
-  for (const auto& [k, v] : h.sizes) sizes[k] = v;
-  j["sizes"] = sizes;
-  j["body_bytes"] = h.body_bytes;
+  detail::JsonWriter(j).fields(h);
   return j.dump();
 }
 
 ProvenanceHeader parse_provenance_header(std::string_view line, const std::string& source) {
   const Json j = detail::parse_object(line, source);
-  const Fields f(j, source);
-  if (!f.has("format") || !f.at("format").is_string() || f.str("format") != kProvenanceFormat)
-    f.fail("format", "expected \"" + std::string(kProvenanceFormat) + "\"");
+  detail::check_format(j, kProvenanceFormat, source);
+  detail::JsonReader r(j, source);
   ProvenanceHeader h;
-  h.clip = f.str("clip");
-  h.tool_version = f.str("tool_version");
-  h.config_hash = f.str("config_hash");
-  h.schemes = f.strings("schemes");
-  h.record = clip_record_from_json(f.at("record"), source, "record");
-  h.sizes = f.counts("sizes");
-  h.body_bytes = f.u64("body_bytes");
+  visit_fields(h, r);
   return h;
 }
 
@@ -122,7 +107,8 @@ void append_provenance_frame(std::string& out, const ProvenanceFrame& f) {
     if (e.distance) sep(), fmt::format_to(it, "\"distance\":{:.2f}", *e.distance);
     if (e.ego_xy) sep(), fmt::format_to(it, "\"ego_xy\":[{:.2f},{:.2f}]", (*e.ego_xy)[0], (*e.ego_xy)[1]);
     if (e.bearing) sep(), fmt::format_to(it, "\"bearing\":{:.1f}", *e.bearing);
-    if (e.target_lane) sep(), fmt::format_to(it, "\"target_lane\":[{},{}]", e.target_lane->road, e.target_lane->lane);
+    if (e.target_lane)
+      sep(), fmt::format_to(it, "\"target_lane\":[{},{}]", e.target_lane->road, e.target_lane->lane);
     if (e.merge_point)
       sep(), fmt::format_to(it, "\"merge_point\":[{:.2f},{:.2f}]", (*e.merge_point)[0], (*e.merge_point)[1]);
     if (e.side) sep(), append_member(out, "side", e.side < 0 ? "left" : "right");
@@ -178,7 +164,8 @@ class LineFields {
                                     : v.at(0).is_number() && v.at(1).is_number()))
       fail(key, integers ? "expected two integers" : "expected two numbers");
     if constexpr (std::is_same_v<Pair, dataset::LaneKey>)
-      out = dataset::LaneKey{static_cast<std::int32_t>(v.at(0).as_int64()), static_cast<std::int32_t>(v.at(1).as_int64())};
+      out = dataset::LaneKey{static_cast<std::int32_t>(v.at(0).as_int64()),
+                             static_cast<std::int32_t>(v.at(1).as_int64())};
     else
       out = Pair{v.at(0).as_double(), v.at(1).as_double()};
   }

@@ -9,8 +9,8 @@ namespace {
 
 // drivemoe-implementation.md §3.2, 13-expert variant: the classes after the six skills.
 constexpr std::array<std::string_view, 7> kScenario13Own = {
-    "SIGNALIZED_JUNCTION_LEFT_TURN",    "SIGNALIZED_JUNCTION_RIGHT_TURN",   "VEHICLE_TURNING_ROUTE",
-    "VEHICLE_TURNING_ROUTE_PEDESTRIAN", "OPPOSITE_VEHICLE_TAKING_PRIORITY", "NON_SIGNALIZED_JUNCTION_TURN",
+    "SIGNALIZED_JUNCTION_LEFT_TURN",     "SIGNALIZED_JUNCTION_RIGHT_TURN",   "VEHICLE_TURNING_ROUTE",
+    "VEHICLE_TURNING_ROUTE_PEDESTRIAN",  "OPPOSITE_VEHICLE_TAKING_PRIORITY", "NON_SIGNALIZED_JUNCTION_TURN",
     "OPPOSITE_VEHICLE_RUNNING_RED_LIGHT"};
 
 struct Tables {
@@ -25,7 +25,8 @@ Tables build_tables() {
   for (SkillScheme s : {SkillScheme::kDriveMoE6, SkillScheme::kDriveMoE7, SkillScheme::kScenario13}) {
     auto& v = t.classes[static_cast<std::size_t>(s)];
     for (Skill k : kAllSkills)
-      if (k != Skill::kNormal || s == SkillScheme::kDriveMoE7) v.push_back({static_cast<int>(k), skill_name(k)});
+      if (k != Skill::kNormal || s == SkillScheme::kDriveMoE7)
+        v.push_back({static_cast<int>(k), skill_name(k)});
   }
   auto& s13 = t.classes[static_cast<std::size_t>(SkillScheme::kScenario13)];
   for (std::string_view n : kScenario13Own) s13.push_back({static_cast<int>(s13.size()), n});

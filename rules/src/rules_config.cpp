@@ -413,7 +413,8 @@ void validate(RulesConfig& c) {
       if (!dataset::camera_from_sensor(n)) fail(src, key, "not one of the six cameras: '" + n + "'");
       if (!seen.insert(n).second) fail(src, key, "'" + n + "' is listed twice");
     }
-    if (seen.size() != dataset::kCameraCount) fail(src, "camera.facing.tie_order", "must list all six cameras");
+    if (seen.size() != dataset::kCameraCount)
+      fail(src, "camera.facing.tie_order", "must list all six cameras");
   }
   k.positive("camera.lane.lane_width", o.lane.lane_width);
   k.positive("camera.lane.max_distance", o.lane.max_distance);

@@ -39,7 +39,8 @@ LabelStore LabelStore::open(const fs::path& root) {
   s.folder_ = labels::LabelsFolder::open(root);
   const labels::LabelHead* camera = s.folder_.find("camera");
   if (!camera || s.folder_.flat())
-    throw_no_input((root / labels::kCameraLabelsDir).string(), "no camera_labels/ folder in the labels folder");
+    throw_no_input((root / labels::kCameraLabelsDir).string(),
+                   "no camera_labels/ folder in the labels folder");
   for (const labels::LabelHead& h : s.folder_.heads()) {
     if (h.camera) continue;
     SkillScheme sc;
@@ -56,7 +57,8 @@ LabelStore LabelStore::open(const fs::path& root) {
     } else {
       std::set<std::string> found;
       for (const std::string& clip : s.folder_.clips(h))
-        for (std::string& l : labels::read_label_file(s.folder_.file(h, clip)).strings()) found.insert(std::move(l));
+        for (std::string& l : labels::read_label_file(s.folder_.file(h, clip)).strings())
+          found.insert(std::move(l));
       sc.classes.assign(found.begin(), found.end());
       sc.class_source = "sorted labels";
     }
@@ -65,7 +67,9 @@ LabelStore LabelStore::open(const fs::path& root) {
   return s;
 }
 
-fs::path LabelStore::camera_file(std::string_view clip) const { return root() / labels::camera_label_path(clip); }
+fs::path LabelStore::camera_file(std::string_view clip) const {
+  return root() / labels::camera_label_path(clip);
+}
 
 ClipLabels LabelStore::load(std::string_view clip, std::size_t frame_count) const {
   ClipLabels out;
@@ -93,7 +97,8 @@ ClipLabels LabelStore::load(std::string_view clip, std::size_t frame_count) cons
       for (std::size_t k = 0; k < frame_count; ++k) {
         const auto id = sc.id_of(raw[k]);
         if (!id)
-          throw_data_error(f.string(), frame_field(k), "label '" + raw[k] + "' is not a class of scheme " + sc.name);
+          throw_data_error(f.string(), frame_field(k),
+                           "label '" + raw[k] + "' is not a class of scheme " + sc.name);
         ids[k] = *id;
       }
     }

@@ -197,7 +197,8 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   std::error_code ec;
   fs::remove_all(stage, ec);
   fs::create_directories(stage / "anno", ec);
-  for (dataset::Camera c : dataset::kAllCameras) fs::create_directories(stage / "camera" / dataset::camera_folder(c), ec);
+  for (dataset::Camera c : dataset::kAllCameras)
+    fs::create_directories(stage / "camera" / dataset::camera_folder(c), ec);
   if (ec)
     throw Error(ExitCode::kCantCreate, stage.string(), "", "cannot create the clip folder: " + ec.message());
 
@@ -254,7 +255,8 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
     const std::string fn = frame_name(frame);
     write_plain(stage / "anno" / (fn + ".json.gz"), gz);
     for (std::size_t c = 0; c < dataset::kCameraCount; ++c)
-      write_plain(stage / "camera" / dataset::camera_folder(dataset::kAllCameras[c]) / (fn + ".jpg"), jpgs[c]);
+      write_plain(stage / "camera" / dataset::camera_folder(dataset::kAllCameras[c]) / (fn + ".jpg"),
+                  jpgs[c]);
     t.write += since(t0);
   }
 

@@ -111,23 +111,20 @@ TEST_F(AnnotateTest, LabelsGoodClipsAndRecordsTheCorruptOne) {
   const auto cam = read_labels(o / "camera_labels/Accident_Town03_Route101_Weather23.json");
   ASSERT_EQ(cam.size(), 10u);
   for (const auto& l : cam) EXPECT_TRUE(dmoe::labels::camera_label_from_name(l).has_value()) << l;
-  const auto sc =
-      read_labels(o / "scenario_labels/ParkingExit_Town12_Route1305_Weather18.json");
+  const auto sc = read_labels(o / "scenario_labels/ParkingExit_Town12_Route1305_Weather18.json");
   ASSERT_EQ(sc.size(), 8u);
   for (const auto& l : sc) EXPECT_TRUE(l == "PARKING_EXIT" || l == "NORMAL") << l;
   EXPECT_EQ(sc.front(), "PARKING_EXIT");  // clip_start opens its active part
   // The lane-change command frames of the ParkingExit clip (no map for Town12): rear-left.
-  const auto pcam =
-      read_labels(o / "camera_labels/ParkingExit_Town12_Route1305_Weather18.json");
+  const auto pcam = read_labels(o / "camera_labels/ParkingExit_Town12_Route1305_Weather18.json");
   EXPECT_EQ(pcam[3], "CAM_BACK_LEFT");
   EXPECT_EQ(pcam[6], "CAM_BACK_LEFT");
   EXPECT_EQ(pcam[0], "NULL");
   // Skill schemes.
-  const auto d6 =
-      read_labels(o / "skill_labels/drivemoe6/Accident_Town03_Route101_Weather23.json");
+  const auto d6 = read_labels(o / "skill_labels/drivemoe6/Accident_Town03_Route101_Weather23.json");
   EXPECT_EQ(d6, std::vector<std::string>(10, "OVERTAKING"));
-  const auto s44 = read_labels(
-      o / "skill_labels/scenario44/SignalizedJunctionLeftTurn_Town05_Route232_Weather23.json");
+  const auto s44 =
+      read_labels(o / "skill_labels/scenario44/SignalizedJunctionLeftTurn_Town05_Route232_Weather23.json");
   EXPECT_EQ(s44, std::vector<std::string>(7, "SignalizedJunctionLeftTurn"));
   const Json b2d5 = Json::parse(
       dmoe::read_file(o / "skill_labels/b2d5/SignalizedJunctionLeftTurn_Town05_Route232_Weather23.json"));
@@ -137,9 +134,8 @@ TEST_F(AnnotateTest, LabelsGoodClipsAndRecordsTheCorruptOne) {
   // Unknown scenario: the fallbacks.
   EXPECT_EQ(read_labels(o / "scenario_labels/NotAScenario_Town03_Route7_Weather2.json"),
             std::vector<std::string>(5, "NORMAL"));
-  EXPECT_EQ(
-      read_labels(o / "skill_labels/scenario44/NotAScenario_Town03_Route7_Weather2.json"),
-      std::vector<std::string>(5, "UNKNOWN"));
+  EXPECT_EQ(read_labels(o / "skill_labels/scenario44/NotAScenario_Town03_Route7_Weather2.json"),
+            std::vector<std::string>(5, "UNKNOWN"));
   // The corrupt clip: nothing written, recorded with its reason.
   EXPECT_FALSE(fs::exists(o / "camera_labels/Accident_Town03_Route102_Weather1.json"));
   const Json m = manifest(o);

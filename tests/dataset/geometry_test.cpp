@@ -54,7 +54,8 @@ TEST(Geometry, CameraWorld2CamAgreesWithLocationRotationAndCam2Ego) {
     const Mat4 chained = rigid_inverse(cam->sensor2ego) * w2e;
     EXPECT_LT((chained - cam->world2sensor).cwiseAbs().maxCoeff(), 2e-4) << camera_sensor(mount.id);
     // The rig table (§3) reproduces cam2ego and K exactly.
-    EXPECT_LT((camera_to_ego(mount) - cam->sensor2ego).cwiseAbs().maxCoeff(), 1e-6) << camera_sensor(mount.id);
+    EXPECT_LT((camera_to_ego(mount) - cam->sensor2ego).cwiseAbs().maxCoeff(), 1e-6)
+        << camera_sensor(mount.id);
     EXPECT_LT((intrinsic_from_fov(cam->image_width, cam->image_height, mount.fov_deg) - cam->intrinsic)
                   .cwiseAbs()
                   .maxCoeff(),
@@ -71,7 +72,8 @@ TEST(Geometry, MakeCameraSensorReproducesRealCalibration) {
     const Sensor made = make_camera_sensor(mount, ego_to_world);
     const Sensor* real = f.find_sensor(camera_sensor(mount.id));
     ASSERT_NE(real, nullptr);
-    EXPECT_LT((made.world2sensor - real->world2sensor).cwiseAbs().maxCoeff(), 2e-4) << camera_sensor(mount.id);
+    EXPECT_LT((made.world2sensor - real->world2sensor).cwiseAbs().maxCoeff(), 2e-4)
+        << camera_sensor(mount.id);
     EXPECT_LT((made.location - real->location).cwiseAbs().maxCoeff(), 1e-3) << camera_sensor(mount.id);
     EXPECT_EQ(made.image_width, 1600);
     EXPECT_EQ(made.image_height, 900);

@@ -29,7 +29,8 @@ TEST(LabelFile, UpstreamFilesRoundTripByteExactly) {
   std::size_t frames = 0, back_left = 0;
   for (const auto& p : files) {
     const std::string text = read_file(p);
-    const std::vector<std::string> labels = read_label_file(p, {std::nullopt, LabelValues::kStrings}).strings();
+    const std::vector<std::string> labels =
+        read_label_file(p, {std::nullopt, LabelValues::kStrings}).strings();
     ASSERT_FALSE(labels.empty()) << p;
     for (const auto& l : labels) {
       ASSERT_TRUE(camera_label_from_name(l).has_value()) << p << " " << l;
@@ -42,7 +43,8 @@ TEST(LabelFile, UpstreamFilesRoundTripByteExactly) {
   EXPECT_EQ(frames, 20846u);  // SUMMARY.md: total frames of the 86 files
   EXPECT_EQ(back_left, 1480u);
   // drivemoe-implementation.md §2.3: Accident_Town03_Route101 is BL for frames 38-89.
-  const LabelFile a = read_label_file(test::fixture("drivemoe-camera-labels/Accident_Town03_Route101_Weather23.json"));
+  const LabelFile a =
+      read_label_file(test::fixture("drivemoe-camera-labels/Accident_Town03_Route101_Weather23.json"));
   EXPECT_EQ(a.label(38), "CAM_BACK_LEFT");
   EXPECT_EQ(a.label(89), "CAM_BACK_LEFT");
   EXPECT_EQ(a.label(37), "NULL");

@@ -171,16 +171,18 @@ TEST(Provenance, HeaderAndFramesRoundTrip) {
   f.lane = dataset::LaneKey{4, -1};
   f.triggers = {"lane_change", "junction"};
   f.considered = {{"lane_change", true, "left"}, {"merge_cut_in", false, "no_merge"}};
-  f.evidence = ProvenanceEvidence{"17", 12.3456, std::array<double, 2>{1.0, -2.5}, 33.33, dataset::LaneKey{4, -2},
-                                  std::nullopt, -1, "same", "rear_side"};
+  f.evidence = ProvenanceEvidence{
+      "17",   12.3456,    std::array<double, 2>{1.0, -2.5}, 33.33, dataset::LaneKey{4, -2}, std::nullopt, -1,
+      "same", "rear_side"};
   append_provenance_frame(body, f);
-  EXPECT_EQ(body.substr(body.find('\n') + 1),
-            R"({"i":1,"frame":1,"label":"CAM_BACK_LEFT","raw":"NULL","rule":"lane_change","reason":"lane_change_left",)"
-            R"("smoothing":"fill_gap","skill":"OVER\"TAKING","map":true,"lane":[4,-1],"junction":true,"opposing":false,)"
-            R"("triggers":["lane_change","junction"],"considered":{"lane_change":"fired:left","merge_cut_in":"no_merge"},)"
-            R"("evidence":{"actor":"17","distance":12.35,"ego_xy":[1.00,-2.50],"bearing":33.3,"target_lane":[4,-2],)"
-            R"("side":"left","direction":"same","camera":"rear_side"}})"
-            "\n");
+  EXPECT_EQ(
+      body.substr(body.find('\n') + 1),
+      R"({"i":1,"frame":1,"label":"CAM_BACK_LEFT","raw":"NULL","rule":"lane_change","reason":"lane_change_left",)"
+      R"("smoothing":"fill_gap","skill":"OVER\"TAKING","map":true,"lane":[4,-1],"junction":true,"opposing":false,)"
+      R"("triggers":["lane_change","junction"],"considered":{"lane_change":"fired:left","merge_cut_in":"no_merge"},)"
+      R"("evidence":{"actor":"17","distance":12.35,"ego_xy":[1.00,-2.50],"bearing":33.3,"target_lane":[4,-2],)"
+      R"("side":"left","direction":"same","camera":"rear_side"}})"
+      "\n");
   h.body_bytes = body.size();
   const std::string text = format_provenance_header(h) + "\n" + body;
 
@@ -206,7 +208,8 @@ TEST(Provenance, HeaderAndFramesRoundTrip) {
   EXPECT_EQ(seen[0] + seen[1], body);
 
   EXPECT_EQ(field_of([&] { parse_provenance("", "p.jsonl", {}, {}); }), "line 1");
-  EXPECT_EQ(field_of([&] { parse_provenance("{\"format\": \"x\"}\n", "p.jsonl", {}, {}); }), "line 1: format");
+  EXPECT_EQ(field_of([&] { parse_provenance("{\"format\": \"x\"}\n", "p.jsonl", {}, {}); }),
+            "line 1: format");
   const std::string head = format_provenance_header(h) + "\n";
   EXPECT_EQ(field_of([&] { parse_provenance(head + "[1]\n", "p.jsonl", {}, {}); }), "line 2");
   EXPECT_EQ(field_of([&] { parse_provenance(head + "{\"rule\": 3}\n", "p.jsonl", {}, {}); }), "line 2: rule");

@@ -36,15 +36,16 @@ TEST(CameraLabels, TrainingIdsFollowGetCamId) {
   EXPECT_EQ(camera_training_id(CameraLabel::kNull), 2);
   EXPECT_EQ(camera_training_id(CameraLabel::kBackLeft), 3);
   EXPECT_EQ(camera_training_id(CameraLabel::kBackRight), 4);
-  EXPECT_EQ(candidate_view_names(), (std::array<std::string_view, kCandidateViewCount>{
-                                        "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT", "CAM_BACK", "CAM_BACK_LEFT",
-                                        "CAM_BACK_RIGHT"}));
+  EXPECT_EQ(candidate_view_names(),
+            (std::array<std::string_view, kCandidateViewCount>{
+                "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT", "CAM_BACK", "CAM_BACK_LEFT", "CAM_BACK_RIGHT"}));
 }
 
 TEST(RigCameras, SensorNamesAndFolders) {
   EXPECT_STREQ(dataset::camera_sensor(dataset::Camera::kFrontRight), "CAM_FRONT_RIGHT");
   EXPECT_STREQ(dataset::camera_folder(dataset::Camera::kBack), "rgb_back");
-  for (dataset::Camera c : dataset::kAllCameras) EXPECT_EQ(dataset::camera_from_sensor(dataset::camera_sensor(c)), c);
+  for (dataset::Camera c : dataset::kAllCameras)
+    EXPECT_EQ(dataset::camera_from_sensor(dataset::camera_sensor(c)), c);
   EXPECT_FALSE(dataset::camera_from_sensor("LIDAR_TOP"));
 }
 
@@ -55,12 +56,14 @@ TEST(SkillClasses, DriveMoE7TableWithAliases) {
   EXPECT_EQ(skill_from_label("OVERTAKING"), Skill::kOvertaking);
   EXPECT_EQ(skill_from_label("EMERGENCY_BRAKE"), Skill::kEmergencyBrake);
   EXPECT_EQ(skill_from_label("GIVEWAY_HIGHWAY"), Skill::kGiveway);
-  EXPECT_EQ(skill_from_label("TRAFFIC_LIGHT"), Skill::kTrafficSign);  // the code's mapping (§3.1 "Contradiction")
+  EXPECT_EQ(skill_from_label("TRAFFIC_LIGHT"),
+            Skill::kTrafficSign);  // the code's mapping (§3.1 "Contradiction")
   EXPECT_EQ(skill_from_label("NORMAL"), Skill::kNormal);
   EXPECT_FALSE(skill_from_label("normal"));
   // Aliases are no class names.
   EXPECT_FALSE(scheme_class_id(SkillScheme::kDriveMoE7, "TRAFFIC_LIGHT"));
-  for (const SkillAlias& a : kDriveMoE7Aliases) EXPECT_FALSE(scheme_class_id(SkillScheme::kDriveMoE7, a.label));
+  for (const SkillAlias& a : kDriveMoE7Aliases)
+    EXPECT_FALSE(scheme_class_id(SkillScheme::kDriveMoE7, a.label));
 }
 
 TEST(SkillClasses, SchemeTables) {
@@ -81,7 +84,8 @@ TEST(SkillClasses, SchemeTables) {
       EXPECT_EQ(scheme_class_id(s, classes[i].name), static_cast<int>(i));
     }
   }
-  for (Skill k : kAllSkills) EXPECT_EQ(scheme_class_id(SkillScheme::kDriveMoE7, skill_name(k)), static_cast<int>(k));
+  for (Skill k : kAllSkills)
+    EXPECT_EQ(scheme_class_id(SkillScheme::kDriveMoE7, skill_name(k)), static_cast<int>(k));
   EXPECT_TRUE(scheme_multi_label(SkillScheme::kB2d5));
   EXPECT_TRUE(scheme_per_frame(SkillScheme::kDriveMoE7));
   EXPECT_FALSE(scheme_from_name("drivemoe8"));

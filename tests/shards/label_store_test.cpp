@@ -15,8 +15,10 @@ namespace fs = std::filesystem;
 TEST(Labels, SchemesAreDiscoveredAndLoaded) {
   test::TempDir dir;
   const fs::path L = dir / "labels";
-  write_file_atomic(L / "camera_labels" / "C.json", R"({"0": "NULL", "1": "CAM_BACK_RIGHT", "2": "CAM_FRONT_LEFT"})");
-  write_file_atomic(L / "scenario_labels" / "C.json", R"({"2": "NORMAL", "0": "MERGING_HIGHWAY", "1": "TRAFFIC_LIGHT"})");
+  write_file_atomic(L / "camera_labels" / "C.json",
+                    R"({"0": "NULL", "1": "CAM_BACK_RIGHT", "2": "CAM_FRONT_LEFT"})");
+  write_file_atomic(L / "scenario_labels" / "C.json",
+                    R"({"2": "NORMAL", "0": "MERGING_HIGHWAY", "1": "TRAFFIC_LIGHT"})");
   write_file_atomic(L / "skill_labels" / "mine" / "classes.json", R"(["b", "a"])");
   write_file_atomic(L / "skill_labels" / "mine" / "C.json", R"({"0": "a", "1": "b", "2": "a"})");
   write_file_atomic(L / "skill_labels" / "auto" / "X.json", R"({"0": "zeta", "1": "alpha"})");
@@ -33,7 +35,8 @@ TEST(Labels, SchemesAreDiscoveredAndLoaded) {
   ASSERT_EQ(s.notes().size(), 1u);  // skill_labels/drivemoe7 ignored
   const ClipLabels c = s.load("C", 3);
   using labels::CameraLabel;
-  EXPECT_EQ(c.camera, (std::vector<CameraLabel>{CameraLabel::kNull, CameraLabel::kBackRight, CameraLabel::kFrontLeft}));
+  EXPECT_EQ(c.camera,
+            (std::vector<CameraLabel>{CameraLabel::kNull, CameraLabel::kBackRight, CameraLabel::kFrontLeft}));
   EXPECT_EQ(c.skill[0], (std::vector<int>{0, 5, 6}));
   EXPECT_EQ(c.skill[1], (std::vector<int>{-1, -1, -1}));  // no auto/C.json: null
   EXPECT_EQ(c.skill[2], (std::vector<int>{1, 0, 1}));

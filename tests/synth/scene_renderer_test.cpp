@@ -165,8 +165,10 @@ TEST(SceneRenderer, BoxStraddlingTheCameraPlaneDoesNotWrapAround) {
     cv::absdiff(a, b, diff);
     const int w = a.cols;
     // The truck is on the right of the front camera and on the left of the back one.
-    const cv::Rect near_side = id == Camera::kFront ? cv::Rect(w / 2, 0, w / 2, a.rows) : cv::Rect(0, 0, w / 2, a.rows);
-    const cv::Rect far_side = id == Camera::kFront ? cv::Rect(0, 0, w / 2, a.rows) : cv::Rect(w / 2, 0, w / 2, a.rows);
+    const cv::Rect near_side =
+        id == Camera::kFront ? cv::Rect(w / 2, 0, w / 2, a.rows) : cv::Rect(0, 0, w / 2, a.rows);
+    const cv::Rect far_side =
+        id == Camera::kFront ? cv::Rect(0, 0, w / 2, a.rows) : cv::Rect(w / 2, 0, w / 2, a.rows);
     cv::Mat g;
     cv::cvtColor(diff, g, cv::COLOR_BGR2GRAY);
     EXPECT_GT(cv::countNonZero(g(near_side)), 500) << c.name;
@@ -440,7 +442,7 @@ TEST(SceneRenderer, WritesContactSheet) {
   const SceneRenderer r(test_world(), RenderOptions{});
   const auto cams = rig();
   const std::array<Camera, 6> layout = {Camera::kFrontLeft, Camera::kFront, Camera::kFrontRight,
-                                          Camera::kBackLeft,  Camera::kBack,  Camera::kBackRight};
+                                        Camera::kBackLeft,  Camera::kBack,  Camera::kBackRight};
   std::vector<cv::Mat> sheets;
   for (int weather = 0; weather < 3; ++weather) {
     DynamicScene f = busy_frame();
@@ -480,7 +482,8 @@ TEST(SceneRenderer, WritesContactSheet) {
   cv::vconcat(r.render(em, cam(cams, Camera::kFront)), r.render(em, cam(cams, Camera::kBack)), em_sheet);
   EXPECT_TRUE(cv::imwrite("render_emergency.png", em_sheet));
   const SceneRenderer big(test_world(), RenderOptions{1600, 900});
-  EXPECT_TRUE(cv::imwrite("render_front_1600x900.png", big.render(busy_frame(), cam(rig(1600, 900), Camera::kFront))));
+  EXPECT_TRUE(cv::imwrite("render_front_1600x900.png",
+                          big.render(busy_frame(), cam(rig(1600, 900), Camera::kFront))));
 }
 
 }  // namespace

@@ -98,7 +98,8 @@ TEST_F(SynthWorld, EveryScenarioTypeHasAClipWithTheBench2DriveLayout) {
       std::snprintf(fn, sizeof fn, "%05d", i);
       ASSERT_TRUE(fs::is_regular_file(c / "anno" / (std::string(fn) + ".json.gz"))) << name << " " << fn;
       for (const auto& m : dataset::bench2drive_cameras())
-        ASSERT_TRUE(fs::is_regular_file(c / "camera" / dataset::camera_folder(m.id) / (std::string(fn) + ".jpg")))
+        ASSERT_TRUE(
+            fs::is_regular_file(c / "camera" / dataset::camera_folder(m.id) / (std::string(fn) + ".jpg")))
             << name << " " << dataset::camera_folder(m.id) << " " << fn;
     }
     EXPECT_FALSE(fs::exists(c / "anno" / "00150.json.gz"));

@@ -64,7 +64,7 @@ struct ClipProvenance {
 
 struct LabelSet {
   std::filesystem::path root;
-  bool flat = false;                  // a flat folder of camera label files
+  bool flat = false;                         // a flat folder of camera label files
   std::optional<labels::Manifest> manifest;  // manifest.json when present
   std::string manifest_sha256;
   std::vector<std::string> heads;                                // heads with a folder, head_specs() order

@@ -12,7 +12,7 @@ namespace dmoe::dataset {
 struct CameraMount {
   Camera id;       // its sensor name and image folder: camera_sensor(id), camera_folder(id)
   double x, y, z;  // mount in the ego frame (CARLA axes), metres
-  double yaw_deg;           // positive = right
+  double yaw_deg;  // positive = right
   double fov_deg;
 };
 

@@ -40,7 +40,7 @@ const char* camera_label_name(CameraLabel l);                           // "NULL
 std::optional<CameraLabel> camera_label_from_name(std::string_view s);  // "CAM_FRONT" -> nullopt
 // Upstream get_cam_id (§2.1): FL 0, FR 1, BACK 2 (NULL too), BL 3, BR 4.
 int camera_training_id(CameraLabel l);
-std::optional<dataset::Camera> label_camera(CameraLabel l);    // nullopt for NULL
+std::optional<dataset::Camera> label_camera(CameraLabel l);     // nullopt for NULL
 std::optional<CameraLabel> camera_label_of(dataset::Camera c);  // nullopt for CAM_FRONT
 
 }  // namespace dmoe::labels

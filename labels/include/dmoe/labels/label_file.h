@@ -33,7 +33,7 @@ std::string format_multi_label_file(std::span<const std::vector<std::string>> la
 enum class LabelValues : std::uint8_t { kAny, kStrings, kLists };
 
 struct LabelFileShape {
-  std::optional<std::size_t> frames;         // the clip's anno frame count: Error(field "frames") otherwise
+  std::optional<std::size_t> frames;       // the clip's anno frame count: Error(field "frames") otherwise
   LabelValues values = LabelValues::kAny;  // a value of another kind is Error(field "\"<k>\"")
 };
 
@@ -53,9 +53,9 @@ class LabelFile {
 
  private:
   friend LabelFile parse_label_file(std::string text, std::string_view source, const LabelFileShape& shape);
-  std::vector<std::string> labels_;    // every label, frame by frame
-  std::vector<std::uint32_t> begin_;   // frame k: labels_[begin_[k], begin_[k + 1])
-  std::vector<bool> list_;             // frame k's value is a list
+  std::vector<std::string> labels_;   // every label, frame by frame
+  std::vector<std::uint32_t> begin_;  // frame k: labels_[begin_[k], begin_[k + 1])
+  std::vector<bool> list_;            // frame k's value is a list
 };
 
 // Error(kDataErr, source, field) for a file of another shape: "<root>" (not an

@@ -52,7 +52,7 @@ class LabelsFolder {
 
   std::filesystem::path provenance_file(std::string_view clip) const;
   std::vector<std::string> provenance_clips() const;  // with a provenance/<clip>.jsonl, sorted
-  std::filesystem::path manifest_file() const;         // manifest.json (it may not exist)
+  std::filesystem::path manifest_file() const;        // manifest.json (it may not exist)
 
  private:
   std::filesystem::path root_;

@@ -6,7 +6,8 @@
 //   skill_labels/<scheme>/<clip>.json    one folder per scheme (b2d5: lists of abilities)
 //   skill_labels/<scheme>/classes.json   optional: the scheme's class names, id = position
 //   provenance/<clip>.jsonl              header line + one line per frame (provenance.h)
-//   manifest.json                        the run (manifest.h); manifest.shard-IIIII-of-NNNNN.json per job-array part
+//   manifest.json                        the run (manifest.h); manifest.shard-IIIII-of-NNNNN.json per
+//   job-array part
 //
 // Paths are relative to LABELS, '/'-separated. labels_folder.h reads a folder.
 #pragma once

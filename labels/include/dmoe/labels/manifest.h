@@ -81,11 +81,6 @@ struct Manifest {
   std::vector<ClipRecord> clips;
 };
 
-nlohmann::ordered_json to_json(const ClipRecord& r);
-// Error(kDataErr, source, field) for a record of another shape.
-ClipRecord clip_record_from_json(const nlohmann::ordered_json& j, const std::string& source,
-                                 const std::string& field = "record");
-
 std::string format_manifest(Manifest m);
 // Error(kDataErr, source, field) for text that is no manifest of this format.
 Manifest parse_manifest(std::string_view text, const std::string& source);

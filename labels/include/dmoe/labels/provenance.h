@@ -58,8 +58,8 @@ struct ProvenanceEvidence {
 // A frame line. Strings are views: into the writer's data, or into the line
 // being read (valid during the callback of parse_provenance).
 struct ProvenanceFrame {
-  std::size_t i = 0;   // position in the clip
-  long long frame = 0;  // anno frame index
+  std::size_t i = 0;            // position in the clip
+  long long frame = 0;          // anno frame index
   std::string_view label, raw;  // camera labels after / before smoothing
   std::string_view rule = "none", reason;
   std::string_view smoothing;  // "" none
