@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "camera_rule_state.h"
+#include "dmoe/dataset/camera.h"
 #include "dmoe/dataset/camera_rig.h"
 #include "dmoe/dataset/geometry.h"
 
@@ -15,19 +16,14 @@ namespace dmoe::rules {
 namespace detail {
 namespace {
 
-const std::array<std::string_view, 6> kCameraNames = {"CAM_FRONT", "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT",
-                                                      "CAM_BACK",  "CAM_BACK_LEFT",  "CAM_BACK_RIGHT"};
-
-std::optional<CameraLabel> label_of_camera(std::string_view name) {
-  if (name == "CAM_FRONT") return std::nullopt;
-  return camera_label_from_name(name);
-}
+// The six cameras in rig order (dmoe/dataset/camera.h).
+std::string_view camera_name(std::size_t i) { return dataset::camera_sensor(dataset::kAllCameras[i]); }
 
 }  // namespace
 
 Cameras::Cameras(const dataset::AnnoFrame& f) {
   for (std::size_t i = 0; i < 6; ++i) {
-    const dataset::Sensor* p = f.find_sensor(kCameraNames[i]);
+    const dataset::Sensor* p = f.find_sensor(camera_name(i));
     if (!p || p->kind != dataset::SensorKind::kCamera || !(p->fov > 0)) {
       fallback = true;
       break;
@@ -60,13 +56,13 @@ FacingResult facing_among(const Cameras& cams, const dataset::Vec3& p, const Fac
     if (!have || score < best.score - o.tie_epsilon ||
         (std::fabs(score - best.score) <= o.tie_epsilon && rank < best_rank)) {
       have = true;
-      best.camera = kCameraNames[i];
+      best.camera = camera_name(i);
       best.bearing = b;
       best.score = score;
       best_rank = rank;
     }
   }
-  best.label = label_of_camera(best.camera);
+  if (const auto cam = dataset::camera_from_sensor(best.camera)) best.label = labels::camera_label_of(*cam);
   return best;
 }
 
@@ -75,7 +71,7 @@ std::optional<CameraLabel> side_among(const Cameras& cams, const SideCameraOptio
   std::optional<CameraLabel> out;
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < 6; ++i) {
-    const auto label = label_of_camera(kCameraNames[i]);
+    const auto label = labels::camera_label_of(dataset::kAllCameras[i]);
     if (!label) continue;
     const double rel = wrap_deg(cams.s[i]->rotation.z() - ego_yaw);
     const double a = std::fabs(rel);
