@@ -23,6 +23,7 @@ enable_testing()
 # header directory (include/dmoe/<module>/) and the code of its CLI subcommand.
 add_subdirectory(core)
 add_subdirectory(dataset)
+add_subdirectory(image)
 add_subdirectory(synth)
 add_subdirectory(rules)
 add_subdirectory(annotate)

@@ -3,6 +3,28 @@
 add_library(dmoe_allocator OBJECT allocator.cpp)
 target_link_libraries(dmoe_allocator PUBLIC PkgConfig::JEMALLOC)
 
+# Git-style dispatch (dispatch.h): `dmoe NAME ...` runs dmoe-NAME from the same folder.
+add_library(dmoe_dispatch STATIC dispatch.cpp)
+target_link_libraries(dmoe_dispatch PUBLIC dmoe_core)
+
+# `dmoe` itself links nothing that loads OpenCV or LibTorch (a lean start:
+# scripts/bench/startup.sh).
 add_executable(dmoe main.cpp)
-target_link_libraries(dmoe PRIVATE dmoe_allocator dmoe_synth dmoe_annotate dmoe_shards dmoe_eval dmoe_audit dmoe_dataset
-                                   dmoe_core)
+target_link_libraries(dmoe PRIVATE dmoe_allocator dmoe_dispatch dmoe_annotate dmoe_eval dmoe_dataset dmoe_core)
+
+# One executable dmoe-NAME per subcommand that needs OpenCV; building `dmoe` builds them.
+set(DMOE_EXTERNAL_SUBCOMMANDS "")
+function(dmoe_add_subcommand name library header registrar)
+  add_executable(dmoe-${name} subcommand_main.cpp)
+  target_compile_definitions(dmoe-${name} PRIVATE DMOE_SUBCOMMAND="${name}" DMOE_SUBCOMMAND_HEADER="${header}"
+                                                   DMOE_SUBCOMMAND_REGISTRAR=${registrar})
+  target_link_libraries(dmoe-${name} PRIVATE dmoe_allocator dmoe_dispatch ${library} dmoe_core)
+  add_dependencies(dmoe dmoe-${name})
+  set(DMOE_EXTERNAL_SUBCOMMANDS "${DMOE_EXTERNAL_SUBCOMMANDS}\"${name}\"," PARENT_SCOPE)
+endfunction()
+dmoe_add_subcommand(synth dmoe_synth dmoe/synth/cli.h dmoe::synth::register_cli)
+dmoe_add_subcommand(dataset dmoe_shards dmoe/shards/cli.h dmoe::shards::register_cli)
+dmoe_add_subcommand(audit dmoe_audit dmoe/audit/cli.h dmoe::audit::register_cli)
+# The trainer (a later issue) will be dmoe-train, with LibTorch: known, so that
+# `dmoe train` says it is not installed rather than unknown.
+target_compile_definitions(dmoe PRIVATE DMOE_EXTERNAL_SUBCOMMANDS=${DMOE_EXTERNAL_SUBCOMMANDS}"train")

@@ -1,16 +1,20 @@
-// The one `dmoe` binary. Each module contributes its subcommands; the
-// allocator (jemalloc with huge pages) is set in allocator.cpp.
+// The `dmoe` binary: the subcommands that start without OpenCV (inspect,
+// annotate, eval) are built in; any other runs the executable dmoe-NAME next
+// to it (dispatch.h), e.g. dmoe-synth, dmoe-dataset and dmoe-audit
+// (subcommand_main.cpp). The allocator (jemalloc with huge pages) is set in
+// allocator.cpp, linked into all of them.
+#include "dispatch.h"
 #include "dmoe/annotate/cli.h"
-#include "dmoe/audit/cli.h"
-#include "dmoe/core/cli.h"
 #include "dmoe/dataset/cli.h"
 #include "dmoe/eval/cli.h"
-#include "dmoe/shards/cli.h"
-#include "dmoe/synth/cli.h"
 
 int main(int argc, char** argv) {
-  return dmoe::cli::run_main(
-      argc, argv,
-      {dmoe::dataset::register_cli, dmoe::synth::register_cli, dmoe::annotate::register_cli,
-       dmoe::shards::register_cli, dmoe::eval::register_cli, dmoe::audit::register_cli});
+  const std::vector<dmoe::cli::Registrar> builtins = {dmoe::dataset::register_cli,
+                                                      dmoe::annotate::register_cli, dmoe::eval::register_cli};
+  const dmoe::app::Invocation inv = dmoe::app::find_subcommand(argc, argv);
+  if (inv.index > 0 && !dmoe::app::is_builtin(builtins, argv[inv.index]))
+    return dmoe::app::run_external(argc, argv, inv, {DMOE_EXTERNAL_SUBCOMMANDS});
+  std::vector<dmoe::cli::Registrar> modules = builtins;
+  modules.push_back(dmoe::app::list_external_subcommands);
+  return dmoe::cli::run_main(argc, argv, modules);
 }

@@ -12,4 +12,4 @@ add_library(dmoe_audit STATIC ${DMOE_AUDIT_SOURCES})
 target_include_directories(dmoe_audit PUBLIC include PRIVATE src)
 target_link_libraries(dmoe_audit
   PUBLIC dmoe_rules dmoe_dataset dmoe_core OpenCV::min
-  PRIVATE yaml-cpp assimp::assimp Threads::Threads)
+  PRIVATE dmoe_image yaml-cpp assimp::assimp Threads::Threads)

@@ -10,7 +10,7 @@ foreach(src ${DMOE_BENCH_SOURCES})
 endforeach()
 # The camera renderer benchmark needs the synth library.
 if(TARGET render_bench)
-  target_link_libraries(render_bench PRIVATE dmoe_synth)
+  target_link_libraries(render_bench PRIVATE dmoe_synth dmoe_image)
 endif()
 # The shard build/loader benchmark needs the loader (LibTorch) and the test clip generator.
 if(TARGET shards_bench)

@@ -7,10 +7,9 @@
 #include <cstdint>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "dmoe/dataset/camera_rig.h"
 #include "dmoe/dataset/geometry.h"
+#include "dmoe/image/jpeg_codec.h"
 #include "dmoe/synth/scene_renderer.h"
 
 namespace {
@@ -170,19 +169,19 @@ void BM_EncodeJpeg(benchmark::State& state) {
 }
 BENCHMARK(BM_EncodeJpeg)->Args({400, 225})->Args({1600, 900})->Unit(benchmark::kMillisecond);
 
-// For comparison: OpenCV's encoder at the same quality.
-void BM_EncodeImencode(benchmark::State& state) {
+// For comparison: the accurate DCT at the same quality (cv::imencode's bytes).
+void BM_EncodeAccurateDct(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   const SceneRenderer r(grid_town(), RenderOptions{w, h});
   const cv::Mat img = r.render(traffic(), rig(w, h)[0]);
-  std::vector<unsigned char> buf;
+  image::JpegCodec codec;
   for (auto _ : state) {
-    cv::imencode(".jpg", img, buf, {cv::IMWRITE_JPEG_QUALITY, 20});
+    const std::string buf = codec.encode(img, {image::PixelOrder::kBgr, 20, false});
     benchmark::DoNotOptimize(buf.data());
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_EncodeImencode)->Args({400, 225})->Args({1600, 900})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EncodeAccurateDct)->Args({400, 225})->Args({1600, 900})->Unit(benchmark::kMillisecond);
 
 void BM_Prepare(benchmark::State& state) {
   const StaticScene town = grid_town();

@@ -5,8 +5,8 @@
 //           `tar cf` of the same clips' rgb image files in the same run
 //           (target: build >= 0.7x tar);
 //   loader  Loader samples/s at 224x224 with 2 decode threads (libjpeg-turbo
-//           DCT scaling + resize), against the same pipeline with a full
-//           cv::imdecode then cv::resize (target: >= 2x).
+//           DCT scaling + resize), against the same pipeline with a full-size
+//           decode (cv::imdecode's pixels) then cv::resize (target: >= 2x).
 //
 // Usage: shards_bench [--clips N] [--frames N] [--threads T] [--shard-size MB] [--rounds R] [--dir DIR]
 //                     [--no-loader]
@@ -25,8 +25,8 @@
 #include <thread>
 
 #include "dmoe/core/cli.h"
+#include "dmoe/loader/loader.h"
 #include "dmoe/shards/dataset_builder.h"
-#include "dmoe/shards/loader.h"
 #include "dmoe/shards/manifest.h"
 #include "synthetic_clips.h"
 

@@ -12,7 +12,7 @@ PKGS=(
   nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev libtbb-dev libyaml-cpp-dev
   libeigen3-dev libnanoflann-dev libpugixml-dev
   # images
-  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libturbojpeg0-dev libjpeg62-turbo-dev
+  libopencv-core-dev libopencv-imgproc-dev libturbojpeg0-dev libjpeg62-turbo-dev libpng-dev
   # training (LibTorch). libopenblas0-openmp keeps torch off the reference BLAS
   # (20-30x slower; cpp-stack.md "Verdict" item 1).
   libtorch-dev libopenblas0-openmp

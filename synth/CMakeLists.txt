@@ -6,9 +6,4 @@ add_library(dmoe_synth STATIC ${DMOE_SYNTH_SOURCES})
 target_include_directories(dmoe_synth PUBLIC include PRIVATE src)
 target_link_libraries(dmoe_synth
   PUBLIC dmoe_dataset dmoe_core OpenCV::min
-  PRIVATE ZLIB::ZLIB PkgConfig::LIBDEFLATE)
-# Fast JPEG encoding for the camera renderer (falls back to cv::imencode).
-if(TARGET libjpeg-turbo::turbojpeg)
-  target_link_libraries(dmoe_synth PRIVATE libjpeg-turbo::turbojpeg)
-  target_compile_definitions(dmoe_synth PRIVATE DMOE_HAVE_TURBOJPEG=1)
-endif()
+  PRIVATE dmoe_image ZLIB::ZLIB PkgConfig::LIBDEFLATE)

@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cmath>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <optional>
 #include <set>
 
@@ -32,6 +31,8 @@
 #include "dmoe/dataset/hd_map.h"
 #include "dmoe/dataset/scenario_types.h"
 #include "dmoe/dataset/split_file.h"
+#include "dmoe/image/jpeg_codec.h"
+#include "dmoe/image/png.h"
 #include "dmoe/rules/rule_types.h"
 
 namespace dmoe::audit {
@@ -1408,10 +1409,8 @@ AuditResult run_audit(const AuditOptions& o) {
         const cv::Mat bev = draw_bev(sc.frame, sc.future, map, s.marks, bo, caption);
         const cv::Mat cams = contact_sheet(sc.clip, sc.clip.frames[s.cand.pos], s.marks,
                                            in.config.pictures.tile_width, caption);
-        std::vector<std::uint8_t> png, jpg;
-        cv::imencode(".png", bev, png);
-        cv::imencode(".jpg", cams, jpg, {cv::IMWRITE_JPEG_QUALITY, 85});
-        SampleImages si{s.id, std::string(png.begin(), png.end()), std::string(jpg.begin(), jpg.end())};
+        image::JpegCodec jpeg;
+        SampleImages si{s.id, image::encode_png(bev), jpeg.encode(cams, {image::PixelOrder::kBgr, 85, false})};
         write_file_atomic(o.out / "samples" / (s.id + "_bev.png"), si.bev);
         write_file_atomic(o.out / "samples" / (s.id + "_cams.jpg"), si.cams);
         sj["bev"] = "samples/" + s.id + "_bev.png";

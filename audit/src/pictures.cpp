@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "dmoe/core/error.h"
 #include "dmoe/dataset/camera_rig.h"
 #include "dmoe/dataset/geometry.h"
+#include "dmoe/image/image_file.h"
 
 namespace dmoe::audit {
 namespace {
@@ -228,7 +229,11 @@ cv::Mat contact_sheet(const dataset::Clip& clip, long long frame_number, const s
       const Camera cam = order[r][c];
       cv::Mat tile = sheet(cv::Rect(c * tw, r * th, tw, th));
       const std::string path = clip.camera_image(frame_number, cam).string();
-      cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+      cv::Mat img;
+      try {
+        img = image::read_image(path);
+      } catch (const Error&) {  // missing or unreadable: drawn as such
+      }
       if (img.empty()) {
         tile.setTo(cv::Scalar(90, 90, 90));
         put_text(tile, "missing image", {10, th / 2}, {255, 255, 255});

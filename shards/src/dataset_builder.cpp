@@ -33,7 +33,7 @@
 #include "dmoe/dataset/clip.h"
 #include "dmoe/dataset/split_file.h"
 #include "dmoe/shards/clip_samples.h"
-#include "dmoe/shards/image_codec.h"
+#include "dmoe/image/jpeg_codec.h"
 #include "dmoe/shards/label_store.h"
 #include "dmoe/shards/manifest.h"
 #include "dmoe/shards/npy.h"
@@ -526,7 +526,7 @@ class ShardOutput {
     skill_counts_.resize(schemes_.size());
     skill_missing_.assign(schemes_.size(), 0);
     for (std::size_t k = 0; k < schemes_.size(); ++k) skill_counts_[k].assign(schemes_[k].classes.size(), 0);
-    if (c_.resize_width > 0) codec_ = std::make_unique<JpegCodec>();
+    if (c_.resize_width > 0) codec_ = std::make_unique<image::JpegCodec>();
   }
 
   void add(Pending& q) {
@@ -542,9 +542,10 @@ class ShardOutput {
         continue;
       }
       read_file_into(q.images[m], files_[m], std::uint64_t{256} << 20);
-      codec_->decode_rgb_into(files_[m], q.images[m].string(), c_.resize_width, c_.resize_height, decoded_);
+      codec_->decode_into(files_[m], q.images[m].string(),
+                          {image::PixelOrder::kRgb, c_.resize_width, c_.resize_height, true}, decoded_);
       cv::resize(decoded_, resized_, cv::Size(c_.resize_width, c_.resize_height), 0, 0, cv::INTER_AREA);
-      reencoded_[m] = codec_->encode_rgb(resized_, c_.jpeg_quality);
+      reencoded_[m] = codec_->encode(resized_, {image::PixelOrder::kRgb, c_.jpeg_quality, true});
       views[m] = reencoded_[m];
     }
     write_sample(*tar_, q.key, views, pass_through);
@@ -614,7 +615,7 @@ class ShardOutput {
   std::vector<std::uint64_t> skill_missing_;
   std::set<std::string> clips_in_;
   // Re-encoding only (capacity reused).
-  std::unique_ptr<JpegCodec> codec_;
+  std::unique_ptr<image::JpegCodec> codec_;
   std::array<std::string, kMemberCount> files_, reencoded_;
   cv::Mat decoded_, resized_;
 };

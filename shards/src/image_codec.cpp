@@ -1,13 +1,8 @@
 #include "dmoe/shards/image_codec.h"
 
-#include <turbojpeg.h>
-
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <opencv2/imgproc.hpp>
-
-#include "dmoe/core/error.h"
 
 namespace dmoe::shards {
 
@@ -34,78 +29,6 @@ AugmentParams draw_augment(Rng& rng) {
   a.hue = rng.uniform(-0.05, 0.05);
   a.color = true;
   return a;
-}
-
-JpegCodec::JpegCodec() {
-  dec_ = tjInitDecompress();
-  enc_ = tjInitCompress();
-  if (!dec_ || !enc_)
-    throw Error(ExitCode::kSoftware, "", "turbojpeg", "cannot create a libjpeg-turbo handle");
-}
-
-JpegCodec::~JpegCodec() {
-  if (dec_) tjDestroy(static_cast<tjhandle>(dec_));
-  if (enc_) tjDestroy(static_cast<tjhandle>(enc_));
-}
-
-void JpegCodec::dimensions(std::string_view jpeg, std::string_view source, int& width, int& height) {
-  int subsamp = 0, colorspace = 0;
-  if (tjDecompressHeader3(static_cast<tjhandle>(dec_), reinterpret_cast<const unsigned char*>(jpeg.data()),
-                          static_cast<unsigned long>(jpeg.size()), &width, &height, &subsamp,
-                          &colorspace) != 0)
-    throw_data_error(std::string(source), "jpeg",
-                     std::string("not a readable JPEG: ") + tjGetErrorStr2(static_cast<tjhandle>(dec_)));
-  if (width <= 0 || height <= 0 || width > 1 << 15 || height > 1 << 15)
-    throw_data_error(std::string(source), "jpeg", "implausible JPEG size");
-}
-
-cv::Mat JpegCodec::decode_rgb(std::string_view jpeg, std::string_view source, int min_width, int min_height) {
-  cv::Mat out;
-  decode_rgb_into(jpeg, source, min_width, min_height, out);
-  return out;
-}
-
-void JpegCodec::decode_rgb_into(std::string_view jpeg, std::string_view source, int min_width, int min_height,
-                                cv::Mat& out) {
-  int w = 0, h = 0;
-  dimensions(jpeg, source, w, h);
-  int sw = w, sh = h;
-  if (min_width > 0 || min_height > 0) {
-    // The smallest scaled size still >= the target (scan every factor <= 1).
-    int n = 0;
-    const tjscalingfactor* f = tjGetScalingFactors(&n);
-    for (int i = 0; i < n; ++i) {
-      if (f[i].num > f[i].denom) continue;
-      const int cw = TJSCALED(w, f[i]), ch = TJSCALED(h, f[i]);
-      if (cw >= min_width && ch >= min_height && static_cast<long>(cw) * ch < static_cast<long>(sw) * sh) {
-        sw = cw;
-        sh = ch;
-      }
-    }
-  }
-  out.create(sh, sw, CV_8UC3);  // reuses the buffer when the size is unchanged
-  if (tjDecompress2(static_cast<tjhandle>(dec_), reinterpret_cast<const unsigned char*>(jpeg.data()),
-                    static_cast<unsigned long>(jpeg.size()), out.data, sw, static_cast<int>(out.step), sh,
-                    TJPF_RGB, TJFLAG_FASTDCT) != 0) {
-    // Warnings (e.g. extraneous bytes) still produce an image; only errors fail.
-    if (tjGetErrorCode(static_cast<tjhandle>(dec_)) == TJERR_FATAL)
-      throw_data_error(std::string(source), "jpeg",
-                       std::string("JPEG decode failed: ") + tjGetErrorStr2(static_cast<tjhandle>(dec_)));
-  }
-}
-
-std::string JpegCodec::encode_rgb(const cv::Mat& rgb, int quality) {
-  unsigned char* buf = nullptr;
-  unsigned long size = 0;
-  if (tjCompress2(static_cast<tjhandle>(enc_), rgb.data, rgb.cols, static_cast<int>(rgb.step), rgb.rows,
-                  TJPF_RGB, &buf, &size, TJSAMP_420, std::clamp(quality, 1, 100), 0) != 0) {
-    if (buf) tjFree(buf);
-    throw Error(ExitCode::kSoftware, "", "jpeg",
-                std::string("JPEG encode failed: ") + tjGetErrorStr2(static_cast<tjhandle>(enc_)));
-  }
-  std::string out(reinterpret_cast<const char*>(buf), size);
-  tjFree(buf);
-  return out;
 }
 
 void apply_color_jitter(cv::Mat& rgb, const AugmentParams& a) {
@@ -136,11 +59,11 @@ void apply_color_jitter(cv::Mat& rgb, const AugmentParams& a) {
   f.convertTo(rgb, CV_8UC3, 255.0);  // saturating
 }
 
-void JpegCodec::decode_to(std::string_view jpeg, std::string_view source, int width, int height,
-                          const AugmentParams* aug, std::uint8_t* out) {
+void ViewDecoder::decode_to(std::string_view jpeg, std::string_view source, int width, int height,
+                            const AugmentParams* aug, std::uint8_t* out) {
   // The crop keeps at least sqrt(0.8 * 0.9) of each side, so decoding at the
   // target size (not the cropped one) is enough resolution.
-  decode_rgb_into(jpeg, source, width, height, scratch_);
+  codec_.decode_into(jpeg, source, {image::PixelOrder::kRgb, width, height, true}, scratch_);
   const cv::Mat& img = scratch_;
   cv::Mat dst(height, width, CV_8UC3, out);
   cv::Mat src = img;

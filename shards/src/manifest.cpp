@@ -9,8 +9,8 @@
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/json.h"
+#include "dmoe/image/jpeg_codec.h"
 #include "dmoe/shards/clip_samples.h"
-#include "dmoe/shards/image_codec.h"
 #include "dmoe/shards/label_store.h"
 #include "dmoe/shards/npy.h"
 #include "dmoe/shards/sample.h"
@@ -105,8 +105,8 @@ void check_shard(const Manifest& man, const ShardInfo& info, bool decode, ShardC
   std::vector<std::vector<std::uint64_t>> skill(man.schemes().size());
   std::vector<std::uint64_t> skill_null(man.schemes().size(), 0);
   for (std::size_t k = 0; k < skill.size(); ++k) skill[k].assign(man.schemes()[k].classes.size(), 0);
-  std::unique_ptr<JpegCodec> codec;
-  if (decode) codec = std::make_unique<JpegCodec>();
+  std::unique_ptr<image::JpegCodec> codec;
+  if (decode) codec = std::make_unique<image::JpegCodec>();
   try {
     TarReaderOptions topt;
     topt.hash = true;
@@ -171,7 +171,7 @@ void check_shard(const Manifest& man, const ShardInfo& info, bool decode, ShardC
         if (jpg.size() < 4 || static_cast<unsigned char>(jpg[0]) != 0xFF ||
             static_cast<unsigned char>(jpg[1]) != 0xD8)
           throw_data_error(file, field, "not a JPEG (no SOI marker)");
-        if (codec) (void)codec->decode_rgb(jpg, file + ": " + field, 1, 1);
+        if (codec) (void)codec->decode(jpg, file + ": " + field, {image::PixelOrder::kRgb, 1, 1, true});
       }
       ++out.samples;
     }

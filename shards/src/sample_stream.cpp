@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "dmoe/core/error.h"
@@ -49,8 +48,8 @@ void copy_floats(const NpyView& v, float* dst) {
 
 void decode_sample(const RawSample& raw, const StreamOptions& o, std::uint64_t epoch, StreamSample& out,
                    const std::string& source) {
-  thread_local std::unique_ptr<JpegCodec> codec;
-  if (!codec) codec = std::make_unique<JpegCodec>();
+  thread_local std::unique_ptr<ViewDecoder> decoder;
+  if (!decoder) decoder = std::make_unique<ViewDecoder>();
   out.key = raw.key;
   auto field = [&](Member m) { return raw.key + "." + std::string(kMemberExtensions[member_index(m)]); };
   const NpyView st = parse_npy(raw[Member::kState], source, field(Member::kState));
@@ -109,11 +108,10 @@ void decode_sample(const RawSample& raw, const StreamOptions& o, std::uint64_t e
       aug = draw_augment(rng);
     }
     if (o.decoder == Decoder::kTurboScaled) {
-      codec->decode_to(jpg, source + ": " + field(m), o.width, o.height, o.augment ? &aug : nullptr, dst);
+      decoder->decode_to(jpg, source + ": " + field(m), o.width, o.height, o.augment ? &aug : nullptr, dst);
     } else {
-      full = cv::imdecode(cv::Mat(1, static_cast<int>(jpg.size()), CV_8UC1, const_cast<char*>(jpg.data())),
-                          cv::IMREAD_COLOR);
-      if (full.empty()) throw_data_error(source, field(m), "not a readable JPEG");
+      // Full-size BGR with the accurate IDCT: cv::imdecode's pixels.
+      decoder->codec().decode_into(jpg, source + ": " + field(m), {}, full);
       cv::Mat d(o.height, o.width, CV_8UC3, dst);
       cv::resize(full, d, d.size(), 0, 0, cv::INTER_AREA);
       cv::cvtColor(d, d, cv::COLOR_BGR2RGB);

@@ -5,15 +5,10 @@
 #include <cstring>
 #include <numbers>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "dmoe/core/error.h"
+#include "dmoe/image/jpeg_codec.h"
 #include "render_raster.h"
 #include "render_style.h"
-
-#if DMOE_HAVE_TURBOJPEG
-#include <turbojpeg.h>
-#endif
 
 namespace dmoe::synth {
 
@@ -622,33 +617,10 @@ void SceneRenderer::render(const DynamicScene& frame, const dataset::Sensor& cam
 std::string SceneRenderer::encode_jpeg(const cv::Mat& bgr) const {
   if (bgr.empty() || bgr.type() != CV_8UC3)
     throw Error(ExitCode::kSoftware, "", "image", "encode_jpeg expects a non-empty 8-bit BGR image");
-#if DMOE_HAVE_TURBOJPEG
-  struct Compressor {
-    tjhandle h = tjInitCompress();
-    ~Compressor() {
-      if (h) tjDestroy(h);
-    }
-  };
-  thread_local Compressor tj;  // one handle per thread: encode_jpeg stays thread-safe
-  // A per-thread output buffer of the worst-case size, reused: a fresh 4 MB
-  // string per 1600x900 view costs ~1,000 page faults and a zero fill each time.
-  thread_local std::vector<unsigned char> scratch;
-  if (tj.h) {
-    cv::Mat src = bgr.isContinuous() ? bgr : bgr.clone();
-    const unsigned long cap = tjBufSize(src.cols, src.rows, TJSAMP_420);
-    if (scratch.size() < cap) scratch.resize(cap);
-    unsigned char* buf = scratch.data();
-    unsigned long size = cap;
-    // 4:2:0 and the accurate integer DCT, as OpenCV's libjpeg writer (cv2.imwrite in Bench2Drive).
-    if (tjCompress2(tj.h, src.data, src.cols, static_cast<int>(src.step), src.rows, TJPF_BGR, &buf, &size,
-                    TJSAMP_420, opt_.jpeg_quality, TJFLAG_NOREALLOC) == 0)
-      return std::string(reinterpret_cast<const char*>(buf), size);
-  }
-#endif
-  std::vector<unsigned char> buf;
-  if (!cv::imencode(".jpg", bgr, buf, {cv::IMWRITE_JPEG_QUALITY, opt_.jpeg_quality}))
-    throw Error(ExitCode::kSoftware, "", "image", "JPEG encoding failed");
-  return std::string(buf.begin(), buf.end());
+  thread_local image::JpegCodec codec;  // one per thread: encode_jpeg stays thread-safe
+  // TurboJPEG's default DCT (the fast one below quality 96), as every clip
+  // written so far: the bytes of the synthetic worlds stay the same.
+  return codec.encode(bgr, {image::PixelOrder::kBgr, opt_.jpeg_quality, true});
 }
 
 }  // namespace dmoe::synth

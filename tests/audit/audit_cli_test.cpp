@@ -9,10 +9,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <set>
 
 #include "audit_world.h"
+#include "dmoe/image/image_file.h"
 
 namespace {
 
@@ -286,7 +286,8 @@ TEST(AuditCli, PlantedErrorsAreCaughtWithTheRightClipsListed) {
     EXPECT_TRUE(s["labels"].contains("against"));
   }
   EXPECT_GE(disagree_samples, 2u);
-  const cv::Mat bev = cv::imread((tmp / "r" / a["samples"]["frames"][0]["bev"].get<std::string>()).string());
+  const cv::Mat bev =
+      dmoe::image::read_image(tmp / "r" / a["samples"]["frames"][0]["bev"].get<std::string>());
   ASSERT_FALSE(bev.empty());
   cv::Scalar mean, sd;
   cv::meanStdDev(bev, mean, sd);
@@ -372,7 +373,7 @@ TEST(AuditCli, HtmlOpensInHeadlessChromiumAndShowsTheCharts) {
                           " --window-size=1280,2400 file://" + fs::absolute(tmp / "r/index.html").string();
   const auto c = run_command(cmd);
   ASSERT_TRUE(fs::exists(shot)) << "exit " << c.exit_code << "\n" << c.err;
-  const cv::Mat img = cv::imread(shot.string());
+  const cv::Mat img = dmoe::image::read_image(shot);
   ASSERT_FALSE(img.empty());
   EXPECT_EQ(img.cols, 1280);
   // Not blank: many distinct colours, and the charts' bar colour (#4e79a7, first palette entry) is on screen.

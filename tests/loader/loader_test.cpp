@@ -1,7 +1,7 @@
 // The LibTorch loader on a synthetic build: each sample exactly once per epoch
 // across 2 ranks x 2 workers, determinism by seed and epoch, tensor shapes,
 // normalization with stats.json, decoded pixels.
-#include "dmoe/shards/loader.h"
+#include "dmoe/loader/loader.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // The torch-free streaming core: work split by rank x worker, determinism,
-// decoders (libjpeg-turbo DCT scaling vs full OpenCV decode), augmentation.
+// decoders (libjpeg-turbo DCT scaling vs a full decode + OpenCV resize), augmentation.
 #include "dmoe/shards/sample_stream.h"
 
 #include <gtest/gtest.h>
@@ -127,20 +127,7 @@ TEST(SampleStream, TurboScaledDecodeMatchesFullOpenCvDecode) {
   EXPECT_NE(g1.pixels, a.pixels);
 }
 
-TEST(ImageCodec, ScalingFactorChoiceAndBadJpeg) {
-  JpegCodec c;
-  const std::string jpg = test::synth_textured_jpeg(1600, 900, 50, 4);
-  EXPECT_EQ(c.decode_rgb(jpg, "x", 224, 224).size(), cv::Size(400, 225));
-  EXPECT_EQ(c.decode_rgb(jpg, "x", 0, 0).size(), cv::Size(1600, 900));
-  EXPECT_EQ(c.decode_rgb(jpg, "x", 800, 450).size(), cv::Size(800, 450));
-  EXPECT_EQ(c.decode_rgb(jpg, "x", 801, 100).size(), cv::Size(1000, 563));  // 5/8
-  try {
-    c.decode_rgb("not a jpeg", "shard.tar: k.rgb_front.jpg", 1, 1);
-    ADD_FAILURE();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ExitCode::kDataErr);
-    EXPECT_EQ(e.file(), "shard.tar: k.rgb_front.jpg");
-  }
+TEST(ImageCodec, AugmentDraws) {
   Rng rng(1);
   for (int i = 0; i < 100; ++i) {
     const AugmentParams a = draw_augment(rng);

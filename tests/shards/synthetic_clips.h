@@ -14,11 +14,11 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/gzip.h"
+#include "dmoe/image/jpeg_codec.h"
 
 namespace dmoe::test {
 
@@ -47,9 +47,8 @@ inline std::string synth_textured_jpeg(int width, int height, int quality, std::
                                 rng.uniform(10, height / 4)),
                   cv::Scalar(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255)), cv::FILLED);
   cv::GaussianBlur(img, img, cv::Size(5, 5), 0);
-  std::vector<unsigned char> jpg;
-  cv::imencode(".jpg", img, jpg, {cv::IMWRITE_JPEG_QUALITY, quality});
-  return std::string(jpg.begin(), jpg.end());
+  dmoe::image::JpegCodec codec;
+  return codec.encode(img, {dmoe::image::PixelOrder::kBgr, quality, false});
 }
 
 inline const char* const kSynthCameraFolders[6] = {"rgb_front", "rgb_front_left", "rgb_front_right",
@@ -166,10 +165,9 @@ inline void write_synth_clip(const std::filesystem::path& data_root, const std::
                         cv::Scalar(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255)), cv::FILLED);
       }
       cv::putText(img, std::to_string(k), {2, c.image_height - 4}, cv::FONT_HERSHEY_PLAIN, 1.0, {255, 255, 255});
-      std::vector<unsigned char> jpg;
-      cv::imencode(".jpg", img, jpg, {cv::IMWRITE_JPEG_QUALITY, c.jpeg_quality});
+      dmoe::image::JpegCodec codec;
       write_text(dir / "camera" / kSynthCameraFolders[ci] / (synth_stem(k) + ".jpg"),
-                 std::string(jpg.begin(), jpg.end()));
+                 codec.encode(img, {dmoe::image::PixelOrder::kBgr, c.jpeg_quality, false}));
     }
     cam[std::to_string(k)] = kSynthCameraLabels[(k + clip_index) % 6];
     scen[std::to_string(k)] = kSynthScenarioLabels[(k / 2 + clip_index) % 10];

@@ -9,12 +9,13 @@
 #include <cstring>
 #include <thread>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "dmoe/core/error.h"
 #include "dmoe/dataset/camera_rig.h"
 #include "dmoe/dataset/geometry.h"
+#include "dmoe/image/image_file.h"
+#include "dmoe/image/jpeg_codec.h"
 
 namespace dmoe::synth {
 namespace {
@@ -366,8 +367,8 @@ TEST(SceneRenderer, JpegRoundTrip) {
     ASSERT_GT(jpg.size(), 100u);
     EXPECT_EQ(static_cast<unsigned char>(jpg[0]), 0xFF);
     EXPECT_EQ(static_cast<unsigned char>(jpg[1]), 0xD8);
-    const std::vector<unsigned char> bytes(jpg.begin(), jpg.end());
-    const cv::Mat dec = cv::imdecode(bytes, cv::IMREAD_COLOR);
+    image::JpegCodec codec;
+    const cv::Mat dec = codec.decode(jpg, "render");
     ASSERT_FALSE(dec.empty());
     EXPECT_EQ(dec.cols, w);
     EXPECT_EQ(dec.rows, h);
@@ -442,6 +443,7 @@ TEST(SceneRenderer, WritesContactSheet) {
   const std::array<CameraId, 6> layout = {CameraId::kFrontLeft, CameraId::kFront, CameraId::kFrontRight,
                                           CameraId::kBackLeft,  CameraId::kBack,  CameraId::kBackRight};
   std::vector<cv::Mat> sheets;
+  image::JpegCodec codec;
   for (int weather = 0; weather < 3; ++weather) {
     DynamicScene f = busy_frame();
     if (weather == 1) f.sky = {8.0, 70.0, 35.0, 40.0};
@@ -451,7 +453,7 @@ TEST(SceneRenderer, WritesContactSheet) {
       const auto& c = cam(cams, layout[static_cast<std::size_t>(i)]);
       // Decode the JPEG so the sheet shows what a clip stores.
       const std::string jpg = r.encode_jpeg(r.render(f, c));
-      cv::Mat view = cv::imdecode(std::vector<unsigned char>(jpg.begin(), jpg.end()), cv::IMREAD_COLOR);
+      cv::Mat view = codec.decode(jpg, c.name);
       cv::putText(view, c.name, {6, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 2);
       cv::putText(view, c.name, {6, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255}, 1);
       view.copyTo(sheet(cv::Rect((i % 3) * 400, (i / 3) * 225, 400, 225)));
@@ -460,8 +462,8 @@ TEST(SceneRenderer, WritesContactSheet) {
   }
   cv::Mat all;
   cv::vconcat(sheets, all);
-  EXPECT_TRUE(cv::imwrite("render_contact_sheet.jpg", all, {cv::IMWRITE_JPEG_QUALITY, 92}));
-  EXPECT_TRUE(cv::imwrite("render_contact_sheet.png", all));
+  image::write_image("render_contact_sheet.jpg", all, 92);
+  image::write_image("render_contact_sheet.png", all);
   // Emergency vehicles (sirens on) next to a plain car, seen from the front and the back.
   DynamicScene em;
   const ActorKind kinds[] = {ActorKind::kAmbulance, ActorKind::kPolice, ActorKind::kFiretruck, ActorKind::kCar};
@@ -478,9 +480,10 @@ TEST(SceneRenderer, WritesContactSheet) {
   }
   cv::Mat em_sheet;
   cv::vconcat(r.render(em, cam(cams, CameraId::kFront)), r.render(em, cam(cams, CameraId::kBack)), em_sheet);
-  EXPECT_TRUE(cv::imwrite("render_emergency.png", em_sheet));
+  image::write_image("render_emergency.png", em_sheet);
   const SceneRenderer big(test_world(), RenderOptions{1600, 900});
-  EXPECT_TRUE(cv::imwrite("render_front_1600x900.png", big.render(busy_frame(), cam(rig(1600, 900), CameraId::kFront))));
+  image::write_image("render_front_1600x900.png",
+                     big.render(busy_frame(), cam(rig(1600, 900), CameraId::kFront)));
 }
 
 }  // namespace

@@ -9,13 +9,14 @@ namespace dmoe {
 // Exit codes from sysexits(3); the CLI returns these.
 enum class ExitCode : int {
   kOk = 0,
-  kUsage = 64,       // EX_USAGE: bad command line
-  kDataErr = 65,     // EX_DATAERR: input data was incorrect
-  kNoInput = 66,     // EX_NOINPUT: input file missing or unreadable
-  kSoftware = 70,    // EX_SOFTWARE: internal error
-  kCantCreate = 73,  // EX_CANTCREAT: cannot create an output file
-  kIoErr = 74,       // EX_IOERR: error while doing I/O
-  kConfig = 78,      // EX_CONFIG: bad configuration
+  kUsage = 64,        // EX_USAGE: bad command line
+  kDataErr = 65,      // EX_DATAERR: input data was incorrect
+  kNoInput = 66,      // EX_NOINPUT: input file missing or unreadable
+  kUnavailable = 69,  // EX_UNAVAILABLE: a needed program is not installed
+  kSoftware = 70,     // EX_SOFTWARE: internal error
+  kCantCreate = 73,   // EX_CANTCREAT: cannot create an output file
+  kIoErr = 74,        // EX_IOERR: error while doing I/O
+  kConfig = 78,       // EX_CONFIG: bad configuration
 };
 
 // The one exception type of the toolkit. what() reads

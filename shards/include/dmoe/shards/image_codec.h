@@ -1,18 +1,17 @@
-// JPEG decode for the loader and the optional re-encode of the builder:
-// libjpeg-turbo with DCT-domain scaling (decoding straight to 1/2, 1/4 or 1/8
-// size is several times cheaper than a full decode) + OpenCV INTER_AREA
-// resize, and the DriveMoE image augmentation (drivemoe-implementation.md §4:
+// The loader's view decode: libjpeg-turbo with DCT-domain scaling
+// (dmoe/image/jpeg_codec.h: decoding straight to 1/2, 1/4 or 1/8 size is
+// several times cheaper than a full decode) + OpenCV resize, and the DriveMoE
+// image augmentation (drivemoe-implementation.md §4:
 // random-resized-crop scale [0.8, 1], ratio [0.9, 1.1]; brightness ±0.1,
 // contrast [0.9, 1.1], saturation [0.9, 1.1], hue ±0.05, in that order).
 #pragma once
 
 #include <cstdint>
-#include <memory>
-#include <string>
 #include <string_view>
 
 #include <opencv2/core.hpp>
 
+#include "dmoe/image/jpeg_codec.h"
 #include "dmoe/shards/rng.h"
 
 namespace dmoe::shards {
@@ -29,33 +28,19 @@ struct AugmentParams {
 AugmentParams draw_augment(Rng& rng);
 
 // Not thread-safe (one libjpeg-turbo handle); use one per thread.
-class JpegCodec {
+class ViewDecoder {
  public:
-  JpegCodec();
-  ~JpegCodec();
-  JpegCodec(const JpegCodec&) = delete;
-  JpegCodec& operator=(const JpegCodec&) = delete;
-
-  // Image size from the header. Error(kDataErr, source, "jpeg", ...) for bad data.
-  void dimensions(std::string_view jpeg, std::string_view source, int& width, int& height);
-  // Decodes to RGB (CV_8UC3), at the smallest libjpeg-turbo scaling factor
-  // whose output is at least min_width x min_height (both 0 = full size).
-  cv::Mat decode_rgb(std::string_view jpeg, std::string_view source, int min_width = 0, int min_height = 0);
-  // Same, into `out` (its buffer reused when the size matches).
-  void decode_rgb_into(std::string_view jpeg, std::string_view source, int min_width, int min_height,
-                       cv::Mat& out);
-  // Encodes RGB (CV_8UC3) at `quality` with 4:2:0 subsampling.
-  std::string encode_rgb(const cv::Mat& rgb, int quality);
-
-  // Decode + optional crop + resize to width x height + optional colour
-  // augmentation, into `out` (width*height*3 bytes, RGB, row-major HWC).
+  // Decode (RGB, fast IDCT, DCT-scaled to at least width x height) + optional
+  // crop + resize to width x height + optional colour augmentation, into
+  // `out` (width*height*3 bytes, RGB, row-major HWC).
   // Resize: INTER_LINEAR for the factor < 2 left after DCT scaling, else INTER_AREA.
+  // Error(kDataErr, source, "jpeg", ...) for bad data.
   void decode_to(std::string_view jpeg, std::string_view source, int width, int height,
                  const AugmentParams* aug, std::uint8_t* out);
+  image::JpegCodec& codec() noexcept { return codec_; }
 
  private:
-  void* dec_ = nullptr;
-  void* enc_ = nullptr;
+  image::JpegCodec codec_;
   cv::Mat scratch_;
 };
 

@@ -42,7 +42,7 @@ enum class ImageOutput : std::uint8_t {
 };
 enum class Decoder : std::uint8_t {
   kTurboScaled,  // libjpeg-turbo with DCT scaling (default)
-  kOpenCvFull,   // cv::imdecode at full size, then cv::resize (the benchmark baseline)
+  kOpenCvFull,   // full-size decode (cv::imdecode's pixels), then cv::resize (the benchmark baseline)
 };
 
 struct StreamOptions {

@@ -81,8 +81,8 @@ class SceneRenderer {
   // `out` must not share its buffer with another image being rendered.
   void render(const DynamicScene& frame, const dataset::Sensor& camera, cv::Mat& out) const;
 
-  // JPEG bytes at opt.jpeg_quality, 4:2:0 like OpenCV's default (libjpeg-turbo
-  // when available, else cv::imencode). Expects CV_8UC3 BGR.
+  // JPEG bytes at opt.jpeg_quality, 4:2:0 like OpenCV's default (TurboJPEG,
+  // dmoe/image/jpeg_codec.h, with its default DCT). Expects CV_8UC3 BGR.
   std::string encode_jpeg(const cv::Mat& bgr) const;
 
   const RenderOptions& options() const noexcept { return opt_; }

@@ -1,4 +1,4 @@
-#include "dmoe/shards/loader.h"
+#include "dmoe/loader/loader.h"
 
 #include <cstdlib>
 #include <cstring>
