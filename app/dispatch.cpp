@@ -71,12 +71,16 @@ std::vector<std::string> external_subcommands(const fs::path& dir) {
 }
 
 void list_external_subcommands(CLI::App& root) {
-  const fs::path dir = self_dir();
-  const std::vector<std::string> names = external_subcommands(dir);
-  std::string text = "\nSubcommands in executables dmoe-NAME next to dmoe (" + dir.string() + "):\n ";
-  for (const auto& n : names) text += " " + n;
-  if (names.empty()) text += " (none)";
-  root.footer(root.get_footer() + text + "\n  `dmoe NAME --help` shows each one's options.\n");
+  // A callback: the folder is read only when the help is printed. CLI11
+  // prints it before the examples.
+  root.footer([] {
+    const fs::path dir = self_dir();
+    const std::vector<std::string> names = external_subcommands(dir);
+    std::string text = "\nSubcommands in executables dmoe-NAME next to dmoe (" + dir.string() + "):\n ";
+    for (const auto& n : names) text += " " + n;
+    if (names.empty()) text += " (none)";
+    return text + "\n  `dmoe NAME --help` shows each one's options.";
+  });
 }
 
 int run_external(int argc, char** argv, const Invocation& inv, const std::vector<std::string>& known) {

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "test_support.h"
 
@@ -30,7 +31,9 @@ class Dispatch : public ::testing::Test {
     ASSERT_EQ(::chmod((tmp_ / name).c_str(), mode), 0);
   }
   CommandResult dmoe(const std::string& args) {
-    return run_command("'" + (tmp_ / "dmoe").string() + "' " + args);
+    std::ostringstream line;  // not `"literal" + string`: GCC 12's false -Wrestrict (bug 105651)
+    line << (tmp_ / "dmoe").string() << ' ' << args;
+    return run_command(line.str());
   }
   TempDir tmp_;
 };
@@ -65,11 +68,11 @@ TEST_F(Dispatch, ClearErrorsWhenAbsent) {
   EXPECT_NE(unknown.err.find("'frobnicate' is not a dmoe subcommand"), std::string::npos) << unknown.err;
   EXPECT_NE(unknown.err.find((tmp_ / "dmoe-frobnicate").string()), std::string::npos) << unknown.err;
   // A part of the toolkit that is not installed next to this dmoe.
-  for (const char* name : {"train", "synth"}) {
-    const auto r = dmoe(std::string(name) + " --help");
+  for (const std::string name : {"train", "synth"}) {
+    const auto r = dmoe(name + " --help");
     EXPECT_EQ(r.exit_code, 69) << name;
     EXPECT_NE(r.err.find("not installed"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("dmoe-" + std::string(name)), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(std::string("dmoe-").append(name)), std::string::npos) << r.err;
   }
   write_script("dmoe-notexec", "#!/bin/sh\n", 0644);
   const auto denied = dmoe("notexec");

@@ -13,15 +13,15 @@ namespace {
 
 TEST(ImageFile, WriteThenReadBothFormats) {
   test::TempDir tmp;
-  const cv::Mat img = test::image_pattern();
+  const cv::Mat img = test::image_pattern(), smooth = test::smooth_image_pattern();
   write_image(tmp / "a.png", img);
-  write_image(tmp / "a.jpg", img, 95);
+  write_image(tmp / "a.jpg", smooth, 95);
   EXPECT_TRUE(is_png(read_file(tmp / "a.png")));
   EXPECT_TRUE(is_jpeg(read_file(tmp / "a.jpg")));
   EXPECT_EQ(cv::norm(read_image(tmp / "a.png"), img, cv::NORM_INF), 0);
   const cv::Mat jpg = read_image(tmp / "a.jpg");
-  ASSERT_EQ(jpg.size(), img.size());
-  EXPECT_LT(cv::norm(jpg, img, cv::NORM_L1) / (img.total() * 3.0), 6.0);
+  ASSERT_EQ(jpg.size(), smooth.size());
+  EXPECT_LT(cv::norm(jpg, smooth, cv::NORM_L1) / (smooth.total() * 3.0), 2.0);
   // By content, not by name.
   std::filesystem::copy_file(tmp / "a.png", tmp / "png.jpg");
   EXPECT_EQ(cv::norm(read_image(tmp / "png.jpg"), img, cv::NORM_INF), 0);

@@ -26,17 +26,17 @@ TEST(JpegCodec, AccurateDctGivesOpenCvsBytes) {
 
 TEST(JpegCodec, DecodeRoundTripAndPixelOrder) {
   JpegCodec c;
-  const cv::Mat img = test::image_pattern();
-  const std::string jpg = c.encode(img, {PixelOrder::kBgr, 95, false});
-  const cv::Mat bgr = c.decode(jpg, "x");
+  const cv::Mat img = test::image_pattern(), smooth = test::smooth_image_pattern();
+  const cv::Mat bgr = c.decode(c.encode(smooth, {PixelOrder::kBgr, 95, false}), "x");
   ASSERT_EQ(bgr.size(), img.size());
   ASSERT_EQ(bgr.type(), CV_8UC3);
-  EXPECT_LT(cv::norm(bgr, img, cv::NORM_L1) / (img.total() * 3.0), 6.0);
-  const cv::Mat rgb = c.decode(jpg, "x", {PixelOrder::kRgb});
+  EXPECT_LT(cv::norm(bgr, smooth, cv::NORM_L1) / (smooth.total() * 3.0), 2.0);
+  const std::string jpg = c.encode(img, {PixelOrder::kBgr, 95, false});
+  const cv::Mat bgr2 = c.decode(jpg, "x"), rgb = c.decode(jpg, "x", {PixelOrder::kRgb});
   for (int y = 0; y < img.rows; y += 7)
     for (int x = 0; x < img.cols; x += 5) {
-      EXPECT_EQ(rgb.at<cv::Vec3b>(y, x)[0], bgr.at<cv::Vec3b>(y, x)[2]);
-      EXPECT_EQ(rgb.at<cv::Vec3b>(y, x)[2], bgr.at<cv::Vec3b>(y, x)[0]);
+      EXPECT_EQ(rgb.at<cv::Vec3b>(y, x)[0], bgr2.at<cv::Vec3b>(y, x)[2]);
+      EXPECT_EQ(rgb.at<cv::Vec3b>(y, x)[2], bgr2.at<cv::Vec3b>(y, x)[0]);
     }
   // A view into a larger image (not continuous) encodes like its copy.
   cv::Mat wide(img.rows, img.cols + 3, CV_8UC3, cv::Scalar(1, 2, 3));
