@@ -86,8 +86,10 @@ void list_external_subcommands(CLI::App& root) {
 int run_external(int argc, char** argv, const Invocation& inv, const std::vector<std::string>& known) {
   const std::string name = argv[inv.index];
   const fs::path exe = self_dir() / (std::string(kPrefix) + name);
-  std::vector<std::string> storage = {exe.string()};
-  std::vector<char*> args = {storage[0].data()};
+  // argv[0] is dmoe's own with "-NAME" appended: dmoe-NAME's help and errors
+  // then name the command as it was typed (run_as_subcommand strips it again).
+  std::string arg0 = std::string(argv[0]).append("-").append(name);
+  std::vector<char*> args = {arg0.data()};
   for (int i = inv.index + 1; i < argc; ++i) args.push_back(argv[i]);
   args.push_back(nullptr);
   if (!inv.log_level.empty()) ::setenv("DMOE_LOG_LEVEL", inv.log_level.c_str(), 1);
@@ -105,7 +107,7 @@ int run_external(int argc, char** argv, const Invocation& inv, const std::vector
 }
 
 int run_as_subcommand(const std::string& name, int argc, char** argv, const cli::Registrar& module) {
-  // argv[0] as `dmoe` would have it: the help reads "Usage: .../dmoe NAME ...".
+  // argv[0] as `dmoe` had it: the help reads "Usage: <as typed>/dmoe NAME ...".
   std::string self = argc > 0 ? argv[0] : "dmoe";
   const std::string suffix = "-" + name;
   if (self.size() > suffix.size() && self.compare(self.size() - suffix.size(), suffix.size(), suffix) == 0)
