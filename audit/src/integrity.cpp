@@ -8,6 +8,94 @@
 
 namespace dmoe::audit {
 
+namespace {
+
+// Provenance: present, readable, one line per frame, same label as the camera file (null for a flat folder).
+Json provenance_integrity(const AuditInputs& in, std::size_t& errors) {
+  const LabelSet& L = in.labels;
+  if (L.flat) return nullptr;
+  std::size_t p_missing = 0, p_unreadable = 0, p_mismatch = 0, label_diff = 0;
+  Json pl_missing = Json::array(), pl_unreadable = Json::array(), pl_mismatch = Json::array();
+  for (const ClipInfo& c : in.clips) {
+    if (!in.labelled(c.name)) continue;
+    const auto it = L.provenance.find(c.name);
+    if (it == L.provenance.end()) {
+      ++p_missing;
+      push_capped(pl_missing, c.name);
+      continue;
+    }
+    const ClipProvenance& p = it->second;
+    if (!p.error.empty()) {
+      ++p_unreadable;
+      push_capped(pl_unreadable, Json{{"clip", c.name}, {"error", p.error}});
+      continue;
+    }
+    const HeadFile* cam = L.find("camera", c.name);
+    if (cam && cam->error.empty()) {
+      if (cam->codes.size() != p.frames.size()) {
+        ++p_mismatch;
+        push_capped(pl_mismatch, Json{{"clip", c.name},
+                                      {"provenance_frames", p.frames.size()},
+                                      {"label_frames", cam->codes.size()}});
+      } else {
+        for (std::size_t i = 0; i < p.frames.size(); ++i)
+          label_diff += p.frames[i].label != cam->codes[i] ? 1 : 0;
+      }
+    }
+  }
+  const Json prov = {{"clips", L.provenance.size()},   {"missing_count", p_missing},
+                     {"missing", pl_missing},          {"unreadable_count", p_unreadable},
+                     {"unreadable", pl_unreadable},    {"length_mismatch_count", p_mismatch},
+                     {"length_mismatch", pl_mismatch}, {"frames_label_differs_from_camera_file", label_diff}};
+  // Without provenance at all (annotate --no-provenance writes header lines only) the rules table is empty;
+  // that is not an integrity error. A provenance that disagrees with its label file is.
+  errors += p_unreadable + p_mismatch + (label_diff ? 1 : 0);
+  return prov;
+}
+
+// Data-side notes (not errors): frame gaps, images missing per camera.
+Json data_notes(const AuditInputs& in) {
+  Json gaps = Json::array(), images = Json::array();
+  for (const ClipInfo& c : in.clips) {
+    if (!c.in_data) continue;
+    if (c.missing_frames) push_capped(gaps, Json{{"clip", c.name}, {"missing_frames", c.missing_frames}});
+    Json cams = Json::object();
+    for (std::size_t k = 0; k < dataset::kCameraCount; ++k)
+      if (c.missing_images[k]) cams[dataset::camera_folder(dataset::kAllCameras[k])] = c.missing_images[k];
+    if (!cams.empty()) push_capped(images, Json{{"clip", c.name}, {"missing_images", cams}});
+  }
+  return {{"frame_gaps", gaps}, {"missing_images", images}, {"other", in.data_notes}};
+}
+
+// The truth sidecars (null without --truth).
+Json truth_integrity(const AuditInputs& in, std::size_t& errors) {
+  if (!in.truth_requested) return nullptr;
+  std::size_t files = 0, bad = 0, outside = 0, no_truth = 0;
+  Json bad_list = Json::array();
+  for (const ClipInfo& c : in.clips) {
+    if (!c.in_data) continue;
+    if (!c.truth) {
+      ++no_truth;
+      continue;
+    }
+    ++files;
+    outside += c.truth->frames_outside;
+    if (!c.truth->error.empty()) {
+      ++bad;
+      push_capped(bad_list, Json{{"clip", c.name}, {"error", c.truth->error}});
+    }
+  }
+  const Json truth = {{"files", files},
+                      {"clips_without_truth", no_truth},
+                      {"unreadable_count", bad},
+                      {"unreadable", bad_list},
+                      {"frames_outside_clip", outside}};
+  errors += bad;
+  return truth;
+}
+
+}  // namespace
+
 Integrity section_integrity(const AuditInputs& in) {
   const LabelSet& L = in.labels;
   Integrity r;
@@ -78,84 +166,8 @@ Integrity section_integrity(const AuditInputs& in) {
       }
   }
 
-  // Provenance: present, readable, one line per frame, same label as the camera file.
-  Json prov;
-  if (!L.flat) {
-    std::size_t p_missing = 0, p_unreadable = 0, p_mismatch = 0, label_diff = 0;
-    Json pl_missing = Json::array(), pl_unreadable = Json::array(), pl_mismatch = Json::array();
-    for (const ClipInfo& c : in.clips) {
-      if (!in.labelled(c.name)) continue;
-      const auto it = L.provenance.find(c.name);
-      if (it == L.provenance.end()) {
-        ++p_missing;
-        push_capped(pl_missing, c.name);
-        continue;
-      }
-      const ClipProvenance& p = it->second;
-      if (!p.error.empty()) {
-        ++p_unreadable;
-        push_capped(pl_unreadable, Json{{"clip", c.name}, {"error", p.error}});
-        continue;
-      }
-      const HeadFile* cam = L.find("camera", c.name);
-      if (cam && cam->error.empty()) {
-        if (cam->codes.size() != p.frames.size()) {
-          ++p_mismatch;
-          push_capped(pl_mismatch, Json{{"clip", c.name},
-                                        {"provenance_frames", p.frames.size()},
-                                        {"label_frames", cam->codes.size()}});
-        } else {
-          for (std::size_t i = 0; i < p.frames.size(); ++i)
-            label_diff += p.frames[i].label != cam->codes[i] ? 1 : 0;
-        }
-      }
-    }
-    prov = {{"clips", L.provenance.size()},   {"missing_count", p_missing},
-            {"missing", pl_missing},          {"unreadable_count", p_unreadable},
-            {"unreadable", pl_unreadable},    {"length_mismatch_count", p_mismatch},
-            {"length_mismatch", pl_mismatch}, {"frames_label_differs_from_camera_file", label_diff}};
-    // Without provenance at all (annotate --no-provenance writes header lines only) the rules table is empty;
-    // that is not an integrity error. A provenance that disagrees with its label file is.
-    r.errors += p_unreadable + p_mismatch + (label_diff ? 1 : 0);
-  } else {
-    prov = nullptr;
-  }
-
-  // Data-side notes (not errors): frame gaps, images missing per camera.
-  Json gaps = Json::array(), images = Json::array();
-  for (const ClipInfo& c : in.clips) {
-    if (!c.in_data) continue;
-    if (c.missing_frames) push_capped(gaps, Json{{"clip", c.name}, {"missing_frames", c.missing_frames}});
-    Json cams = Json::object();
-    for (std::size_t k = 0; k < dataset::kCameraCount; ++k)
-      if (c.missing_images[k]) cams[dataset::camera_folder(dataset::kAllCameras[k])] = c.missing_images[k];
-    if (!cams.empty()) push_capped(images, Json{{"clip", c.name}, {"missing_images", cams}});
-  }
-
-  Json truth = nullptr;
-  if (in.truth_requested) {
-    std::size_t files = 0, bad = 0, outside = 0, no_truth = 0;
-    Json bad_list = Json::array();
-    for (const ClipInfo& c : in.clips) {
-      if (!c.in_data) continue;
-      if (!c.truth) {
-        ++no_truth;
-        continue;
-      }
-      ++files;
-      outside += c.truth->frames_outside;
-      if (!c.truth->error.empty()) {
-        ++bad;
-        push_capped(bad_list, Json{{"clip", c.name}, {"error", c.truth->error}});
-      }
-    }
-    truth = {{"files", files},
-             {"clips_without_truth", no_truth},
-             {"unreadable_count", bad},
-             {"unreadable", bad_list},
-             {"frames_outside_clip", outside}};
-    r.errors += bad;
-  }
+  const Json prov = provenance_integrity(in, r.errors);
+  const Json truth = truth_integrity(in, r.errors);
 
   r.errors += n_unlabelled + n_unreadable + n_invalid + n_mismatch + n_missing + n_open;
   j["clips_scanned"] = scanned;
@@ -180,7 +192,7 @@ Integrity section_integrity(const AuditInputs& in) {
   j["missing_head_files"] = missing;
   j["provenance"] = prov;
   j["truth"] = truth;
-  j["data_notes"] = {{"frame_gaps", gaps}, {"missing_images", images}, {"other", in.data_notes}};
+  j["data_notes"] = data_notes(in);
   j["errors"] = r.errors;
   return r;
 }
