@@ -14,6 +14,7 @@
 #include "dmoe/annotate/annotate.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
+#include "dmoe/core/option_check.h"
 #include "dmoe/core/parallel.h"
 #include "dmoe/core/progress.h"
 #include "dmoe/core/version.h"
@@ -38,14 +39,17 @@ std::vector<std::string> scheme_list(const std::vector<labels::SkillScheme>& v) 
 
 }  // namespace
 
+void AnnotateOptions::validate() const {
+  options::require(!data_root.empty(), "DATA_ROOT", "a data root is required");
+  options::require(!out.empty(), "--out", "an output folder is required");
+  options::part("--num-shards", num_shards, "--shard-index", shard_index);
+  options::at_least("--workers", workers, 0);
+  options::at_least("--max-maps", max_maps, 1);
+}
+
 Json run_annotate(const AnnotateOptions& opt) {
   const auto t_start = Clock::now();
-  if (opt.out.empty()) throw Error(ExitCode::kUsage, "", "--out", "an output folder is required");
-  if (opt.num_shards < 1) throw Error(ExitCode::kUsage, "", "--num-shards", "must be >= 1");
-  if (opt.shard_index < 0 || opt.shard_index >= opt.num_shards)
-    throw Error(ExitCode::kUsage, "", "--shard-index",
-                fmt::format("must be in [0, {}), got {}", opt.num_shards, opt.shard_index));
-  if (opt.workers < 0) throw Error(ExitCode::kUsage, "", "--workers", "must be >= 0");
+  opt.validate();
   std::error_code ec;
   if (!fs::is_directory(opt.data_root, ec))
     throw_no_input(opt.data_root.string(), "no such data root folder");

@@ -11,6 +11,7 @@ namespace dmoe::annotate {
 void register_cli(CLI::App& root) {
   auto* app = root.add_subcommand("annotate",
                                   "Label Bench2Drive clips for the DriveMoE routers (camera view + skill)");
+  // Defaults: AnnotateOptions'; bounds: AnnotateOptions::validate(), called by run_annotate.
   auto opt = std::make_shared<AnnotateOptions>();
   auto data_root = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
@@ -40,13 +41,14 @@ void register_cli(CLI::App& root) {
                   "write the timing split (read/inflate/parse/map/rules/write) as JSON here");
   cli::add_progress_options(*app, *common);
   app->add_flag("--no-provenance", *no_provenance, "write only the header line of provenance/<clip>.jsonl");
-  app->add_option("--max-maps", opt->max_maps, "HD maps kept in memory at once (default 4)");
+  app->add_option("--max-maps", opt->max_maps, "HD maps kept in memory at once")->capture_default_str();
   app->add_flag("--compact", *compact, "print the summary as one line of JSON");
-  auto sync = std::make_shared<std::string>("run");
+  auto sync = std::make_shared<std::string>(opt->sync_each_file ? "file" : "run");
   app->add_option("--sync", *sync,
-                  "durability: 'run' (default) = atomic renames, one file-system sync before the manifest; "
+                  "durability: 'run' = atomic renames, one file-system sync before the manifest; "
                   "'file' = fsync every file")
-      ->check(CLI::IsMember({"run", "file"}));
+      ->check(CLI::IsMember({"run", "file"}))
+      ->capture_default_str();
 
   auto* merge = app->add_subcommand("merge", "Join the shard manifests of LABELS into LABELS/manifest.json");
   auto merge_dir = std::make_shared<std::string>();
@@ -64,8 +66,6 @@ void register_cli(CLI::App& root) {
 
   app->callback([=] {
     if (merge->parsed()) return;
-    if (data_root->empty()) throw Error(ExitCode::kUsage, "", "DATA_ROOT", "a data root is required");
-    if (out->empty()) throw Error(ExitCode::kUsage, "", "--out", "an output folder is required");
     AnnotateOptions o = *opt;
     o.data_root = *data_root;
     o.out = *out;

@@ -1235,9 +1235,7 @@ bool AuditInputs::compared(const TruthFrame& t) const {
 
 AuditResult run_audit(const AuditOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (o.labels.empty()) throw Error(ExitCode::kUsage, "", "LABELS", "a labels folder is required");
-  if (o.data_root.empty()) throw Error(ExitCode::kUsage, "", "--data", "a data root is required");
-  if (o.out.empty()) throw Error(ExitCode::kUsage, "", "--out", "a report folder is required");
+  o.validate();
   std::string gltf_clip;
   std::size_t gltf_pos = 0;
   if (!o.gltf.empty()) {

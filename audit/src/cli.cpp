@@ -13,6 +13,7 @@ void register_cli(CLI::App& root) {
   auto* app = root.add_subcommand(
       "audit",
       "Audit router labels: integrity, balance, rules, temporal consistency, agreement (exit 3 on a breach)");
+  // Defaults: AuditOptions'; bounds: AuditOptions::validate(), called by run_audit.
   auto o = std::make_shared<AuditOptions>();
   auto labels = std::make_shared<std::string>();
   auto data = std::make_shared<std::string>();
@@ -39,8 +40,8 @@ void register_cli(CLI::App& root) {
   app->add_option("--out,-o", *out, "report folder: audit.json, index.html, audit.md, samples/");
   app->add_option("--gltf", o->gltf,
                   "export CLIP:FRAME (frame position as in the label files) as a glTF scene");
-  app->add_option("--seed", o->seed, "seed of the frames chosen for pictures (default 0)");
-  app->add_option("--workers,-j", o->workers, "reader threads (default: all cores)");
+  app->add_option("--seed", o->seed, "seed of the frames chosen for pictures")->capture_default_str();
+  app->add_option("--workers,-j", o->workers, "reader threads (0: all cores)")->capture_default_str();
   app->add_flag("--no-pictures", *no_pictures, "no BEV drawings and contact sheets");
   app->add_flag("--compact", *compact, "print the summary as one line of JSON");
   cli::add_examples(
@@ -55,9 +56,6 @@ void register_cli(CLI::App& root) {
                 "78 bad config",
             });
   app->callback([=] {
-    if (labels->empty()) throw Error(ExitCode::kUsage, "", "LABELS", "a labels folder is required");
-    if (data->empty()) throw Error(ExitCode::kUsage, "", "--data", "a data root is required");
-    if (out->empty()) throw Error(ExitCode::kUsage, "", "--out", "a report folder is required");
     AuditOptions opt = *o;
     opt.labels = *labels;
     opt.data_root = *data;

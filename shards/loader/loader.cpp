@@ -5,6 +5,7 @@
 #include <mutex>
 
 #include "dmoe/core/error.h"
+#include "dmoe/core/option_check.h"
 #include "dmoe/shards/manifest.h"
 
 namespace dmoe::shards {
@@ -63,11 +64,13 @@ torch::Tensor Loader::empty(std::vector<int64_t> sizes, torch::ScalarType type) 
   return torch::from_blob(p, sizes, [pool, bytes](void* q) { pool->put(q, bytes); }, torch::TensorOptions().dtype(type));
 }
 
+void LoaderOptions::validate() const { options::at_least("batch_size", batch_size, 1); }
+
 Loader::Loader(LoaderOptions options)
     : opt_(std::move(options)),
       stream_(with_output(opt_.stream, opt_.uint8_images)),
       pool_(std::make_shared<BufferPool>()) {
-  if (opt_.batch_size < 1) throw Error(ExitCode::kUsage, "", "batch_size", "must be >= 1");
+  opt_.validate();
 }
 
 LoaderOptions Loader::for_split(const std::filesystem::path& dir, const std::string& split) {

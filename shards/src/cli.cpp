@@ -13,7 +13,7 @@ void register_cli(CLI::App& root) {
   auto* ds = root.add_subcommand("dataset", "Build, verify and merge WebDataset training shards");
   ds->require_subcommand(1);
 
-  // ---- build
+  // ---- build (defaults: BuildConfig's; bounds: BuildConfig::validate(), called by build_dataset)
   auto cfg = std::make_shared<BuildConfig>();
   auto resize = std::make_shared<std::string>();
   auto val_list = std::make_shared<std::string>();
@@ -28,29 +28,26 @@ void register_cli(CLI::App& root) {
   b->add_option("--out", cfg->out, "output folder")->required();
   b->add_option("--horizon", cfg->horizon,
                 "future waypoints per sample (DriveMoE: 10 closed loop, 20 open loop)")
-      ->check(CLI::IsMember({10, 20}))
-      ->default_val(10);
+      ->capture_default_str();
   b->add_option(
       "--val-list", *val_list,
       "validation clips: the official split JSON format or one clip name per line (default: the official "
       "Bench2Drive-Base split)");
   b->add_option("--split-file", *split_file,
                 "split JSON ({\"val\": [\"v1/<Clip>\", …]}) instead of the official one");
-  b->add_option("--shard-size", cfg->shard_size_mb, "target shard size in MiB")->default_val(1024.0);
+  b->add_option("--shard-size", cfg->shard_size_mb, "target shard size in MiB")->capture_default_str();
   b->add_option("--seed", cfg->seed, "shuffle seed (clips across shards, samples within a shard)")
-      ->default_val(0);
+      ->capture_default_str();
   auto common = std::make_shared<cli::CommonOptions>();
   cli::add_workers_option(*b, *common, "worker threads");
   cli::add_job_shard_options(*b, *common, "shards");
   cli::add_progress_options(*b, *common);
   b->add_option("--resize", *resize,
                 "re-encode images at WIDTHxHEIGHT (default: JPEG bytes passed through untouched)");
-  b->add_option("--jpeg-quality", cfg->jpeg_quality, "JPEG quality when re-encoding")
-      ->default_val(90)
-      ->check(CLI::Range(1, 100));
+  b->add_option("--jpeg-quality", cfg->jpeg_quality, "JPEG quality when re-encoding")->capture_default_str();
   b->add_option("--box-radius", cfg->box_radius, "metres: actors nearer than this get future boxes")
-      ->default_val(50.0);
-  b->add_option("--max-boxes", cfg->max_boxes, "at most this many actors per sample")->default_val(32);
+      ->capture_default_str();
+  b->add_option("--max-boxes", cfg->max_boxes, "at most this many actors per sample")->capture_default_str();
   b->add_flag("--strict", cfg->strict,
               "a bad clip (labels, gaps, missing images, bad anno) is an error, not a skip");
   b->add_flag(

@@ -23,6 +23,7 @@
 #include "dmoe/core/blocking_queue.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
+#include "dmoe/core/option_check.h"
 #include "dmoe/core/parallel.h"
 #include "dmoe/core/progress.h"
 #include "dmoe/core/random.h"
@@ -848,15 +849,27 @@ int abort_after() {
 
 }  // namespace
 
+void BuildConfig::validate() const {
+  options::require(!data_root.empty(), "DATA_ROOT", "a data root is required");
+  options::require(!labels.empty(), "--labels", "a labels folder is required");
+  options::require(!out.empty(), "--out", "an output folder is required");
+  options::require(
+      horizon == 10 || horizon == 20, "--horizon",
+      "must be 10 or 20 (DriveMoE: 10 closed loop, 20 open loop), got " + std::to_string(horizon));
+  options::positive("--shard-size", shard_size_mb, 1024.0 * 1024.0);
+  options::at_least("--workers", threads, 0);
+  options::part("--num-shards", num_parts, "--shard-index", part_index);
+  options::require((resize_width > 0) == (resize_height > 0), "--resize",
+                   "expects WIDTHxHEIGHT, both positive");
+  options::int_range("--resize", resize_width, 0, 16384);
+  options::int_range("--resize", resize_height, 0, 16384);
+  options::int_range("--jpeg-quality", jpeg_quality, 1, 100);
+  options::finite_range("--box-radius", box_radius, 0.0, 1e6);
+  options::at_least("--max-boxes", max_boxes, 0);
+}
+
 Json build_dataset(const BuildConfig& c) {
-  if (c.horizon < 1 || c.horizon > 100)
-    throw Error(ExitCode::kUsage, "", "--horizon", "must be 1..100 (DriveMoE: 10 or 20)");
-  if (!(c.shard_size_mb > 0)) throw Error(ExitCode::kUsage, "", "--shard-size", "must be positive");
-  if (c.num_parts < 1 || c.part_index < 0 || c.part_index >= c.num_parts)
-    throw Error(ExitCode::kUsage, "", "--shard-index", "must be in [0, --num-shards)");
-  if ((c.resize_width > 0) != (c.resize_height > 0) || c.resize_width < 0 || c.resize_height < 0)
-    throw Error(ExitCode::kUsage, "", "--resize", "expects WIDTHxHEIGHT, both positive");
-  if (c.max_boxes < 0) throw Error(ExitCode::kUsage, "", "--max-boxes", "must be >= 0");
+  c.validate();
   const int threads = resolve_workers(c.threads);
 
   const LabelStore labels = LabelStore::open(c.labels);

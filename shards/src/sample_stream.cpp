@@ -11,6 +11,7 @@
 #include "dmoe/core/blocking_queue.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/json.h"
+#include "dmoe/core/option_check.h"
 #include "dmoe/core/random.h"
 #include "dmoe/dataset/npy.h"
 #include "dmoe/shards/image_codec.h"
@@ -20,10 +21,22 @@ using dataset::NpyType;
 using dataset::NpyView;
 using dataset::parse_npy;
 
+void StreamOptions::validate() const {
+  options::part("world_size", world_size, "rank", rank);
+  options::at_least("workers", workers, 1);
+  options::require(queue_capacity >= 1, "queue_capacity", "must be >= 1");
+  if (images == ImageOutput::kNone) return;
+  options::int_range("width", width, 1, 16384);
+  options::int_range("height", height, 1, 16384);
+  options::require(!views.empty(), "views", "at least one view when images are decoded");
+}
+
 std::vector<std::vector<std::size_t>> SampleStream::assignment(const StreamOptions& o, std::uint64_t epoch) {
-  if (o.world_size < 1 || o.rank < 0 || o.rank >= o.world_size)
-    throw Error(ExitCode::kUsage, "", "rank", "rank must be in [0, world_size)");
-  if (o.workers < 1) throw Error(ExitCode::kUsage, "", "workers", "need at least one worker");
+  o.validate();
+  return plan(o, epoch);
+}
+
+std::vector<std::vector<std::size_t>> SampleStream::plan(const StreamOptions& o, std::uint64_t epoch) {
   std::vector<std::size_t> perm(o.shards.size());
   for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
   if (o.shuffle_shards) SplitMix64(seed_from_parts({o.seed, epoch, 0x5348415244ull})).shuffle(perm);
@@ -149,11 +162,7 @@ struct SampleStream::Worker {
   std::thread thread;
 };
 
-SampleStream::SampleStream(StreamOptions options) : opt_(std::move(options)) {
-  (void)assignment(opt_, 0);  // validates rank / workers
-  if (opt_.images != ImageOutput::kNone && (opt_.width <= 0 || opt_.height <= 0))
-    throw Error(ExitCode::kUsage, "", "width", "image size must be positive");
-}
+SampleStream::SampleStream(StreamOptions options) : opt_(std::move(options)) { opt_.validate(); }
 
 SampleStream::~SampleStream() { stop(); }
 
@@ -167,12 +176,12 @@ void SampleStream::stop() {
 
 void SampleStream::start_epoch(std::uint64_t epoch) {
   stop();
-  const auto plan = assignment(opt_, epoch);
-  for (std::size_t wi = 0; wi < plan.size(); ++wi) {
+  const auto shard_plan = plan(opt_, epoch);
+  for (std::size_t wi = 0; wi < shard_plan.size(); ++wi) {
     auto w = std::make_unique<Worker>(opt_.queue_capacity);
     Worker* wp = w.get();
     std::vector<std::filesystem::path> files;
-    for (std::size_t s : plan[wi]) files.push_back(opt_.shards[s]);
+    for (std::size_t s : shard_plan[wi]) files.push_back(opt_.shards[s]);
     const StreamOptions& o = opt_;
     const std::uint64_t wseed = static_cast<std::uint64_t>(wi);
     wp->thread = std::thread([wp, files, &o, epoch, wseed] {

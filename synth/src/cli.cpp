@@ -13,16 +13,17 @@ namespace dmoe::synth {
 
 void register_cli(CLI::App& root) {
   auto* cmd = root.add_subcommand("synth", "Synthesize a small Bench2Drive-format world (clips + HD maps)");
+  // Defaults: SynthOptions'; bounds: SynthOptions::validate(), called by run_synth.
   auto opt = std::make_shared<SynthOptions>();
   auto out = std::make_shared<std::string>();
-  auto resolution = std::make_shared<std::string>("400x225");
+  auto resolution =
+      std::make_shared<std::string>(std::to_string(opt->width) + "x" + std::to_string(opt->height));
   auto scenarios = std::make_shared<std::string>();
   auto no_maps = std::make_shared<bool>(false);
   auto common = std::make_shared<cli::CommonOptions>();
   cmd->add_option("--out", *out, "output folder: DIR/<clip>/ and DIR/maps/TownXX_HD_map.npz")->required();
   cmd->add_option("--preset", opt->preset,
                   "mini (20 clips x 150 frames, every scenario), small (60), base (209 x 200)")
-      ->check(CLI::IsMember({"mini", "small", "base"}))
       ->capture_default_str();
   cmd->add_option("--seed", opt->seed, "seed; the output is byte-identical for a seed")
       ->capture_default_str();
@@ -58,8 +59,6 @@ void register_cli(CLI::App& root) {
       while (std::getline(ss, item, ','))
         if (!item.empty()) o.scenarios.push_back(item);
     }
-    if (o.map_step <= 0.0 || o.map_step > 1.0)
-      throw Error(ExitCode::kUsage, "", "map-step", "must be in (0, 1]");
     cli::print_json(run_synth(o));
   });
 }

@@ -14,6 +14,7 @@
 #include "clip_generator.h"
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
+#include "dmoe/core/option_check.h"
 #include "dmoe/core/parallel.h"
 #include "dmoe/core/progress.h"
 #include "dmoe/core/random.h"
@@ -85,12 +86,20 @@ struct TownAssets {
 
 }  // namespace
 
+void SynthOptions::validate() const {
+  options::require(!out.empty(), "--out", "an output folder is required");
+  (void)preset_info(preset);  // Error(kUsage, "preset") for an unknown one
+  options::int_range("--resolution", width, 16, 4096);
+  options::int_range("--resolution", height, 16, 4096);
+  options::at_least("--workers", workers, 0);
+  options::at_least("--frames", frames, 0);
+  options::at_least("--clips", clips, 0);
+  options::positive("--map-step", map_step, 1.0);
+  options::int_range("--jpeg-quality", jpeg_quality, 1, 100);
+}
+
 Json run_synth(const SynthOptions& opt) {
-  if (opt.out.empty()) throw Error(ExitCode::kUsage, "", "out", "--out is required");
-  if (opt.width < 16 || opt.height < 16 || opt.width > 4096 || opt.height > 4096)
-    throw Error(ExitCode::kUsage, "", "resolution", "must be between 16x16 and 4096x4096");
-  if (opt.jpeg_quality < 1 || opt.jpeg_quality > 100)
-    throw Error(ExitCode::kUsage, "", "jpeg-quality", "must be 1..100");
+  opt.validate();
   const auto wall0 = Clock::now();
   const std::vector<ClipSpec> clips = plan_clips(opt);
   const int workers = resolve_workers(opt.workers);

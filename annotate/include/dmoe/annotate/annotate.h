@@ -50,10 +50,15 @@ struct AnnotateOptions {
   // rename) without per-file fsync and the output file system is synced once
   // before the manifest is written; true (--sync file): every file is fsynced.
   bool sync_each_file = false;
+
+  // Error(kUsage = 64) naming the option (its CLI spelling): DATA_ROOT and
+  // --out given, 0 <= shard_index < num_shards, workers >= 0, max_maps >= 1.
+  // run_annotate() calls it first.
+  void validate() const;
 };
 
 // Runs it; returns the summary printed on stdout (counts, timing, profile).
-// Throws Error(kUsage) for bad options, Error(kDataErr = 65) in strict mode
+// Throws Error(kUsage) for bad options (validate()), Error(kDataErr = 65) in strict mode
 // on the first bad clip (nothing is written for it), Error(kNoInput) when
 // DATA_ROOT is missing, Error(kConfig) for a bad config.
 Json run_annotate(const AnnotateOptions& options);

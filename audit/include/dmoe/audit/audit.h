@@ -40,6 +40,11 @@ struct AuditOptions {
   std::uint64_t seed = 0;           // --seed: which frames get pictures
   int workers = 0;                  // 0: hardware concurrency
   bool pictures = true;             // false: no BEV / contact sheets (--no-pictures)
+
+  // Error(kUsage = 64) naming the option (its CLI spelling): LABELS, --data
+  // and --out given, workers >= 0. run_audit() calls it first. (The form of
+  // --gltf CLIP:FRAME is checked where run_audit parses it.)
+  void validate() const;
 };
 
 struct AuditResult {

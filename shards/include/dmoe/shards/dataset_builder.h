@@ -68,10 +68,18 @@ struct BuildConfig {
   // false writes through the page cache, for file systems where direct I/O
   // is slow. Either way the bytes are the same.
   bool direct_io = true;
+
+  // Error(kUsage = 64) naming the option (its CLI spelling) for a value out of
+  // bounds: horizon 10 or 20, shard size in (0, 1 TiB] MiB, a part index in
+  // [0, num_parts), --resize both or neither in 1..16384, JPEG quality 1..100,
+  // box radius finite in [0, 1e6] m, max boxes >= 0, threads >= 0.
+  // build_dataset() calls it first.
+  void validate() const;
 };
 
 // Runs (or resumes) a build. Returns a summary: shards written / reused,
 // samples, whether the dataset is complete (manifest written).
+// Throws what config.validate() throws.
 Json build_dataset(const BuildConfig& config);
 
 // Joins parts: moves the shards of each PART folder (built with the same

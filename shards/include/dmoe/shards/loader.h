@@ -37,6 +37,11 @@ struct LoaderOptions {
   std::optional<NormStats> stats;  // normalize state / nav / traj
   bool uint8_images = false;
   bool with_boxes = false;
+
+  // Error(kUsage = 64) naming the field: batch_size >= 1 (the stream's fields:
+  // StreamOptions::validate(), called by the SampleStream). Loader's
+  // constructor calls it.
+  void validate() const;
 };
 
 struct Batch {

@@ -53,6 +53,12 @@ struct StreamOptions {
   bool augment = false;
   std::vector<Member> views{kViews.begin(), kViews.end()};  // which images, in this order
   std::size_t queue_capacity = 8;                           // decoded samples queued per worker
+
+  // Error(kUsage = 64) naming the field: 0 <= rank < world_size, workers >= 1,
+  // queue_capacity >= 1, and (unless images is kNone) width and height in
+  // 1..16384 with at least one view. SampleStream's constructor and
+  // assignment() call it.
+  void validate() const;
 };
 
 struct StreamSample {
@@ -84,11 +90,13 @@ class SampleStream {
   bool next(StreamSample& out);
 
   const StreamOptions& options() const { return opt_; }
-  // Shard indices (into options.shards) per worker of this rank, in read order.
+  // Shard indices (into options.shards) per worker of this rank, in read order
+  // (o.validate() first).
   static std::vector<std::vector<std::size_t>> assignment(const StreamOptions& o, std::uint64_t epoch);
 
  private:
   struct Worker;
+  static std::vector<std::vector<std::size_t>> plan(const StreamOptions& o, std::uint64_t epoch);
   void stop();
   StreamOptions opt_;
   std::vector<std::unique_ptr<Worker>> workers_;

@@ -32,8 +32,13 @@ struct SynthOptions {
   int clips = 0;                       // 0: the preset's clip count
   double map_step = 0.05;              // HD-map centre-line sampling (§4: 0.05 m)
   bool write_maps = true;
-  int jpeg_quality = 20;               // as Bench2Drive (§1.3)
-  int progress = -1;                   // -1: when stderr is a TTY, 0 never, 1 always
+  int jpeg_quality = 20;  // as Bench2Drive (§1.3)
+  int progress = -1;      // -1: when stderr is a TTY, 0 never, 1 always
+
+  // Error(kUsage = 64) naming the option (its CLI spelling): --out given, a
+  // known preset, resolution 16..4096 each side, workers / frames / clips
+  // >= 0, map step in (0, 1] m, JPEG quality 1..100. run_synth() calls it first.
+  void validate() const;
 };
 
 struct ClipSpec {
@@ -56,7 +61,8 @@ const PresetInfo& preset_info(const std::string& name);
 // The clips of a run, derived from the options and the seed only.
 std::vector<ClipSpec> plan_clips(const SynthOptions& opt);
 
-// Runs everything; returns the summary. Throws dmoe::Error on bad options or I/O errors.
+// Runs everything; returns the summary. Throws dmoe::Error on bad options
+// (validate()) or I/O errors.
 Json run_synth(const SynthOptions& opt);
 
 }  // namespace dmoe::synth
