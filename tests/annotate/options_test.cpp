@@ -9,20 +9,19 @@
 namespace dmoe::annotate {
 namespace {
 
-template <class Edit>
-void expect_refused(Edit edit, const std::string& option) {
+AnnotateOptions good() {
   AnnotateOptions o;
   o.data_root = "data";
   o.out = "labels";
-  edit(o);
-  test::expect_usage_error([&] { o.validate(); }, option);
+  return o;
+}
+
+template <class Edit>
+void expect_refused(Edit edit, const std::string& option) {
+  test::expect_refused(good(), edit, option);
 }
 
 TEST(AnnotateOptionsValidate, RefusesBadValuesNamingThem) {
-  AnnotateOptions o;
-  o.data_root = "data";
-  o.out = "labels";
-  EXPECT_NO_THROW(o.validate());
   expect_refused([](AnnotateOptions& a) { a.data_root.clear(); }, "DATA_ROOT");
   expect_refused([](AnnotateOptions& a) { a.out.clear(); }, "--out");
   expect_refused([](AnnotateOptions& a) { a.num_shards = 0; }, "--num-shards");

@@ -9,15 +9,17 @@
 namespace dmoe::audit {
 namespace {
 
-template <class Edit>
-void expect_refused(Edit edit, const std::string& option) {
+AuditOptions good() {
   AuditOptions o;
   o.labels = "labels";
   o.data_root = "data";
   o.out = "report";
-  EXPECT_NO_THROW(o.validate());
-  edit(o);
-  test::expect_usage_error([&] { o.validate(); }, option);
+  return o;
+}
+
+template <class Edit>
+void expect_refused(Edit edit, const std::string& option) {
+  test::expect_refused(good(), edit, option);
 }
 
 TEST(AuditOptionsValidate, RefusesBadValuesNamingThem) {

@@ -24,6 +24,14 @@ void expect_usage_error(F&& f, const std::string& option) {
   }
 }
 
+// `good` passes validate(); after `edit(good)` it fails naming `option`.
+template <class Options, class Edit>
+void expect_refused(Options good, Edit edit, const std::string& option) {
+  EXPECT_NO_THROW(good.validate());
+  edit(good);
+  expect_usage_error([&] { good.validate(); }, option);
+}
+
 // The default string --help shows for `option` of the subcommand path `cmds`.
 inline std::string cli_default(void (*register_cli)(CLI::App&), std::initializer_list<const char*> cmds,
                                const std::string& option) {

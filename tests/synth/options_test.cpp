@@ -10,13 +10,15 @@
 namespace dmoe::synth {
 namespace {
 
-template <class Edit>
-void expect_refused(Edit edit, const std::string& option) {
+SynthOptions good() {
   SynthOptions o;
   o.out = "out";
-  EXPECT_NO_THROW(o.validate());
-  edit(o);
-  test::expect_usage_error([&] { o.validate(); }, option);
+  return o;
+}
+
+template <class Edit>
+void expect_refused(Edit edit, const std::string& option) {
+  test::expect_refused(good(), edit, option);
 }
 
 TEST(SynthOptionsValidate, RefusesBadValuesNamingThem) {
