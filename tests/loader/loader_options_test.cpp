@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "dmoe/shards/loader.h"
+#include "dmoe/loader/loader.h"
 #include "options_support.h"
 
 namespace dmoe::shards {
