@@ -112,8 +112,7 @@ Pictures section_samples(const AuditInputs& in, const AuditOptions& o,
       const cv::Mat cams =
           contact_sheet(sc.clip, sc.clip.frames[s.cand.pos], s.marks, in.config.pictures.tile_width, caption);
       image::JpegCodec jpeg;
-      SampleImages si{s.id, image::encode_png(bev),
-                      jpeg.encode(cams, {image::PixelOrder::kBgr, 85, false})};
+      SampleImages si{s.id, image::encode_png(bev), jpeg.encode(cams, {image::PixelOrder::kBgr, 85, false})};
       write_file_atomic(o.out / "samples" / (s.id + "_bev.png"), si.bev);
       write_file_atomic(o.out / "samples" / (s.id + "_cams.jpg"), si.cams);
       sj["bev"] = "samples/" + s.id + "_bev.png";
