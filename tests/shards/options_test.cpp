@@ -22,9 +22,7 @@ BuildConfig good_build() {
 
 template <class Edit>
 void expect_build_refused(Edit edit, const std::string& option) {
-  BuildConfig c = good_build();
-  edit(c);
-  test::expect_usage_error([&] { c.validate(); }, option);
+  test::expect_refused(good_build(), edit, option);
 }
 
 TEST(BuildConfigValidate, AcceptsTheDefaults) { EXPECT_NO_THROW(good_build().validate()); }
