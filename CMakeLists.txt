@@ -31,6 +31,7 @@ add_subdirectory(annotate)
 add_subdirectory(eval)
 add_subdirectory(audit)
 add_subdirectory(shards)
+add_subdirectory(train)
 add_subdirectory(app)
 
 if(DMOE_BUILD_TESTS)
