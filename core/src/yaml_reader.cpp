@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <vector>
 
 #include "dmoe/core/error.h"
 
@@ -29,6 +30,61 @@ YAML::Node load(std::string_view text, const std::string& source) {
     fail(source, "line " + std::to_string(e.mark.line + 1) + " column " + std::to_string(e.mark.column + 1),
          "not valid YAML: " + e.msg);
   }
+}
+
+void set_path(YAML::Node& root, std::string_view path, std::string_view value, const std::string& source) {
+  const std::string full(path);
+  std::vector<std::string> segs;
+  for (std::size_t b = 0;;) {
+    const std::size_t e = path.find('.', b);
+    segs.emplace_back(path.substr(b, e == std::string_view::npos ? std::string_view::npos : e - b));
+    if (segs.back().empty()) fail(source, full, "empty key in the dotted path");
+    if (e == std::string_view::npos) break;
+    b = e + 1;
+  }
+  const YAML::Node parsed = load(value, source + " " + full);
+  // yaml-cpp nodes are handles: `cur = x` would overwrite the node cur refers to,
+  // so walk with reset() (rebinding the handle).
+  YAML::Node cur;
+  cur.reset(root);
+  if (!cur.IsDefined() || cur.IsNull()) cur = YAML::Node(YAML::NodeType::Map);
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const std::string& k = segs[i];
+    const bool last = i + 1 == segs.size();
+    if (cur.IsSequence()) {
+      YAML::Node elem(YAML::NodeType::Undefined);
+      for (std::size_t j = 0; j < cur.size(); ++j) {
+        const YAML::Node e = cur[j];
+        if ((e.IsMap() && e["name"] && e["name"].IsScalar() && e["name"].Scalar() == k) ||
+            std::to_string(j) == k) {
+          elem.reset(cur[j]);
+          break;
+        }
+      }
+      if (!elem.IsDefined()) fail(source, full, "no element named or numbered '" + k + "' in the list");
+      if (last) fail(source, full, "cannot replace a whole list element; set one of its keys");
+      cur.reset(elem);
+      continue;
+    }
+    if (!cur.IsMap()) fail(source, full, "'" + k + "' is below a single value");
+    if (last) {
+      cur[k] = parsed;
+      break;
+    }
+    YAML::Node next = cur[k];
+    if (!next.IsDefined() || next.IsNull()) {
+      cur[k] = YAML::Node(YAML::NodeType::Map);
+      next = cur[k];
+    }
+    cur.reset(next);
+  }
+}
+
+void apply_assignment(YAML::Node& root, std::string_view assignment, const std::string& source) {
+  const std::size_t eq = assignment.find('=');
+  if (eq == std::string_view::npos || eq == 0)
+    fail(source, std::string(assignment), "expected key=value (e.g. stages.stage1.steps=100)");
+  set_path(root, assignment.substr(0, eq), assignment.substr(eq + 1), source);
 }
 
 void Reader::expect_map(const YAML::Node& n, const std::string& path,

@@ -87,3 +87,34 @@ TEST(YamlReader, ErrorsNameTheFileTheKeyPathAndTheLine) {
 
 }  // namespace
 }  // namespace dmoe::yaml
+
+TEST(YamlSetPath, SetsNestedKeysCreatingMapsAndAddressesListElementsByName) {
+  YAML::Node root =
+      dmoe::yaml::load("a: {b: 1}\nstages:\n  - {name: s1, lr: 1}\n  - {name: s2, lr: 2}\n", "t.yaml");
+  dmoe::yaml::apply_assignment(root, "a.b=5", "--set");
+  dmoe::yaml::apply_assignment(root, "a.c.d=x", "--set");
+  dmoe::yaml::apply_assignment(root, "stages.s2.lr=0.5", "--set");
+  dmoe::yaml::apply_assignment(root, "stages.0.lr=7", "--set");
+  dmoe::yaml::apply_assignment(root, "list=[1, 2]", "--set");
+  EXPECT_EQ(root["a"]["b"].Scalar(), "5");
+  EXPECT_EQ(root["a"]["c"]["d"].Scalar(), "x");
+  EXPECT_EQ(root["stages"][1]["lr"].Scalar(), "0.5");
+  EXPECT_EQ(root["stages"][0]["lr"].Scalar(), "7");
+  EXPECT_EQ(root["stages"][0]["name"].Scalar(), "s1");
+  ASSERT_TRUE(root["list"].IsSequence());
+  EXPECT_EQ(root["list"].size(), 2u);
+}
+
+TEST(YamlSetPath, RefusesMalformedAssignmentsNamingTheOption) {
+  YAML::Node root = dmoe::yaml::load("a: 1\nstages: [{name: s1}]\n", "t.yaml");
+  for (const char* bad : {"novalue", "=3", "a..b=1", "a.b=1", "stages.s9.lr=1", "stages.s1=2"}) {
+    try {
+      dmoe::yaml::apply_assignment(root, bad, "--set");
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const dmoe::Error& e) {
+      EXPECT_EQ(e.code(), dmoe::ExitCode::kConfig) << bad;
+      EXPECT_NE(std::string(e.what()).find("--set"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(root["a"].Scalar(), "1");
+}

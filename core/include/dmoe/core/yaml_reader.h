@@ -33,6 +33,18 @@ std::string where(const YAML::Node& n);
 // Parses `text`; a syntax error names "line L column C" as its key.
 YAML::Node load(std::string_view text, const std::string& source);
 
+// `--set key=value` and preset overlays: sets the dotted `path` of `root` to `value`
+// (parsed as YAML: a scalar, or a flow sequence/mapping such as "[a, b]"), creating
+// mappings on the way. A path segment addresses a sequence element by its "name"
+// key (stages.stage2.lr with stages a list of {name: ...} maps) or by its index.
+// Error(kConfig, source, path) for a malformed assignment, an empty path segment,
+// or a segment that meets a scalar or an element that does not exist. The typed
+// Reader then checks the result like any other key (an unknown key is refused).
+void set_path(YAML::Node& root, std::string_view path, std::string_view value, const std::string& source);
+// "a.b=value" split at the first '=' and applied with set_path; `source`
+// names the option in errors (e.g. "--set").
+void apply_assignment(YAML::Node& root, std::string_view assignment, const std::string& source);
+
 class Reader {
  public:
   explicit Reader(std::string source) : source_(std::move(source)) {}
