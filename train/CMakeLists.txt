@@ -3,3 +3,10 @@
 # and the dmoe-train executable come on top of it. Nothing here is linked into
 # `dmoe` itself (a lean start: app/dispatch.h runs dmoe-train).
 add_subdirectory(model)
+
+# dmoe_train: recipes, schedules, the launch environment, metrics and the
+# curves page (torch-free), and the two-stage trainer on top of dmoe_model.
+file(GLOB DMOE_TRAIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(dmoe_train STATIC ${DMOE_TRAIN_SOURCES})
+target_include_directories(dmoe_train PUBLIC include PRIVATE src)
+target_link_libraries(dmoe_train PUBLIC dmoe_core)
