@@ -96,3 +96,26 @@ TEST(Recipe, GlobMatchesFreezePatterns) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Recipe, AnAblationIsItsBaseRecipePlusAssignments) {
+  RecipeFiles f;
+  write(f.dir / "ablations" / "token.yaml",
+        "version: 1\nbase: ../r.yaml\nname: token\nset: [\"model.action_moe.routing=token\", "
+        "\"stages.stage2.steps=7\"]\n");
+  const auto r = load_recipe(f.dir / "ablations" / "token.yaml");
+  EXPECT_EQ(r.name, "token");
+  EXPECT_EQ(r.stages[1].steps, 7);
+  EXPECT_EQ(r.model_config, f.dir / "model" / "tiny.yaml");
+  EXPECT_EQ(r.model_overrides, std::vector<std::string>{"action_moe.routing=token"});
+  write(f.dir / "ablations" / "bad.yaml", "version: 1\nbase: ../r.yaml\nstages: []\n");
+  try {
+    load_recipe(f.dir / "ablations" / "bad.yaml");
+    ADD_FAILURE() << "a key beside base/set was accepted";
+  } catch (const dmoe::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("stages"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

@@ -181,10 +181,46 @@ void Recipe::validate() const {
   }
 }
 
-Recipe load_recipe(const std::filesystem::path& file, const std::vector<std::string>& sets) {
+namespace {
+
+// A recipe file's tree: with `base: FILE` (relative to this file), the base's
+// tree with this file's `set:` assignments applied (an ablation is its base
+// recipe plus a few keys). Other keys beside base/set are refused.
+YAML::Node load_tree(const std::filesystem::path& file, int depth) {
   const std::string src = file.string();
+  if (depth > 8) yaml::fail(src, "base", "more than 8 levels of base recipes (a cycle?)");
   YAML::Node root = yaml::load(read_file(file, 1 << 20), src);
   if (!root.IsMap()) yaml::fail(src, "<root>", "expected a mapping");
+  if (!root["base"]) return root;
+  yaml::Reader rd(src);
+  rd.expect_map(root, "", {"version", "base", "name", "set"});
+  std::string base;
+  rd.get(root, "", "base", base);
+  YAML::Node tree = load_tree(file.parent_path() / base, depth + 1);
+  std::vector<std::string> assignments;
+  rd.get(root, "", "set", assignments);
+  if (root["name"]) tree["name"] = root["name"].Scalar();
+  for (const std::string& a : assignments) yaml::apply_assignment(tree, a, src + ": set");
+  return tree;
+}
+
+// model/<preset>.yaml beside the recipe or in a folder above it (ablations/ sit below train/configs/).
+std::filesystem::path find_model_preset(const std::filesystem::path& recipe, const std::string& preset) {
+  std::filesystem::path dir = recipe.parent_path();
+  for (int i = 0; i < 3; ++i) {
+    const std::filesystem::path p = dir / "model" / (preset + ".yaml");
+    if (std::filesystem::is_regular_file(p)) return p;
+    if (!dir.has_parent_path() || dir.parent_path() == dir) break;
+    dir = dir.parent_path();
+  }
+  return recipe.parent_path() / "model" / (preset + ".yaml");
+}
+
+}  // namespace
+
+Recipe load_recipe(const std::filesystem::path& file, const std::vector<std::string>& sets) {
+  const std::string src = file.string();
+  YAML::Node root = load_tree(file, 0);
   // The preset first: --set preset=... wins over the file's.
   std::string preset = root["preset"] && root["preset"].IsScalar() ? root["preset"].Scalar() : "tiny";
   std::vector<std::string> preset_model_sets, model_sets, recipe_sets;
@@ -219,7 +255,7 @@ Recipe load_recipe(const std::filesystem::path& file, const std::vector<std::str
   // file's model: map, then the preset's, then --set
   r.model_overrides.insert(r.model_overrides.end(), preset_model_sets.begin(), preset_model_sets.end());
   r.model_overrides.insert(r.model_overrides.end(), model_sets.begin(), model_sets.end());
-  r.model_config = file.parent_path() / "model" / (r.preset + ".yaml");
+  r.model_config = find_model_preset(file, r.preset);
   r.validate();
   if (!std::filesystem::is_regular_file(r.model_config))
     throw Error(ExitCode::kConfig, src, "preset", "no model preset file " + r.model_config.string());
