@@ -6,4 +6,5 @@ if(NOT DMOE_MODEL_SOURCES)
 endif()
 add_library(dmoe_model STATIC ${DMOE_MODEL_SOURCES})
 target_include_directories(dmoe_model PUBLIC include PRIVATE src)
-target_link_libraries(dmoe_model PUBLIC dmoe_core ${TORCH_LIBRARIES})
+# TORCH_LIBRARIES is scoped to shards/loader; its imported target `torch` is global.
+target_link_libraries(dmoe_model PUBLIC dmoe_core torch)

@@ -1,0 +1,4 @@
+# Vision-MoE ablation: all five extra views, each with its view embedding.
+# An overlay: applied onto a preset (load_model_config(preset, overrides, {overlay})).
+version: 1
+extra_views: all
