@@ -6,4 +6,6 @@ if(NOT DMOE_MODEL_SOURCES)
 endif()
 add_library(dmoe_model STATIC ${DMOE_MODEL_SOURCES})
 target_include_directories(dmoe_model PUBLIC include PRIVATE src)
-target_link_libraries(dmoe_model PUBLIC dmoe_core ${TORCH_LIBRARIES})
+# The imported target, not ${TORCH_LIBRARIES}: that variable is set in the
+# loader's directory scope only (empty here, which left out torch's includes).
+target_link_libraries(dmoe_model PUBLIC dmoe_core torch)
