@@ -35,5 +35,5 @@ target_include_directories(dmoe_annotate_tests PRIVATE ${CMAKE_SOURCE_DIR}/annot
 dmoe_add_test_dir(shards dmoe_shards dmoe_dataset dmoe_core)
 dmoe_add_test_dir(loader dmoe_loader dmoe_shards dmoe_dataset dmoe_core)
 dmoe_add_test_dir(model dmoe_model dmoe_core)
-dmoe_add_test_dir(train dmoe_train dmoe_loader dmoe_core)
+dmoe_add_test_dir(train dmoe_train dmoe_model dmoe_loader dmoe_core)
 dmoe_add_test_dir(audit dmoe_audit dmoe_annotate dmoe_rules dmoe_image dmoe_dataset dmoe_core assimp::assimp)

@@ -9,7 +9,7 @@ add_subdirectory(model)
 file(GLOB DMOE_TRAIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(dmoe_train STATIC ${DMOE_TRAIN_SOURCES})
 target_include_directories(dmoe_train PUBLIC include PRIVATE src)
-target_link_libraries(dmoe_train PUBLIC dmoe_loader dmoe_core)
+target_link_libraries(dmoe_train PUBLIC dmoe_model dmoe_loader dmoe_core)
 # c10d's Gloo process group: its header is behind USE_C10D_GLOO and includes
 # <gloo/...> (libgloo-dev); the code is in libtorch_cpu (training-reference.md §5).
 find_library(GLOO_LIBRARY gloo REQUIRED)
