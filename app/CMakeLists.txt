@@ -25,6 +25,6 @@ endfunction()
 dmoe_add_subcommand(synth dmoe_synth dmoe/synth/cli.h dmoe::synth::register_cli)
 dmoe_add_subcommand(dataset dmoe_shards dmoe/shards/cli.h dmoe::shards::register_cli)
 dmoe_add_subcommand(audit dmoe_audit dmoe/audit/cli.h dmoe::audit::register_cli)
-# The trainer (a later issue) will be dmoe-train, with LibTorch: known, so that
-# `dmoe train` says it is not installed rather than unknown.
-target_compile_definitions(dmoe PRIVATE DMOE_EXTERNAL_SUBCOMMANDS=${DMOE_EXTERNAL_SUBCOMMANDS}"train")
+# The trainer: LibTorch is loaded by dmoe-train only.
+dmoe_add_subcommand(train dmoe_train dmoe/train/cli.h dmoe::train::register_cli)
+target_compile_definitions(dmoe PRIVATE DMOE_EXTERNAL_SUBCOMMANDS=${DMOE_EXTERNAL_SUBCOMMANDS})

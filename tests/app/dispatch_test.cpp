@@ -87,7 +87,7 @@ TEST_F(Dispatch, ClearErrorsWhenAbsent) {
 TEST(DispatchBuilt, OwnSubcommandsRunFromTheBuildFolder) {
   const auto help = run_dmoe("--help");
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* name : {" audit", " dataset", " synth"})
+  for (const char* name : {" audit", " dataset", " synth", " train"})
     EXPECT_NE(help.out.find(name), std::string::npos) << name;
   // dmoe-synth answers as `dmoe synth` did: the same usage line and exit codes.
   const auto synth = run_dmoe("synth --help");

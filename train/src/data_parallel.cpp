@@ -85,6 +85,15 @@ void DataParallel::average_gradients(const std::vector<torch::Tensor>& params) {
   }
 }
 
+std::vector<torch::Tensor> DataParallel::all_gather(const torch::Tensor& t) {
+  if (world_ <= 1) return {t};
+  std::vector<std::vector<torch::Tensor>> out(1);
+  for (int r = 0; r < world_; ++r) out[0].push_back(torch::empty_like(t));
+  std::vector<torch::Tensor> in{t.contiguous()};
+  group_->pg->allgather(out, in)->wait();
+  return out[0];
+}
+
 std::vector<double> DataParallel::sum(const std::vector<double>& values) {
   if (world_ <= 1 || values.empty()) return values;
   std::vector<torch::Tensor> t{torch::tensor(values, torch::kFloat64)};

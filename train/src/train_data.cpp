@@ -50,6 +50,7 @@ TrainData::TrainData(DataOptions options, const ShardFacts& facts) : opt_(std::m
   const shards::Manifest m = shards::Manifest::load(opt_.dir);
   for (const shards::ShardInfo& s : m.shards())
     if (s.split == opt_.split) shard_samples_.push_back(s.samples);
+  stats_ = lo.stats;
   lo.batch_size = opt_.micro_batch;
   lo.drop_last = true;
   lo.stream.rank = opt_.rank;

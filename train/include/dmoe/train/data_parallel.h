@@ -37,6 +37,8 @@ class DataParallel {
   // Mean of every rank's gradient, in place; undefined gradients become zeros
   // first so that every rank sends the same buckets.
   void average_gradients(const std::vector<torch::Tensor>& params);
+  // Every rank's copy of `t` (same shape and dtype on every rank), by rank.
+  std::vector<torch::Tensor> all_gather(const torch::Tensor& t);
   // Sum of a few scalars over ranks (metrics).
   std::vector<double> sum(const std::vector<double>& values);
   void barrier();

@@ -76,6 +76,8 @@ class TrainData {
   std::uint64_t epoch() const { return epoch_; }
   std::int64_t index() const { return index_; }
   const DataOptions& options() const { return opt_; }
+  // stats.json of the shard folder (state / nav / traj are normalized with it), if any.
+  const std::optional<shards::NormStats>& stats() const { return stats_; }
 
  private:
   TrainBatch fetch();
@@ -84,6 +86,7 @@ class TrainData {
   DataOptions opt_;
   int column_ = -1;
   std::vector<std::uint64_t> shard_samples_;
+  std::optional<shards::NormStats> stats_;
   std::unique_ptr<shards::Loader> loader_;
   std::uint64_t epoch_ = 0;
   std::int64_t index_ = 0;
