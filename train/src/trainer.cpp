@@ -65,6 +65,11 @@ void set_generator_state(at::Generator& g, const torch::Tensor& t) {
   g.set_state(t);
 }
 
+model::Noise slice_noise(const model::Noise& n, int64_t row, int64_t count) {
+  const auto cut = [&](const torch::Tensor& t) { return t.defined() ? t.narrow(0, row, count) : t; };
+  return {cut(n.x0), cut(n.t), cut(n.gumbel), cut(n.router_noise)};
+}
+
 struct Setup {
   Recipe recipe;
   model::ModelConfig mcfg;
@@ -161,7 +166,7 @@ class StageRunner {
  private:
   void init_weights(const StageConfig& st, std::size_t si);
   void build_optimizers(const StageConfig& st);
-  void micro_step(const StageConfig& st, TrainBatch& tb, at::Generator& gen, Window& w);
+  void micro_step(const StageConfig& st, TrainBatch& tb, const model::Noise& noise, Window& w);
   Json validate(const StageConfig& st);
   model::Metadata weight_metadata(const StageConfig& st, std::int64_t step) const;
   model::NamedTensors weights() const;
@@ -269,11 +274,10 @@ void StageRunner::build_optimizers(const StageConfig& st) {
   }
 }
 
-void StageRunner::micro_step(const StageConfig& st, TrainBatch& tb, at::Generator& gen, Window& w) {
+void StageRunner::micro_step(const StageConfig& st, TrainBatch& tb, const model::Noise& noise, Window& w) {
   const shards::Batch& b = tb.batch;
   const int64_t B = b.size();
   model::Inputs in{b.images, b.state, b.nav, b.camera_id, tb.skill_id};
-  const model::Noise noise = model::draw_noise(s_.mcfg, B, gen, st.view_mode == "gumbel");
   model::LossOptions lo;
   lo.view_mode = view_mode_of(st.view_mode);
   lo.teacher_force_skill = st.teacher_force_skill;
@@ -428,7 +432,8 @@ Json StageRunner::run(std::size_t si, const std::optional<fs::path>& resume, std
         st.name, s_.recipe.data.val_split);
   }
 
-  at::Generator gen = at::detail::createCPUGenerator(mix_seed(s_.recipe.seed, si, dp_.rank() + 1, 1));
+  // the noise stream is the same on every rank (each takes its rows of the global batch)
+  at::Generator gen = at::detail::createCPUGenerator(mix_seed(s_.recipe.seed, si, 0, 1));
   torch::manual_seed(mix_seed(s_.recipe.seed, si, dp_.rank() + 1, 2));
   std::int64_t stage_step = 0;
   double best_val = INFINITY;
@@ -465,9 +470,14 @@ Json StageRunner::run(std::size_t si, const std::optional<fs::path>& resume, std
     for (std::size_t g = 0; g < opts_.size(); ++g)
       opts_[g]->param_groups()[0].options().set_lr(schedules_[g].lr(stage_step));
     for (auto& p : trainable_) p.mutable_grad() = torch::Tensor();
+    // The noise of the whole global batch is drawn at once from a stream shared by all
+    // ranks, and each micro-batch takes its rows: accumulation (and data parallel) then
+    // see the same x0 / t / Gumbel draws as one step over the global batch would.
+    const model::Noise global = model::draw_noise(s_.mcfg, s_.recipe.data.global_batch, gen, st.view_mode == "gumbel");
     for (int m = 0; m < s_.accum; ++m) {
       TrainBatch tb = train.next();
-      micro_step(st, tb, gen, w);
+      const int64_t row = (static_cast<int64_t>(dp_.rank()) * s_.accum + m) * s_.recipe.data.micro_batch;
+      micro_step(st, tb, slice_noise(global, row, tb.batch.size()), w);
     }
     dp_.average_gradients(trainable_);
     std::vector<torch::Tensor> with_grad;
