@@ -28,7 +28,9 @@ void expect_config_error(F&& f, const std::string& file, const std::string& fiel
     FAIL() << "no error for " << field;
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::kConfig) << e.what();
-    if (!file.empty()) EXPECT_EQ(e.file(), file) << e.what();
+    if (!file.empty()) {
+      EXPECT_EQ(e.file(), file) << e.what();
+    }
     EXPECT_EQ(e.field(), field) << e.what();
   }
 }
@@ -94,9 +96,9 @@ TEST(ModelConfig, MissingVersionRefused) {
 }
 
 TEST(ModelConfig, OverridesApplyWithTheSameChecks) {
-  const ModelConfig c = load_model_config(preset("tiny"), {"action_moe.skill_experts=6", "pad_to=64", "extra_views=all"});
+  const ModelConfig c = load_model_config(preset("tiny"), {"action_moe.skill_experts=6", "pad_to=120", "extra_views=all"});
   EXPECT_EQ(c.action_moe.skill_experts, 6);
-  EXPECT_EQ(c.pad_to, 0 + 64);
+  EXPECT_EQ(c.pad_to, 120);
   EXPECT_EQ(c.extra_views, ExtraViews::kAll);
   expect_config_error([&] { load_model_config(preset("tiny"), {"action_moe.skil_experts=6"}); },
                       "override 'action_moe.skil_experts=6'", "action_moe.skil_experts");

@@ -4,6 +4,7 @@
 
 #include <set>
 
+#include "dmoe/core/error.h"
 #include "dmoe/model/drivemoe.h"
 #include "dmoe/model/losses.h"
 #include "model_fixtures.h"
@@ -18,7 +19,9 @@ using test::tiny;
 
 class DriveMoETest : public ::testing::Test {
  protected:
-  void SetUp() override { torch::set_num_threads(2); }
+  // One thread: at these tiny shapes OpenMP's spinning threads cost more than they give
+  // (10x slower with 2 threads on a loaded 2-core machine).
+  void SetUp() override { torch::set_num_threads(1); }
 };
 
 int64_t numel(torch::nn::Module& m) {
@@ -87,7 +90,9 @@ TEST_F(DriveMoETest, ParameterNamesAreTheSpecs) {
   for (const auto& kv : params) {
     EXPECT_EQ(kv.key().find("proprio.layers.0"), std::string::npos) << kv.key();
     EXPECT_EQ(kv.key().find("proprio.layers.1"), std::string::npos) << kv.key();
-    if (kv.key().find("joint_model") == 0) EXPECT_EQ(kv.key().find("bias"), std::string::npos) << kv.key();
+    if (kv.key().find("joint_model") == 0) {
+      EXPECT_EQ(kv.key().find("bias"), std::string::npos) << kv.key();
+    }
     EXPECT_TRUE(storage.insert(kv.value().data_ptr()).second) << kv.key() << " shares storage";
   }
   // Initialisation: RMSNorm weights 0 (scale 1 + w), temperature 1; deterministic per seed.
@@ -147,7 +152,9 @@ TEST_F(DriveMoETest, MaskBuilder) {
       else if (q < 7) expect = key_valid_vlm || key_proprio;                  // proprio
       else expect = key_valid_vlm || key_proprio || key_action;               // action
       EXPECT_EQ(allowed(q, k), expect) << q << "," << k;
-      if (key_pad) EXPECT_FALSE(allowed(q, k));
+      if (key_pad) {
+        EXPECT_FALSE(allowed(q, k));
+      }
     }
   }
 }
@@ -171,7 +178,9 @@ TEST_F(DriveMoETest, VlmKeysAndValuesIgnoreProprioAndActions) {
     EXPECT_TRUE(torch::equal(t1.vlm_v[i], t3.vlm_v[i])) << i;
     EXPECT_TRUE(torch::equal(t1.vlm_k[i], t3.vlm_k[i])) << i;
     EXPECT_TRUE(torch::equal(t1.proprio_k[i], t2.proprio_k[i])) << i;  // proprio ignores actions
-    if (i > 0) EXPECT_FALSE(torch::equal(t1.proprio_k[i], t3.proprio_k[i])) << i;
+    if (i > 0) {
+      EXPECT_FALSE(torch::equal(t1.proprio_k[i], t3.proprio_k[i])) << i;
+    }
   }
   // The VLM does see the images.
   Inputs img = b.in;
@@ -389,6 +398,8 @@ TEST_F(DriveMoETest, TinyModelOverfitsOneBatch) {
     if (step == 0) first = out.fm.item<double>();
     last = out.fm.item<double>();
   }
+  RecordProperty("fm_first", std::to_string(first));
+  RecordProperty("fm_last", std::to_string(last));
   EXPECT_LT(last * 10, first) << "first " << first << " last " << last;
 }
 
