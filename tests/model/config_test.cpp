@@ -13,7 +13,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path preset(const std::string& name) { return fs::path(DMOE_SOURCE_DIR) / "train/configs/model" / (name + ".yaml"); }
+fs::path preset(const std::string& name) {
+  return fs::path(DMOE_SOURCE_DIR) / "train/configs/model" / (name + ".yaml");
+}
 
 void write(const fs::path& p, const std::string& text) {
   std::ofstream f(p);
@@ -77,12 +79,12 @@ TEST(ModelConfig, BadValuesRefused) {
   bad("vlm: {rms_eps: -1.0e-6}\n", "vlm.rms_eps");
   bad("vision: {width: -32}\n", "vision.width");
   bad("patch_size: 7\n", "image_size");                 // 32 % 7
-  bad("vision: {heads: 3}\n", "vision.width");           // 32 % 3
-  bad("vlm: {kv_heads: 3, heads: 2}\n", "vlm.heads");    // kv_heads must divide heads
-  bad("action_moe: {top_k: 8}\n", "action_moe.top_k");   // > skill_experts 7
+  bad("vision: {heads: 3}\n", "vision.width");          // 32 % 3
+  bad("vlm: {kv_heads: 3, heads: 2}\n", "vlm.heads");   // kv_heads must divide heads
+  bad("action_moe: {top_k: 8}\n", "action_moe.top_k");  // > skill_experts 7
   bad("action_moe: {top_k: 0}\n", "action_moe.top_k");
   bad("action_moe: {moe_layers: 3}\n", "action_moe.moe_layers");  // == depth
-  bad("pad_to: 49\n", "pad_to");                         // < 50
+  bad("pad_to: 49\n", "pad_to");                                  // < 50
   bad("extra_views: left\n", "extra_views");
   bad("tie_action_proprio: yes\n", "tie_action_proprio");
 }
@@ -96,16 +98,18 @@ TEST(ModelConfig, MissingVersionRefused) {
 }
 
 TEST(ModelConfig, OverridesApplyWithTheSameChecks) {
-  const ModelConfig c = load_model_config(preset("tiny"), {"action_moe.skill_experts=6", "pad_to=120", "extra_views=all"});
+  const ModelConfig c =
+      load_model_config(preset("tiny"), {"action_moe.skill_experts=6", "pad_to=120", "extra_views=all"});
   EXPECT_EQ(c.action_moe.skill_experts, 6);
   EXPECT_EQ(c.pad_to, 120);
   EXPECT_EQ(c.extra_views, ExtraViews::kAll);
   expect_config_error([&] { load_model_config(preset("tiny"), {"action_moe.skil_experts=6"}); },
                       "override 'action_moe.skil_experts=6'", "action_moe.skil_experts");
-  expect_config_error([&] { load_model_config(preset("tiny"), {"vlm.width=abc"}); }, "override 'vlm.width=abc'",
-                      "vlm.width");
+  expect_config_error([&] { load_model_config(preset("tiny"), {"vlm.width=abc"}); },
+                      "override 'vlm.width=abc'", "vlm.width");
   expect_config_error([&] { load_model_config(preset("tiny"), {"horizon"}); }, "override 'horizon'", "");
-  expect_config_error([&] { load_model_config(preset("tiny"), {"action_moe.top_k=9"}); }, "", "action_moe.top_k");
+  expect_config_error([&] { load_model_config(preset("tiny"), {"action_moe.top_k=9"}); }, "",
+                      "action_moe.top_k");
 }
 
 TEST(ModelConfig, AblationOverlaysCompose) {
@@ -114,7 +118,8 @@ TEST(ModelConfig, AblationOverlaysCompose) {
   EXPECT_EQ(pi0.extra_views, ExtraViews::kNone);
   EXPECT_EQ(pi0.action_moe.routing, SkillRouting::kNone);
   EXPECT_EQ(pi0.image_size, 32);
-  const ModelConfig e = load_model_config(preset("small"), {"action_moe.top_k=2"}, {dir / "experts_3_6.yaml"});
+  const ModelConfig e =
+      load_model_config(preset("small"), {"action_moe.top_k=2"}, {dir / "experts_3_6.yaml"});
   EXPECT_EQ(e.action_moe.skill_experts, 6);
   EXPECT_EQ(e.action_moe.top_k, 2);  // overrides come last
   int n = 0;
@@ -126,7 +131,8 @@ TEST(ModelConfig, AblationOverlaysCompose) {
   // An overlay names no base.
   test::TempDir d;
   write(d / "o.yaml", "version: 1\nbase: x.yaml\n");
-  expect_config_error([&] { load_model_config(preset("tiny"), {}, {d / "o.yaml"}); }, (d / "o.yaml").string(), "base");
+  expect_config_error([&] { load_model_config(preset("tiny"), {}, {d / "o.yaml"}); }, (d / "o.yaml").string(),
+                      "base");
 }
 
 TEST(ModelConfig, BaseFileExtends) {

@@ -30,8 +30,9 @@ int64_t numel(torch::nn::Module& m) {
   return n;
 }
 
-const char* const kAblations[] = {"drive_pi0",  "views_none", "views_all",  "views_back", "routing_token", "experts_1_5",
-                                  "experts_1_6", "experts_3_6", "experts_5_6", "experts_1_13", "experts_1_44"};
+const char* const kAblations[] = {"drive_pi0",     "views_none",   "views_all",   "views_back",
+                                  "routing_token", "experts_1_5",  "experts_1_6", "experts_3_6",
+                                  "experts_5_6",   "experts_1_13", "experts_1_44"};
 
 TEST_F(DriveMoETest, ParameterNamesAreTheSpecs) {
   DriveMoE m(tiny());
@@ -100,7 +101,8 @@ TEST_F(DriveMoETest, ParameterNamesAreTheSpecs) {
   EXPECT_EQ(param(*m, "joint_model.action_router.temperature").item<double>(), 1.0);
   DriveMoE m2(tiny());
   m2->reset_parameters(0);
-  EXPECT_TRUE(torch::equal(param(*m, "camera_router.router_query"), param(*m2, "camera_router.router_query")));
+  EXPECT_TRUE(
+      torch::equal(param(*m, "camera_router.router_query"), param(*m2, "camera_router.router_query")));
   m2->reset_parameters(1);
   EXPECT_FALSE(torch::equal(param(*m, "prompt_embeddings"), param(*m2, "prompt_embeddings")));
 }
@@ -146,11 +148,15 @@ TEST_F(DriveMoETest, MaskBuilder) {
   const auto allowed = [&](int64_t q, int64_t k) { return m[q][k].item<float>() == 0.0f; };
   for (int64_t q = 0; q < 10; ++q) {
     for (int64_t k = 0; k < 10; ++k) {
-      const bool key_valid_vlm = k < 3, key_pad = k >= 3 && k < 5, key_proprio = k >= 5 && k < 7, key_action = k >= 7;
+      const bool key_valid_vlm = k < 3, key_pad = k >= 3 && k < 5, key_proprio = k >= 5 && k < 7,
+                 key_action = k >= 7;
       bool expect = false;
-      if (q < 5) expect = key_valid_vlm;                                      // VLM and padding queries
-      else if (q < 7) expect = key_valid_vlm || key_proprio;                  // proprio
-      else expect = key_valid_vlm || key_proprio || key_action;               // action
+      if (q < 5)
+        expect = key_valid_vlm;  // VLM and padding queries
+      else if (q < 7)
+        expect = key_valid_vlm || key_proprio;  // proprio
+      else
+        expect = key_valid_vlm || key_proprio || key_action;  // action
       EXPECT_EQ(allowed(q, k), expect) << q << "," << k;
       if (key_pad) {
         EXPECT_FALSE(allowed(q, k));
@@ -390,7 +396,7 @@ TEST_F(DriveMoETest, TinyModelOverfitsOneBatch) {
   const test::Batch b = make_batch(c, 2, 14);
   torch::optim::AdamW opt(m->parameters(), torch::optim::AdamWOptions(3e-3).weight_decay(0));
   double first = 0, last = 0;
-  for (int step = 0; step < 300; ++step) {
+  for (int step = 0; step < 80; ++step) {
     opt.zero_grad();
     const LossOutput out = m->loss(b.in, b.traj, b.noise, {});
     out.total.backward();

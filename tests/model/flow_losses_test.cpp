@@ -65,7 +65,8 @@ TEST(Flow, DenormalizeInvertsNormalize) {
   EXPECT_NEAR(n[1][0].item<double>(), 1.0, 1e-6);
   EXPECT_NEAR(n[2][1].item<double>(), -1.0, 1e-6);
   EXPECT_TRUE(torch::allclose(denormalize(n, lo, hi), traj, 1e-5, 1e-5));
-  EXPECT_TRUE(torch::equal(clip_trajectory(torch::tensor({-2.0, 0.5, 3.0}), 1.0), torch::tensor({-1.0, 0.5, 1.0})));
+  EXPECT_TRUE(
+      torch::equal(clip_trajectory(torch::tensor({-2.0, 0.5, 3.0}), 1.0), torch::tensor({-1.0, 0.5, 1.0})));
 }
 
 TEST(Losses, FocalMatchesHandComputedValue) {
@@ -80,7 +81,8 @@ TEST(Losses, FocalMatchesHandComputedValue) {
   const double expected = (row(2, 0, -1, 0, 0.2) + row(0, 1, 3, 2, 0.5)) / 2;  // row 1 has no label
   EXPECT_NEAR(focal_loss(logits, target, alpha, 2.0).item<double>(), expected, 1e-6);
   const double ce = (-std::log(std::exp(2.0) / (std::exp(2.0) + 1 + std::exp(-1.0))) -
-                     std::log(std::exp(3.0) / (1 + std::exp(1.0) + std::exp(3.0)))) / 2;
+                     std::log(std::exp(3.0) / (1 + std::exp(1.0) + std::exp(3.0)))) /
+                    2;
   EXPECT_NEAR(cross_entropy_ignore(logits, target).item<double>(), ce, 1e-6);
   // No label at all: 0 (and differentiable).
   const torch::Tensor l = logits.clone().requires_grad_(true);

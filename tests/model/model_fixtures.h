@@ -12,7 +12,9 @@
 
 namespace dmoe::model::test {
 
-inline std::filesystem::path config_dir() { return std::filesystem::path(DMOE_SOURCE_DIR) / "train/configs/model"; }
+inline std::filesystem::path config_dir() {
+  return std::filesystem::path(DMOE_SOURCE_DIR) / "train/configs/model";
+}
 
 inline ModelConfig preset(const std::string& name, const std::vector<std::string>& overrides = {},
                           const std::vector<std::string>& ablations = {}) {

@@ -22,10 +22,13 @@ struct EnumName {
   const char* name;
 };
 
-constexpr EnumName<ExtraViews> kExtraViews[] = {
-    {ExtraViews::kRouted, "routed"}, {ExtraViews::kNone, "none"}, {ExtraViews::kBack, "back"}, {ExtraViews::kAll, "all"}};
-constexpr EnumName<SkillRouting> kRoutings[] = {
-    {SkillRouting::kNone, "none"}, {SkillRouting::kTrajectory, "trajectory"}, {SkillRouting::kToken, "token"}};
+constexpr EnumName<ExtraViews> kExtraViews[] = {{ExtraViews::kRouted, "routed"},
+                                                {ExtraViews::kNone, "none"},
+                                                {ExtraViews::kBack, "back"},
+                                                {ExtraViews::kAll, "all"}};
+constexpr EnumName<SkillRouting> kRoutings[] = {{SkillRouting::kNone, "none"},
+                                                {SkillRouting::kTrajectory, "trajectory"},
+                                                {SkillRouting::kToken, "token"}};
 
 template <class E, std::size_t N>
 void get_enum(Reader& r, const YAML::Node& parent, const std::string& path, std::string_view key,
@@ -48,15 +51,16 @@ void get_enum(Reader& r, const YAML::Node& parent, const std::string& path, std:
 // Applies the keys present in `root` onto `c` (absent keys keep their values).
 void apply(Reader& r, const YAML::Node& root, ModelConfig& c, bool allow_file_keys) {
   if (allow_file_keys) {
-    r.expect_map(root, "",
-                 {"version", "base", "image_size", "patch_size", "vision", "vlm", "action", "prompt_tokens",
-                  "pad_to", "rope_theta", "attn_softcap", "proprio_dim", "cond_steps", "action_dim", "horizon",
-                  "tie_action_proprio", "extra_views", "camera_router", "action_moe", "flow"});
+    r.expect_map(root, "", {"version",     "base",          "image_size",   "patch_size",
+                            "vision",      "vlm",           "action",       "prompt_tokens",
+                            "pad_to",      "rope_theta",    "attn_softcap", "proprio_dim",
+                            "cond_steps",  "action_dim",    "horizon",      "tie_action_proprio",
+                            "extra_views", "camera_router", "action_moe",   "flow"});
   } else {
     r.expect_map(root, "",
-                 {"image_size", "patch_size", "vision", "vlm", "action", "prompt_tokens", "pad_to", "rope_theta",
-                  "attn_softcap", "proprio_dim", "cond_steps", "action_dim", "horizon", "tie_action_proprio",
-                  "extra_views", "camera_router", "action_moe", "flow"});
+                 {"image_size", "patch_size", "vision", "vlm", "action", "prompt_tokens", "pad_to",
+                  "rope_theta", "attn_softcap", "proprio_dim", "cond_steps", "action_dim", "horizon",
+                  "tie_action_proprio", "extra_views", "camera_router", "action_moe", "flow"});
   }
   r.get(root, "", "image_size", c.image_size);
   r.get(root, "", "patch_size", c.patch_size);
@@ -91,14 +95,16 @@ void apply(Reader& r, const YAML::Node& root, ModelConfig& c, bool allow_file_ke
   r.get(root, "", "horizon", c.horizon);
   r.get(root, "", "tie_action_proprio", c.tie_action_proprio);
   get_enum(r, root, "", "extra_views", kExtraViews, c.extra_views);
-  if (const YAML::Node n = r.map(root, "", "camera_router", {"waypoint_hidden", "heads", "hidden", "dropout"})) {
+  if (const YAML::Node n =
+          r.map(root, "", "camera_router", {"waypoint_hidden", "heads", "hidden", "dropout"})) {
     r.get(n, "camera_router", "waypoint_hidden", c.camera_router.waypoint_hidden);
     r.get(n, "camera_router", "heads", c.camera_router.heads);
     r.get(n, "camera_router", "hidden", c.camera_router.hidden);
     r.get(n, "camera_router", "dropout", c.camera_router.dropout);
   }
-  if (const YAML::Node n = r.map(root, "", "action_moe",
-                                 {"routing", "moe_layers", "shared_experts", "skill_experts", "top_k", "router_noise"})) {
+  if (const YAML::Node n =
+          r.map(root, "", "action_moe",
+                {"routing", "moe_layers", "shared_experts", "skill_experts", "top_k", "router_noise"})) {
     get_enum(r, n, "action_moe", "routing", kRoutings, c.action_moe.routing);
     r.get(n, "action_moe", "moe_layers", c.action_moe.moe_layers);
     r.get(n, "action_moe", "shared_experts", c.action_moe.shared_experts);
@@ -116,8 +122,8 @@ void apply(Reader& r, const YAML::Node& root, ModelConfig& c, bool allow_file_ke
 }
 
 // One file (and, first, its `base:` chain) onto `c`.
-void apply_file_text(const std::string& text, const std::string& source, const std::filesystem::path& base_dir,
-                     ModelConfig& c, int depth, bool overlay = false) {
+void apply_file_text(const std::string& text, const std::string& source,
+                     const std::filesystem::path& base_dir, ModelConfig& c, int depth, bool overlay = false) {
   const YAML::Node root = yaml::load(text, source);
   Reader r(source);
   if (!root || root.IsNull()) fail(source, "version", "the config is empty; version is required");
@@ -159,7 +165,8 @@ class Check {
   }
   void divides(int d, int n, const char* field, const std::string& what) const {
     if (d <= 0 || n % d != 0)
-      fail(source_, field, std::to_string(n) + " is not divisible by " + std::to_string(d) + " (" + what + ")");
+      fail(source_, field,
+           std::to_string(n) + " is not divisible by " + std::to_string(d) + " (" + what + ")");
   }
   [[noreturn]] void bad(const char* field, const std::string& msg) const { fail(source_, field, msg); }
 
@@ -181,9 +188,12 @@ const char* to_string(SkillRouting r) {
 }
 const char* to_string(ViewMode m) {
   switch (m) {
-    case ViewMode::kGroundTruth: return "ground_truth";
-    case ViewMode::kGumbel: return "gumbel";
-    case ViewMode::kArgmax: return "argmax";
+    case ViewMode::kGroundTruth:
+      return "ground_truth";
+    case ViewMode::kGumbel:
+      return "gumbel";
+    case ViewMode::kArgmax:
+      return "argmax";
   }
   return "?";
 }
@@ -196,14 +206,19 @@ int64_t ModelConfig::tokens_per_image() const {
 int64_t ModelConfig::images_in_sequence() const {
   switch (extra_views) {
     case ExtraViews::kRouted:
-    case ExtraViews::kBack: return 3;
-    case ExtraViews::kNone: return 2;
-    case ExtraViews::kAll: return 2 + kNumCandidates;
+    case ExtraViews::kBack:
+      return 3;
+    case ExtraViews::kNone:
+      return 2;
+    case ExtraViews::kAll:
+      return 2 + kNumCandidates;
   }
   return 2;
 }
 
-int64_t ModelConfig::vlm_valid_length() const { return images_in_sequence() * tokens_per_image() + prompt_tokens; }
+int64_t ModelConfig::vlm_valid_length() const {
+  return images_in_sequence() * tokens_per_image() + prompt_tokens;
+}
 int64_t ModelConfig::vlm_length() const { return pad_to > 0 ? pad_to : vlm_valid_length(); }
 int64_t ModelConfig::moe_layer_count() const { return has_moe() ? action_moe.moe_layers : 0; }
 int64_t ModelConfig::first_moe_layer() const { return vlm.depth - moe_layer_count(); }
@@ -301,7 +316,8 @@ void apply_overrides(ModelConfig& c, const std::vector<std::string>& overrides) 
 }
 
 ModelConfig parse_model_config(const std::string& text, const std::string& source,
-                               const std::vector<std::string>& overrides, const std::filesystem::path& base_dir) {
+                               const std::vector<std::string>& overrides,
+                               const std::filesystem::path& base_dir) {
   ModelConfig c;
   apply_file_text(text, source, base_dir, c, 0);
   c.validate();
@@ -315,7 +331,8 @@ ModelConfig parse_model_config(const std::string& text, const std::string& sourc
 void apply_overlay(ModelConfig& c, const std::filesystem::path& overlay) {
   if (!std::filesystem::exists(overlay)) throw_no_input(overlay.string(), "no such model config overlay");
   const std::string source = c.source;
-  apply_file_text(read_file(overlay, std::uint64_t{1} << 20), overlay.string(), overlay.parent_path(), c, 0, true);
+  apply_file_text(read_file(overlay, std::uint64_t{1} << 20), overlay.string(), overlay.parent_path(), c, 0,
+                  true);
   c.validate();
   c.source = source + " + " + overlay.string();
 }
@@ -323,7 +340,8 @@ void apply_overlay(ModelConfig& c, const std::filesystem::path& overlay) {
 ModelConfig load_model_config(const std::filesystem::path& yaml, const std::vector<std::string>& overrides,
                               const std::vector<std::filesystem::path>& overlays) {
   if (!std::filesystem::exists(yaml)) throw_no_input(yaml.string(), "no such model config");
-  ModelConfig c = parse_model_config(read_file(yaml, std::uint64_t{1} << 20), yaml.string(), {}, yaml.parent_path());
+  ModelConfig c =
+      parse_model_config(read_file(yaml, std::uint64_t{1} << 20), yaml.string(), {}, yaml.parent_path());
   for (const auto& o : overlays) apply_overlay(c, o);
   if (!overrides.empty()) {
     apply_overrides(c, overrides);
@@ -378,21 +396,22 @@ std::string config_hash(const ModelConfig& c) { return sha256_hex(dump_json(to_j
 
 int64_t count_parameters(const ModelConfig& c) {
   const int64_t V = c.vision.width, Vm = c.vision.mlp, p = c.patch_size, n = c.tokens_per_image();
-  const int64_t W = c.vlm.width, A = c.action.width, H = c.vlm.heads, KV = c.vlm.kv_heads, hd = c.vlm.head_dim;
+  const int64_t W = c.vlm.width, A = c.action.width, H = c.vlm.heads, KV = c.vlm.kv_heads,
+                hd = c.vlm.head_dim;
   const int64_t D = c.vlm.depth, L = c.moe_layer_count(), K = c.action_moe.skill_experts;
   int64_t total = 0;
   // SigLIP.
   total += V * 3 * p * p + V + n * V;
   total += c.vision.depth * (4 * (V * V + V) + 4 * V + (Vm * V + Vm) + (V * Vm + V));
   total += 2 * V;
-  total += W * V + W;                      // projector
-  total += int64_t{c.prompt_tokens} * W;   // prompt
+  total += W * V + W;                     // projector
+  total += int64_t{c.prompt_tokens} * W;  // prompt
   const auto attn = [&](int64_t w) { return 2 * H * hd * w + 2 * KV * hd * w + 2 * w; };
   const auto mlp = [](int64_t w, int64_t m) { return 3 * w * m; };
-  total += D * (attn(W) + mlp(W, c.vlm.mlp));                                     // vlm
-  total += (D - L) * (attn(A) + mlp(A, c.action.mlp));                            // action, dense
+  total += D * (attn(W) + mlp(W, c.vlm.mlp));                                         // vlm
+  total += (D - L) * (attn(A) + mlp(A, c.action.mlp));                                // action, dense
   total += L * (attn(A) + (c.action_moe.shared_experts + K) * mlp(A, c.action.mlp));  // action, MoE
-  total += A;                                                                     // action norm
+  total += A;                                                                         // action norm
   const int64_t proprio_layers = c.tie_action_proprio ? L : D;
   total += proprio_layers * (attn(A) + mlp(A, c.action.mlp));
   if (c.action_moe.routing == SkillRouting::kTrajectory) total += K * A + 1;

@@ -48,7 +48,8 @@ struct Routing {
   torch::Tensor skill_id;  // [B]
   torch::Tensor noise;     // [B, K], already scaled by action_moe.router_noise; or undefined
   torch::Tensor logits, weights, mask, top;  // trajectory: [B, K], [B, K], [B, K], [B, k]
-  std::vector<torch::Tensor> tok_logits, tok_weights, tok_top;  // token, per MoE layer: [B, H, K], .., [B, H, k]
+  std::vector<torch::Tensor> tok_logits, tok_weights,
+      tok_top;  // token, per MoE layer: [B, H, K], .., [B, H, k]
 
   torch::Tensor skill_logits() const {
     if (!tok_logits.empty()) return torch::stack(tok_logits, 0).mean(at::IntArrayRef{0, 2});
@@ -70,12 +71,14 @@ struct Selection {
 
 // p = softmax(logits), S = top_k(p), p-hat = p / sum_S p on S (gradient scaled), 0 elsewhere;
 // rows with tf_ids >= 0 (teacher forcing) use one_hot(tf_ids) instead.
-Selection select_experts(const torch::Tensor& logits, const torch::Tensor& tf_ids, int64_t top_k, double grad_scale) {
+Selection select_experts(const torch::Tensor& logits, const torch::Tensor& tf_ids, int64_t top_k,
+                         double grad_scale) {
   const torch::Tensor p = torch::softmax(logits.to(torch::kFloat32), -1);
   const auto [topv, topi] = p.topk(top_k, -1);
   Selection s;
   s.top = topi;
-  s.weights = detail::scale_gradient(torch::zeros_like(p).scatter(1, topi, topv / topv.sum(-1, true)), grad_scale);
+  s.weights =
+      detail::scale_gradient(torch::zeros_like(p).scatter(1, topi, topv / topv.sum(-1, true)), grad_scale);
   s.mask = torch::zeros(p.sizes(), p.options().dtype(torch::kBool)).scatter(1, topi, true);
   if (tf_ids.defined()) {
     const torch::Tensor rows = (tf_ids >= 0).unsqueeze(1);
@@ -114,7 +117,8 @@ class Forward {
     if (c_.has_camera_router()) check_shape(in.nav, "nav", {B, kNavDim});
     if (c_.has_camera_router() && mode == ViewMode::kGroundTruth) {
       check_shape(in.camera_id, "camera_id", {B});
-      if (B > 0 && (in.camera_id.min().item<int64_t>() < 0 || in.camera_id.max().item<int64_t>() >= kNumCandidates))
+      if (B > 0 &&
+          (in.camera_id.min().item<int64_t>() < 0 || in.camera_id.max().item<int64_t>() >= kNumCandidates))
         throw Error(ExitCode::kDataErr, "model inputs", "camera_id", "must be in 0..4");
     }
   }
@@ -135,20 +139,24 @@ class Forward {
     };
     const auto encode_all = [&] { return encode(cands).view({B, kNumCandidates, n, W}); };
     switch (c_.extra_views) {
-      case ExtraViews::kNone: break;
+      case ExtraViews::kNone:
+        break;
       case ExtraViews::kRouted: {
         pre.cam_logits = p_.camera_router(front, in.nav);
         torch::Tensor sel;
         if (mode == ViewMode::kGumbel) {
-          if (!gumbel.defined()) throw Error(ExitCode::kSoftware, "", "gumbel", "the Gumbel view mode needs noise");
+          if (!gumbel.defined())
+            throw Error(ExitCode::kSoftware, "", "gumbel", "the Gumbel view mode needs noise");
           check_shape(gumbel, "gumbel", {B, kNumCandidates});
-          const torch::Tensor y = torch::softmax(pre.cam_logits + gumbel.to(pre.cam_logits.scalar_type()), -1);
+          const torch::Tensor y =
+              torch::softmax(pre.cam_logits + gumbel.to(pre.cam_logits.scalar_type()), -1);
           const torch::Tensor hard = torch::one_hot(y.argmax(-1), kNumCandidates).to(y.scalar_type());
           const torch::Tensor w = hard - y.detach() + y;
           sel = (w.view({B, kNumCandidates, 1, 1}) * encode_all()).sum(1);
           pre.view = pre.cam_logits.argmax(-1);
         } else {
-          pre.view = mode == ViewMode::kGroundTruth ? in.camera_id.to(torch::kLong) : pre.cam_logits.argmax(-1);
+          pre.view =
+              mode == ViewMode::kGroundTruth ? in.camera_id.to(torch::kLong) : pre.cam_logits.argmax(-1);
           sel = encode(pick(pre.view));
         }
         seq.push_back(sel + p_.view_embeddings(pre.view).unsqueeze(1));
@@ -164,9 +172,11 @@ class Forward {
     }
     seq.push_back(p_.prompt.unsqueeze(0).expand({B, c_.prompt_tokens, W}));
     const int64_t valid = c_.vlm_valid_length();
-    if (c_.vlm_length() > valid) seq.push_back(torch::zeros({B, c_.vlm_length() - valid, W}, front.options()));
+    if (c_.vlm_length() > valid)
+      seq.push_back(torch::zeros({B, c_.vlm_length() - valid, W}, front.options()));
     pre.vlm = torch::cat(seq, 1) * std::sqrt(static_cast<double>(W));
-    pre.proprio = p_.proprio_encoder(in.state.to(front.scalar_type())) * std::sqrt(static_cast<double>(c_.action.width));
+    pre.proprio = p_.proprio_encoder(in.state.to(front.scalar_type())) *
+                  std::sqrt(static_cast<double>(c_.action.width));
     return pre;
   }
 
@@ -193,7 +203,9 @@ class Forward {
   }
 
   DecoderLayerImpl* vlm_layer(int64_t i) { return p_.vlm->layers->layers[static_cast<std::size_t>(i)].get(); }
-  DecoderLayerImpl* action_layer(int64_t i) { return p_.action->layers->layers[static_cast<std::size_t>(i)].get(); }
+  DecoderLayerImpl* action_layer(int64_t i) {
+    return p_.action->layers->layers[static_cast<std::size_t>(i)].get();
+  }
   DecoderLayerImpl* proprio_layer(int64_t i) {
     auto& l = p_.proprio->layers->layers[static_cast<std::size_t>(i)];
     return l.is_empty() ? action_layer(i) : l.get();
@@ -208,8 +220,9 @@ class Forward {
       if (c_.action_moe.routing == SkillRouting::kTrajectory && i == first - 1) {
         torch::Tensor logits = p_.action_router(h).mean(1);  // mean_H(h W^T) / |temperature|
         if (r.noise.defined()) logits = logits + r.noise;
-        const Selection s = select_experts(logits, r.teacher_force ? r.skill_id : torch::Tensor(),
-                                           c_.action_moe.top_k, 1.0 / static_cast<double>(c_.moe_layer_count()));
+        const Selection s =
+            select_experts(logits, r.teacher_force ? r.skill_id : torch::Tensor(), c_.action_moe.top_k,
+                           1.0 / static_cast<double>(c_.moe_layer_count()));
         r.logits = logits;
         r.weights = s.weights;
         r.mask = s.mask;
@@ -257,8 +270,9 @@ class Forward {
     const Tables tb = tables(pre, H);
     for (int64_t i = 0; i < D; ++i) {
       const bool last = i == D - 1;
-      const std::vector<AttnStream> streams{
-          {xv, vlm_layer(i), &tb.vlm, !last}, {xp, proprio_layer(i), &tb.proprio, !last}, {xa, action_layer(i), &tb.action, true}};
+      const std::vector<AttnStream> streams{{xv, vlm_layer(i), &tb.vlm, !last},
+                                            {xp, proprio_layer(i), &tb.proprio, !last},
+                                            {xa, action_layer(i), &tb.action, true}};
       const torch::Tensor rows = last ? tb.mask.narrow(0, nv + np, H) : tb.mask;
       const detail::AttnResult a = detail::joint_attention(streams, {}, {}, rows, c_);
       if (trace) {
@@ -334,7 +348,8 @@ torch::Tensor joint_attention_mask(int64_t n_vlm_valid, int64_t n_vlm, int64_t n
   return m;
 }
 
-DriveMoEImpl::DriveMoEImpl(ModelConfig cfg) : cfg_(std::move(cfg)), parts_(std::make_unique<detail::Parts>()) {
+DriveMoEImpl::DriveMoEImpl(ModelConfig cfg)
+    : cfg_(std::move(cfg)), parts_(std::make_unique<detail::Parts>()) {
   cfg_.validate();
   const ModelConfig& c = cfg_;
   Parts& p = *parts_;
@@ -352,7 +367,8 @@ DriveMoEImpl::DriveMoEImpl(ModelConfig cfg) : cfg_(std::move(cfg)), parts_(std::
     p.vlm->layers->add(i, detail::DecoderLayer(c, W, c.vlm.mlp, false));
     p.action->layers->add(i, detail::DecoderLayer(c, A, c.action.mlp, i >= first));
     // Tied layers are the action layers themselves (registered once, under action).
-    if (!c.tie_action_proprio || i >= first) p.proprio->layers->add(i, detail::DecoderLayer(c, A, c.action.mlp, false));
+    if (!c.tie_action_proprio || i >= first)
+      p.proprio->layers->add(i, detail::DecoderLayer(c, A, c.action.mlp, false));
   }
   if (c.action_moe.routing == SkillRouting::kTrajectory) {
     p.action_router = joint->register_module("action_router", detail::SkillRouter(A, K));
@@ -365,7 +381,8 @@ DriveMoEImpl::DriveMoEImpl(ModelConfig cfg) : cfg_(std::move(cfg)), parts_(std::
   p.proprio_encoder = register_module("proprio_encoder", torch::nn::Linear(c.proprio_dim, A));
   p.action_decoder = register_module("action_decoder", torch::nn::Linear(A, c.action_dim));
   if (c.has_camera_router()) p.camera_router = register_module("camera_router", detail::CameraRouter(c));
-  if (c.has_view_embeddings()) p.view_embeddings = register_module("view_embeddings", torch::nn::Embedding(kNumCandidates, W));
+  if (c.has_view_embeddings())
+    p.view_embeddings = register_module("view_embeddings", torch::nn::Embedding(kNumCandidates, W));
   reset_parameters(0);
 }
 
@@ -408,8 +425,9 @@ void DriveMoEImpl::reset_parameters(uint64_t seed) {
   parts_->prompt.normal_(0.0, 0.02, gen);
 }
 
-torch::Tensor DriveMoEImpl::velocity(const Inputs& in, const torch::Tensor& x_t, const torch::Tensor& t, ViewMode mode,
-                                     bool teacher_force_skill, const torch::Tensor& gumbel, ForwardTrace* trace) {
+torch::Tensor DriveMoEImpl::velocity(const Inputs& in, const torch::Tensor& x_t, const torch::Tensor& t,
+                                     ViewMode mode, bool teacher_force_skill, const torch::Tensor& gumbel,
+                                     ForwardTrace* trace) {
   Forward f(*parts_, cfg_);
   f.check_inputs(in, mode);
   Routing r = f.make_routing(in, teacher_force_skill, {});
@@ -417,7 +435,8 @@ torch::Tensor DriveMoEImpl::velocity(const Inputs& in, const torch::Tensor& x_t,
   return f.run_joint(pre, f.embed_actions(x_t, t), r, trace);
 }
 
-LossOutput DriveMoEImpl::loss(const Inputs& in, const torch::Tensor& traj, const Noise& noise, const LossOptions& opt) {
+LossOutput DriveMoEImpl::loss(const Inputs& in, const torch::Tensor& traj, const Noise& noise,
+                              const LossOptions& opt) {
   Forward f(*parts_, cfg_);
   f.check_inputs(in, opt.view_mode);
   const int64_t B = in.images.size(0);
@@ -433,7 +452,8 @@ LossOutput DriveMoEImpl::loss(const Inputs& in, const torch::Tensor& traj, const
   LossOutput out;
   out.fm = (v - u).pow(2).mean();
   out.total = out.fm;
-  const auto router_loss = [&](const torch::Tensor& logits, const torch::Tensor& target, const torch::Tensor& alpha) {
+  const auto router_loss = [&](const torch::Tensor& logits, const torch::Tensor& target,
+                               const torch::Tensor& alpha) {
     return opt.focal ? focal_loss(logits, target.to(torch::kLong), alpha, opt.gamma)
                      : cross_entropy_ignore(logits, target.to(torch::kLong));
   };

@@ -79,7 +79,8 @@ torch::Tensor focal_loss(const torch::Tensor& logits, const torch::Tensor& targe
   const torch::Tensor rows = (target >= 0).nonzero().squeeze(1);
   if (rows.numel() == 0) return logits.sum() * 0;
   const torch::Tensor y = target.index_select(0, rows).unsqueeze(1);
-  const torch::Tensor logp = torch::log_softmax(logits.index_select(0, rows).to(torch::kFloat32), -1).gather(1, y);
+  const torch::Tensor logp =
+      torch::log_softmax(logits.index_select(0, rows).to(torch::kFloat32), -1).gather(1, y);
   const torch::Tensor p = logp.exp();
   torch::Tensor loss = -(1 - p).pow(gamma) * logp;
   if (alpha.defined()) loss = loss * alpha.to(torch::kFloat32).index_select(0, y.squeeze(1)).unsqueeze(1);

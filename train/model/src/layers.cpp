@@ -9,7 +9,9 @@ namespace {
 
 namespace nn = torch::nn;
 
-nn::Linear linear(int64_t in, int64_t out, bool bias) { return nn::Linear(nn::LinearOptions(in, out).bias(bias)); }
+nn::Linear linear(int64_t in, int64_t out, bool bias) {
+  return nn::Linear(nn::LinearOptions(in, out).bias(bias));
+}
 
 torch::Tensor gelu_tanh(const torch::Tensor& x) { return torch::gelu(x, "tanh"); }
 
@@ -53,12 +55,15 @@ torch::Tensor GemmaMlpImpl::forward(const torch::Tensor& x) {
 
 MoeMlpImpl::MoeMlpImpl(int64_t width, int64_t hidden, int64_t n_shared, int64_t n_skill) {
   auto s = register_module("shared_experts", std::make_shared<nn::Module>());
-  for (int64_t j = 0; j < n_shared; ++j) shared.push_back(s->register_module(std::to_string(j), GemmaMlp(width, hidden)));
+  for (int64_t j = 0; j < n_shared; ++j)
+    shared.push_back(s->register_module(std::to_string(j), GemmaMlp(width, hidden)));
   auto k = register_module("skill_experts", std::make_shared<nn::Module>());
-  for (int64_t j = 0; j < n_skill; ++j) skill.push_back(k->register_module(std::to_string(j), GemmaMlp(width, hidden)));
+  for (int64_t j = 0; j < n_skill; ++j)
+    skill.push_back(k->register_module(std::to_string(j), GemmaMlp(width, hidden)));
 }
 
-torch::Tensor MoeMlpImpl::forward(const torch::Tensor& x, const torch::Tensor& weights, const torch::Tensor& mask) {
+torch::Tensor MoeMlpImpl::forward(const torch::Tensor& x, const torch::Tensor& weights,
+                                  const torch::Tensor& mask) {
   torch::Tensor y = torch::zeros_like(x);
   for (auto& e : shared) y = y + e->forward(x);
   for (std::size_t k = 0; k < skill.size(); ++k) {
@@ -78,10 +83,11 @@ GemmaAttentionImpl::GemmaAttentionImpl(int64_t width, int64_t heads, int64_t kv_
 }
 
 DecoderLayerImpl::DecoderLayerImpl(const ModelConfig& c, int64_t width, int64_t hidden, bool is_moe) {
-  self_attn = register_module("self_attn", GemmaAttention(width, c.vlm.heads, c.vlm.kv_heads, c.vlm.head_dim));
+  self_attn =
+      register_module("self_attn", GemmaAttention(width, c.vlm.heads, c.vlm.kv_heads, c.vlm.head_dim));
   if (is_moe) {
-    moe = register_module(
-        "mlp", MoeMlp(width, hidden, c.action_moe.shared_experts, c.action_moe.skill_experts));
+    moe = register_module("mlp",
+                          MoeMlp(width, hidden, c.action_moe.shared_experts, c.action_moe.skill_experts));
   } else {
     mlp = register_module("mlp", GemmaMlp(width, hidden));
   }
@@ -103,7 +109,9 @@ SkillRouterImpl::SkillRouterImpl(int64_t width, int64_t experts) {
   temperature = register_parameter("temperature", torch::ones({1}));
 }
 
-torch::Tensor SkillRouterImpl::forward(const torch::Tensor& x) { return router_linear(x) / temperature.abs(); }
+torch::Tensor SkillRouterImpl::forward(const torch::Tensor& x) {
+  return router_linear(x) / temperature.abs();
+}
 
 CrossAttentionImpl::CrossAttentionImpl(int64_t width, int64_t heads) : heads_(heads) {
   in_proj_weight = register_parameter("in_proj_weight", torch::empty({3 * width, width}));
@@ -115,7 +123,8 @@ torch::Tensor CrossAttentionImpl::forward(const torch::Tensor& q, const torch::T
   const int64_t w = q.size(-1);
   const auto wq = in_proj_weight.narrow(0, 0, w), wk = in_proj_weight.narrow(0, w, w),
              wv = in_proj_weight.narrow(0, 2 * w, w);
-  const auto bq = in_proj_bias.narrow(0, 0, w), bk = in_proj_bias.narrow(0, w, w), bv = in_proj_bias.narrow(0, 2 * w, w);
+  const auto bq = in_proj_bias.narrow(0, 0, w), bk = in_proj_bias.narrow(0, w, w),
+             bv = in_proj_bias.narrow(0, 2 * w, w);
   const torch::Tensor qh = split_heads(torch::nn::functional::linear(q, wq, bq), heads_);
   const torch::Tensor kh = split_heads(torch::nn::functional::linear(kv, wk, bk), heads_);
   const torch::Tensor vh = split_heads(torch::nn::functional::linear(kv, wv, bv), heads_);
@@ -126,13 +135,14 @@ torch::Tensor CrossAttentionImpl::forward(const torch::Tensor& q, const torch::T
 
 CameraRouterImpl::CameraRouterImpl(const ModelConfig& c) {
   const int64_t W = c.vlm.width, wh = c.camera_router.waypoint_hidden, ch = c.camera_router.hidden;
-  waypoint_projector =
-      register_module("waypoint_projector", nn::Sequential(linear(kNavDim, wh, true), nn::ReLU(), linear(wh, W, true)));
+  waypoint_projector = register_module(
+      "waypoint_projector", nn::Sequential(linear(kNavDim, wh, true), nn::ReLU(), linear(wh, W, true)));
   router_query = register_parameter("router_query", torch::randn({1, 1, W}));
   cross_attn = register_module("cross_attn", CrossAttention(W, c.camera_router.heads));
   ln = register_module("ln", nn::LayerNorm(nn::LayerNormOptions({W}).eps(1e-5)));
-  mlp = register_module("mlp", nn::Sequential(linear(W, ch, true), nn::ReLU(), nn::Dropout(c.camera_router.dropout),
-                                              linear(ch, kNumCandidates, true)));
+  mlp = register_module("mlp",
+                        nn::Sequential(linear(W, ch, true), nn::ReLU(), nn::Dropout(c.camera_router.dropout),
+                                       linear(ch, kNumCandidates, true)));
 }
 
 torch::Tensor CameraRouterImpl::forward(const torch::Tensor& front, const torch::Tensor& nav) {
@@ -195,7 +205,8 @@ VisionTowerImpl::VisionTowerImpl(const ModelConfig& c) {
   embeddings = vision_model->register_module("embeddings", SiglipEmbeddings(c));
   auto encoder = vision_model->register_module("encoder", std::make_shared<nn::Module>());
   auto list = encoder->register_module("layers", std::make_shared<nn::Module>());
-  for (int i = 0; i < c.vision.depth; ++i) layers.push_back(list->register_module(std::to_string(i), SiglipLayer(c.vision)));
+  for (int i = 0; i < c.vision.depth; ++i)
+    layers.push_back(list->register_module(std::to_string(i), SiglipLayer(c.vision)));
   post_layernorm = vision_model->register_module(
       "post_layernorm", nn::LayerNorm(nn::LayerNormOptions({c.vision.width}).eps(c.vision.ln_eps)));
 }
@@ -206,7 +217,9 @@ torch::Tensor VisionTowerImpl::forward(const torch::Tensor& images) {
   return post_layernorm(x);
 }
 
-ProjectorImpl::ProjectorImpl(int64_t in, int64_t out) { linear = register_module("linear", detail::linear(in, out, true)); }
+ProjectorImpl::ProjectorImpl(int64_t in, int64_t out) {
+  linear = register_module("linear", detail::linear(in, out, true));
+}
 
 ActionEncoderImpl::ActionEncoderImpl(int64_t action_dim, int64_t width) {
   linear_1 = register_module("linear_1", linear(action_dim, width, true));
@@ -243,7 +256,8 @@ torch::Tensor scale_gradient(const torch::Tensor& x, double scale) {
 }
 
 AttnResult joint_attention(const std::vector<AttnStream>& streams, const torch::Tensor& past_k,
-                           const torch::Tensor& past_v, const torch::Tensor& mask_rows, const ModelConfig& c) {
+                           const torch::Tensor& past_v, const torch::Tensor& mask_rows,
+                           const ModelConfig& c) {
   const int64_t heads = c.vlm.heads, kv = c.vlm.kv_heads, hd = c.vlm.head_dim;
   AttnResult r;
   std::vector<torch::Tensor> qs, ks, vs;

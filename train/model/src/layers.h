@@ -204,7 +204,7 @@ struct AttnStream {
   bool query;  // compute its queries and output (else only its keys and values)
 };
 struct AttnResult {
-  std::vector<torch::Tensor> out;  // per stream: o_proj(attention output) [B, N, width], undefined if !query
+  std::vector<torch::Tensor> out;   // per stream: o_proj(attention output) [B, N, width], undefined if !query
   std::vector<torch::Tensor> k, v;  // per stream [B, kv_heads, N, head_dim] (k after RoPE)
 };
 // Keys: past_k / past_v (may be undefined) then every stream's, in order; queries: the

@@ -103,7 +103,7 @@ struct ModelConfig {
   void validate() const;
 
   // Derived sizes.
-  int64_t tokens_per_image() const;  // (image_size / patch_size)^2
+  int64_t tokens_per_image() const;    // (image_size / patch_size)^2
   int64_t images_in_sequence() const;  // 2 (front, front_prev) + the extra views
   int64_t vlm_valid_length() const;    // image tokens + prompt tokens
   int64_t vlm_length() const;          // pad_to, or the valid length without padding

@@ -36,7 +36,7 @@ struct LossOutput {
   torch::Tensor total, fm, cam, act;  // cam / act are 0 when the model has no such router
   torch::Tensor cam_logits;           // [B, 5] (routed)
   torch::Tensor skill_logits;         // [B, K] (MoE)
-  torch::Tensor view;                 // [B] int64: the view whose embedding was added (routed), else undefined
+  torch::Tensor view;  // [B] int64: the view whose embedding was added (routed), else undefined
   // p-hat, the mixing weights (0 off the selection): [B, K] (trajectory) or [B, L, H, K] (token).
   torch::Tensor expert_weights;
 };
@@ -82,7 +82,8 @@ class DriveMoEImpl : public torch::nn::Module {
   // v_pred [B, H, action_dim] from the joint (uncached) forward at x_t [B, H, action_dim], t [B].
   // gumbel: [B, 5] for ViewMode::kGumbel.
   torch::Tensor velocity(const Inputs& in, const torch::Tensor& x_t, const torch::Tensor& t, ViewMode mode,
-                         bool teacher_force_skill, const torch::Tensor& gumbel = {}, ForwardTrace* trace = nullptr);
+                         bool teacher_force_skill, const torch::Tensor& gumbel = {},
+                         ForwardTrace* trace = nullptr);
   // Euler sampling from x0 (argmax view), no gradient.
   SampleOutput sample(const Inputs& in, const torch::Tensor& x0, const SampleOptions& opt = {});
   // Deterministic initialisation from `seed` (train/README.md lists the scheme).
