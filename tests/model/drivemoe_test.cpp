@@ -4,6 +4,7 @@
 
 #include <set>
 
+#include "dmoe/core/error.h"
 #include "dmoe/model/drivemoe.h"
 #include "dmoe/model/losses.h"
 #include "model_fixtures.h"
@@ -18,7 +19,9 @@ using test::tiny;
 
 class DriveMoETest : public ::testing::Test {
  protected:
-  void SetUp() override { torch::set_num_threads(2); }
+  // One thread: at these tiny shapes OpenMP's spinning threads cost more than they give
+  // (10x slower with 2 threads on a loaded 2-core machine).
+  void SetUp() override { torch::set_num_threads(1); }
 };
 
 int64_t numel(torch::nn::Module& m) {
@@ -27,8 +30,9 @@ int64_t numel(torch::nn::Module& m) {
   return n;
 }
 
-const char* const kAblations[] = {"drive_pi0",  "views_none", "views_all",  "views_back", "routing_token", "experts_1_5",
-                                  "experts_1_6", "experts_3_6", "experts_5_6", "experts_1_13", "experts_1_44"};
+const char* const kAblations[] = {"drive_pi0",     "views_none",   "views_all",   "views_back",
+                                  "routing_token", "experts_1_5",  "experts_1_6", "experts_3_6",
+                                  "experts_5_6",   "experts_1_13", "experts_1_44"};
 
 TEST_F(DriveMoETest, ParameterNamesAreTheSpecs) {
   DriveMoE m(tiny());
@@ -87,7 +91,9 @@ TEST_F(DriveMoETest, ParameterNamesAreTheSpecs) {
   for (const auto& kv : params) {
     EXPECT_EQ(kv.key().find("proprio.layers.0"), std::string::npos) << kv.key();
     EXPECT_EQ(kv.key().find("proprio.layers.1"), std::string::npos) << kv.key();
-    if (kv.key().find("joint_model") == 0) EXPECT_EQ(kv.key().find("bias"), std::string::npos) << kv.key();
+    if (kv.key().find("joint_model") == 0) {
+      EXPECT_EQ(kv.key().find("bias"), std::string::npos) << kv.key();
+    }
     EXPECT_TRUE(storage.insert(kv.value().data_ptr()).second) << kv.key() << " shares storage";
   }
   // Initialisation: RMSNorm weights 0 (scale 1 + w), temperature 1; deterministic per seed.
@@ -95,7 +101,8 @@ TEST_F(DriveMoETest, ParameterNamesAreTheSpecs) {
   EXPECT_EQ(param(*m, "joint_model.action_router.temperature").item<double>(), 1.0);
   DriveMoE m2(tiny());
   m2->reset_parameters(0);
-  EXPECT_TRUE(torch::equal(param(*m, "camera_router.router_query"), param(*m2, "camera_router.router_query")));
+  EXPECT_TRUE(
+      torch::equal(param(*m, "camera_router.router_query"), param(*m2, "camera_router.router_query")));
   m2->reset_parameters(1);
   EXPECT_FALSE(torch::equal(param(*m, "prompt_embeddings"), param(*m2, "prompt_embeddings")));
 }
@@ -141,13 +148,19 @@ TEST_F(DriveMoETest, MaskBuilder) {
   const auto allowed = [&](int64_t q, int64_t k) { return m[q][k].item<float>() == 0.0f; };
   for (int64_t q = 0; q < 10; ++q) {
     for (int64_t k = 0; k < 10; ++k) {
-      const bool key_valid_vlm = k < 3, key_pad = k >= 3 && k < 5, key_proprio = k >= 5 && k < 7, key_action = k >= 7;
+      const bool key_valid_vlm = k < 3, key_pad = k >= 3 && k < 5, key_proprio = k >= 5 && k < 7,
+                 key_action = k >= 7;
       bool expect = false;
-      if (q < 5) expect = key_valid_vlm;                                      // VLM and padding queries
-      else if (q < 7) expect = key_valid_vlm || key_proprio;                  // proprio
-      else expect = key_valid_vlm || key_proprio || key_action;               // action
+      if (q < 5)
+        expect = key_valid_vlm;  // VLM and padding queries
+      else if (q < 7)
+        expect = key_valid_vlm || key_proprio;  // proprio
+      else
+        expect = key_valid_vlm || key_proprio || key_action;  // action
       EXPECT_EQ(allowed(q, k), expect) << q << "," << k;
-      if (key_pad) EXPECT_FALSE(allowed(q, k));
+      if (key_pad) {
+        EXPECT_FALSE(allowed(q, k));
+      }
     }
   }
 }
@@ -171,7 +184,9 @@ TEST_F(DriveMoETest, VlmKeysAndValuesIgnoreProprioAndActions) {
     EXPECT_TRUE(torch::equal(t1.vlm_v[i], t3.vlm_v[i])) << i;
     EXPECT_TRUE(torch::equal(t1.vlm_k[i], t3.vlm_k[i])) << i;
     EXPECT_TRUE(torch::equal(t1.proprio_k[i], t2.proprio_k[i])) << i;  // proprio ignores actions
-    if (i > 0) EXPECT_FALSE(torch::equal(t1.proprio_k[i], t3.proprio_k[i])) << i;
+    if (i > 0) {
+      EXPECT_FALSE(torch::equal(t1.proprio_k[i], t3.proprio_k[i])) << i;
+    }
   }
   // The VLM does see the images.
   Inputs img = b.in;
@@ -381,7 +396,7 @@ TEST_F(DriveMoETest, TinyModelOverfitsOneBatch) {
   const test::Batch b = make_batch(c, 2, 14);
   torch::optim::AdamW opt(m->parameters(), torch::optim::AdamWOptions(3e-3).weight_decay(0));
   double first = 0, last = 0;
-  for (int step = 0; step < 300; ++step) {
+  for (int step = 0; step < 80; ++step) {
     opt.zero_grad();
     const LossOutput out = m->loss(b.in, b.traj, b.noise, {});
     out.total.backward();
@@ -389,6 +404,8 @@ TEST_F(DriveMoETest, TinyModelOverfitsOneBatch) {
     if (step == 0) first = out.fm.item<double>();
     last = out.fm.item<double>();
   }
+  RecordProperty("fm_first", std::to_string(first));
+  RecordProperty("fm_last", std::to_string(last));
   EXPECT_LT(last * 10, first) << "first " << first << " last " << last;
 }
 
