@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dmoe/core/error.h"
+#include "safetensors_np.h"
 #include "test_support.h"
 
 namespace dmoe::model {
@@ -20,8 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::TempDir;
-
-const std::string kPyHelper = std::string(DMOE_SOURCE_DIR) + "/tests/model/py/safetensors_np.py";
 
 std::string le64(std::uint64_t n) {
   std::string s;
@@ -254,8 +253,7 @@ TEST(ModelSafetensors, WriterRefusesDuplicatesAndWrongSizes) {
 TEST(ModelSafetensors, ReadsAFileWrittenByNumpy) {
   TempDir dir;
   const fs::path p = dir / "np.safetensors";
-  const auto r = test::run_python(std::string("import runpy, sys; sys.argv = ['x', 'values', '") + p.string() +
-                                  "']; runpy.run_path('" + kPyHelper + "', run_name='__main__')");
+  const auto r = test::run_safetensors_np("values '" + p.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto f = SafetensorsFile::open(p);
   EXPECT_EQ(f.metadata(), (Metadata{{"format", "pt"}, {"note", "written by numpy"}}));
@@ -295,8 +293,7 @@ TEST(ModelSafetensors, NumpyReadsAFileWrittenHere) {
                      {"n", Dtype::kI64, {2}, i64s},
                      {"m", Dtype::kBool, {2}, std::string("\x01\x00", 2)}},
                     {{"step", "7"}});
-  const auto r = test::run_python(std::string("import runpy, sys; sys.argv = ['x', 'dump', '") + p.string() +
-                                  "']; runpy.run_path('" + kPyHelper + "', run_name='__main__')");
+  const auto r = test::run_safetensors_np("dump '" + p.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["__metadata__"], (nlohmann::json{{"format", "pt"}, {"step", "7"}}));

@@ -10,6 +10,7 @@
 
 #include "dmoe/core/error.h"
 #include "dmoe/model/pretrained.h"
+#include "safetensors_np.h"
 #include "test_support.h"
 
 namespace dmoe::model {
@@ -18,20 +19,9 @@ namespace {
 namespace fs = std::filesystem;
 using test::TempDir;
 
-const std::string kPyHelper = std::string(DMOE_SOURCE_DIR) + "/tests/model/py/safetensors_np.py";
-
-// Runs the numpy helper with `args`.
-void run_helper(const std::string& args) {
-  const auto r = test::run_python("import runpy, sys\nsys.argv = ['x'] + sys.argv[1:]\nrunpy.run_path('" +
-                                      kPyHelper + "', run_name='__main__')\n",
-                                  args);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-}
-
-std::string run_helper_output(const std::string& args) {
-  const auto r = test::run_python("import runpy, sys\nsys.argv = ['x'] + sys.argv[1:]\nrunpy.run_path('" +
-                                      kPyHelper + "', run_name='__main__')\n",
-                                  args);
+// Runs the numpy helper with `args`; its stdout.
+std::string run_helper(const std::string& args) {
+  const auto r = test::run_safetensors_np(args);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return r.out;
 }
@@ -162,7 +152,7 @@ TEST(ModelWeights, NumpyReadsWriteTensorsExactly) {
   const torch::Tensor h = torch::tensor({1.f, -3.140625f, 0.0078125f}).to(torch::kBFloat16);
   write_tensors(p, {{"h", h}, {"f", torch::tensor({0.1f, 1e-30f})}, {"n", longs({7})}},
                 WriteOptions{.float_type = std::nullopt, .metadata = {}});
-  const auto j = nlohmann::json::parse(run_helper_output("dump '" + p.string() + "'"));
+  const auto j = nlohmann::json::parse(run_helper("dump '" + p.string() + "'"));
   std::map<std::string, nlohmann::json> t;
   for (const auto& e : j["tensors"]) t[e["name"]] = e;
   EXPECT_EQ(t["h"]["dtype"], "BF16");
