@@ -25,17 +25,18 @@ const std::string kVlm = "joint_model.mixtures.vlm.layers.";
 const std::string kAction = "joint_model.mixtures.action.";
 
 TEST(ModelPretrainedNames, HuggingFaceV4HubLayout) {
-  for (const char* same :
-       {"vision_tower.vision_model.embeddings.patch_embedding.weight",
-        "vision_tower.vision_model.embeddings.patch_embedding.bias",
-        "vision_tower.vision_model.embeddings.position_embedding.weight",
-        "vision_tower.vision_model.encoder.layers.26.self_attn.out_proj.bias",
-        "vision_tower.vision_model.encoder.layers.0.self_attn.q_proj.weight",
-        "vision_tower.vision_model.encoder.layers.13.layer_norm2.weight",
-        "vision_tower.vision_model.encoder.layers.0.mlp.fc2.weight", "vision_tower.vision_model.post_layernorm.bias",
-        "multi_modal_projector.linear.weight", "multi_modal_projector.linear.bias"})
+  for (const char* same : {"vision_tower.vision_model.embeddings.patch_embedding.weight",
+                           "vision_tower.vision_model.embeddings.patch_embedding.bias",
+                           "vision_tower.vision_model.embeddings.position_embedding.weight",
+                           "vision_tower.vision_model.encoder.layers.26.self_attn.out_proj.bias",
+                           "vision_tower.vision_model.encoder.layers.0.self_attn.q_proj.weight",
+                           "vision_tower.vision_model.encoder.layers.13.layer_norm2.weight",
+                           "vision_tower.vision_model.encoder.layers.0.mlp.fc2.weight",
+                           "vision_tower.vision_model.post_layernorm.bias",
+                           "multi_modal_projector.linear.weight", "multi_modal_projector.linear.bias"})
     expect_mapped(same, same);
-  expect_mapped("language_model.model.layers.17.self_attn.q_proj.weight", kVlm + "17.self_attn.q_proj.weight");
+  expect_mapped("language_model.model.layers.17.self_attn.q_proj.weight",
+                kVlm + "17.self_attn.q_proj.weight");
   expect_mapped("language_model.model.layers.0.self_attn.k_proj.weight", kVlm + "0.self_attn.k_proj.weight");
   expect_mapped("language_model.model.layers.5.mlp.down_proj.weight", kVlm + "5.mlp.down_proj.weight");
   expect_mapped("language_model.model.layers.3.post_attention_layernorm.weight",
@@ -61,7 +62,8 @@ TEST(ModelPretrainedNames, NewerTransformersLayouts) {
                 "vision_tower.vision_model.encoder.layers.5.layer_norm1.bias");
   expect_mapped("model.vision_tower.embeddings.patch_embedding.bias",
                 "vision_tower.vision_model.embeddings.patch_embedding.bias");
-  expect_mapped("model.vision_tower.post_layernorm.weight", "vision_tower.vision_model.post_layernorm.weight");
+  expect_mapped("model.vision_tower.post_layernorm.weight",
+                "vision_tower.vision_model.post_layernorm.weight");
 }
 
 TEST(ModelPretrainedNames, Pi0OpenpiAndLerobot) {
@@ -75,21 +77,24 @@ TEST(ModelPretrainedNames, Pi0OpenpiAndLerobot) {
     expect_kind(pg + "language_model.embed_tokens.weight", Kind::kIgnored);
     expect_kind(pg + "language_model.norm.weight", Kind::kIgnored);
     expect_kind(top + "paligemma_with_expert.paligemma.lm_head.weight", Kind::kIgnored);
-    expect_mapped(ex + "model.layers.13.self_attn.o_proj.weight", kAction + "layers.13.self_attn.o_proj.weight");
+    expect_mapped(ex + "model.layers.13.self_attn.o_proj.weight",
+                  kAction + "layers.13.self_attn.o_proj.weight");
     expect_mapped(ex + "model.layers.0.mlp.down_proj.weight", kAction + "layers.0.mlp.down_proj.weight");
     expect_mapped(ex + "model.layers.17.post_attention_layernorm.weight",
                   kAction + "layers.17.post_attention_layernorm.weight");
     expect_mapped(ex + "model.norm.weight", kAction + "norm.weight");
     expect_kind(ex + "lm_head.weight", Kind::kIgnored);
-    for (const char* p : {"state_proj.weight", "state_proj.bias", "action_in_proj.weight", "action_in_proj.bias",
-                          "action_time_mlp_in.weight", "action_time_mlp_out.bias", "action_out_proj.weight",
-                          "time_mlp_in.weight", "time_mlp_out.bias"})
+    for (const char* p : {"state_proj.weight", "state_proj.bias", "action_in_proj.weight",
+                          "action_in_proj.bias", "action_time_mlp_in.weight", "action_time_mlp_out.bias",
+                          "action_out_proj.weight", "time_mlp_in.weight", "time_mlp_out.bias"})
       expect_kind(top + p, Kind::kIgnored);
   }
   // Older lerobot (transformers 4.48 module tree).
   const std::string old = "model.paligemma_with_expert.paligemma.";
-  expect_mapped(old + "language_model.model.layers.2.self_attn.v_proj.weight", kVlm + "2.self_attn.v_proj.weight");
-  expect_mapped(old + "vision_tower.vision_model.post_layernorm.bias", "vision_tower.vision_model.post_layernorm.bias");
+  expect_mapped(old + "language_model.model.layers.2.self_attn.v_proj.weight",
+                kVlm + "2.self_attn.v_proj.weight");
+  expect_mapped(old + "vision_tower.vision_model.post_layernorm.bias",
+                "vision_tower.vision_model.post_layernorm.bias");
   expect_mapped(old + "multi_modal_projector.linear.bias", "multi_modal_projector.linear.bias");
   expect_kind(old + "language_model.lm_head.weight", Kind::kIgnored);
   expect_kind(old + "language_model.model.embed_tokens.weight", Kind::kIgnored);

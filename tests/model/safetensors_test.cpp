@@ -87,7 +87,8 @@ TEST(ModelSafetensors, AcceptsAValidFileWithPaddingRankZeroAndEmptyTensors) {
 TEST(ModelSafetensors, AcceptsAnEmptyHeaderAndSubByteDtypes) {
   TempDir dir;
   EXPECT_TRUE(SafetensorsFile::open(raw_file(dir, "{}      ", "")).tensors().empty());
-  const auto f = SafetensorsFile::open(raw_file(dir, R"({"q":{"dtype":"F4","shape":[4],"data_offsets":[0,2]}})", "ab"));
+  const auto f =
+      SafetensorsFile::open(raw_file(dir, R"({"q":{"dtype":"F4","shape":[4],"data_offsets":[0,2]}})", "ab"));
   EXPECT_EQ(f.tensors()[0].dtype, Dtype::kF4);
   expect_refused(raw_file(dir, R"({"q":{"dtype":"F4","shape":[3],"data_offsets":[0,2]}})", "ab"), "q.shape",
                  "not a whole number of bytes");
@@ -131,14 +132,18 @@ TEST(ModelSafetensors, RefusesLyingOffsets) {
   const std::string b_over = R"("b":{"dtype":"F32","shape":[2],"data_offsets":[4,12]})";
   expect_refused(raw_file(dir, "{" + kEntryA + "," + b_over + "}", std::string(12, 'x')), "b.data_offsets",
                  "overlaps tensor 'a'");
-  expect_refused(raw_file(dir, R"({"a":{"dtype":"F32","shape":[3],"data_offsets":[0,8]}})", std::string(8, 'x')),
-                 "a.data_offsets", "holds 8 bytes, but F32 [3] needs 12");
-  expect_refused(raw_file(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[4,12]}})", std::string(12, 'x')),
-                 "a.data_offsets", "hole: bytes 0..4");
-  expect_refused(raw_file(dir, R"({"a":{"dtype":"F32","shape":[0],"data_offsets":[8,0]}})", std::string(8, 'x')),
-                 "a.data_offsets", "END before BEGIN");
-  expect_refused(raw_file(dir, R"({"a":{"dtype":"U8","shape":[281474976710655,281474976710655],)"
-                               R"("data_offsets":[0,0]}})",
+  expect_refused(
+      raw_file(dir, R"({"a":{"dtype":"F32","shape":[3],"data_offsets":[0,8]}})", std::string(8, 'x')),
+      "a.data_offsets", "holds 8 bytes, but F32 [3] needs 12");
+  expect_refused(
+      raw_file(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[4,12]}})", std::string(12, 'x')),
+      "a.data_offsets", "hole: bytes 0..4");
+  expect_refused(
+      raw_file(dir, R"({"a":{"dtype":"F32","shape":[0],"data_offsets":[8,0]}})", std::string(8, 'x')),
+      "a.data_offsets", "END before BEGIN");
+  expect_refused(raw_file(dir,
+                          R"({"a":{"dtype":"U8","shape":[281474976710655,281474976710655],)"
+                          R"("data_offsets":[0,0]}})",
                           ""),
                  "a.shape", "overflows");
 }
@@ -147,8 +152,10 @@ TEST(ModelSafetensors, RefusesBadEntries) {
   TempDir dir;
   const std::string data = f32_bytes({1, 2});
   auto one = [&](const std::string& entry) { return raw_file(dir, R"({"a":)" + entry + "}", data); };
-  expect_refused(one(R"({"dtype":"F128","shape":[2],"data_offsets":[0,8]})"), "a.dtype", "unknown dtype 'F128'");
-  expect_refused(one(R"({"dtype":"F32","shape":[2],"data_offsets":[0,8],"extra":1})"), "a.extra", "unknown key");
+  expect_refused(one(R"({"dtype":"F128","shape":[2],"data_offsets":[0,8]})"), "a.dtype",
+                 "unknown dtype 'F128'");
+  expect_refused(one(R"({"dtype":"F32","shape":[2],"data_offsets":[0,8],"extra":1})"), "a.extra",
+                 "unknown key");
   expect_refused(one(R"({"dtype":"F32","data_offsets":[0,8]})"), "a.shape", "missing");
   expect_refused(one(R"({"dtype":"F32","dtype":"F32","shape":[2],"data_offsets":[0,8]})"), "a.dtype",
                  "duplicate key");
@@ -164,13 +171,13 @@ TEST(ModelSafetensors, RefusesBadEntries) {
 TEST(ModelSafetensors, RefusesNonStringMetadata) {
   TempDir dir;
   const std::string data = f32_bytes({1, 2});
-  expect_refused(raw_file(dir, R"({"__metadata__":{"format":"pt","n":1},)" + kEntryA + "}", data), "__metadata__.n",
-                 "expected a string, got number");
+  expect_refused(raw_file(dir, R"({"__metadata__":{"format":"pt","n":1},)" + kEntryA + "}", data),
+                 "__metadata__.n", "expected a string, got number");
   expect_refused(raw_file(dir, R"({"__metadata__":{"x":{"y":"z"}},)" + kEntryA + "}", data), "__metadata__.x",
                  "got object");
   expect_refused(raw_file(dir, R"({"__metadata__":"pt",)" + kEntryA + "}", data), "__metadata__", "object");
-  expect_refused(raw_file(dir, R"({"__metadata__":{},"__metadata__":{},)" + kEntryA + "}", data), "__metadata__",
-                 "duplicate key");
+  expect_refused(raw_file(dir, R"({"__metadata__":{},"__metadata__":{},)" + kEntryA + "}", data),
+                 "__metadata__", "duplicate key");
 }
 
 TEST(ModelSafetensors, RefusesFifosFoldersAndMissingFiles) {
@@ -269,7 +276,8 @@ TEST(ModelSafetensors, ReadsAFileWrittenByNumpy) {
   const std::uint16_t f16[] = {0x3C00, 0xC100, 0x2E66, 0x7BFF, 0x0001};  // 1, -2.5, 0.1, 65504, 2^-24
   EXPECT_EQ(bytes("f16", Dtype::kF16, {5}), std::string(reinterpret_cast<const char*>(f16), sizeof f16));
   const std::uint16_t bf16[] = {0x3F80, 0xC049, 0x3C00, 0x4380};  // 1, -3.140625, 2^-7, 256
-  EXPECT_EQ(bytes("bf16", Dtype::kBF16, {2, 2}), std::string(reinterpret_cast<const char*>(bf16), sizeof bf16));
+  EXPECT_EQ(bytes("bf16", Dtype::kBF16, {2, 2}),
+            std::string(reinterpret_cast<const char*>(bf16), sizeof bf16));
   const std::int64_t i64[] = {-(std::int64_t{1} << 40), 0, (std::int64_t{1} << 62) + 1};
   EXPECT_EQ(bytes("i64", Dtype::kI64, {3}), std::string(reinterpret_cast<const char*>(i64), sizeof i64));
   const std::int32_t i32[] = {-7, 2147483647};

@@ -37,7 +37,8 @@ void expect_data_error(F&& f, const std::string& field, std::initializer_list<st
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::kDataErr) << e.what();
     EXPECT_EQ(e.field(), field) << e.what();
-    for (const auto& p : parts) EXPECT_NE(e.message().find(p), std::string::npos) << p << " not in: " << e.what();
+    for (const auto& p : parts)
+      EXPECT_NE(e.message().find(p), std::string::npos) << p << " not in: " << e.what();
   }
 }
 
@@ -99,7 +100,8 @@ TEST(ModelWeights, WriteThenReadKeepsNamesValuesAndTypes) {
   EXPECT_EQ(got["s"].item<float>(), 2.5f);
 
   // Keeping the types.
-  write_tensors(dir / "k.safetensors", in, WriteOptions{.float_type = std::nullopt, .metadata = {{"step", "9"}}});
+  write_tensors(dir / "k.safetensors", in,
+                WriteOptions{.float_type = std::nullopt, .metadata = {{"step", "9"}}});
   const auto f = SafetensorsFile::open(dir / "k.safetensors");
   EXPECT_EQ(f.find("h")->dtype, Dtype::kBF16);
   EXPECT_EQ(f.find("d")->dtype, Dtype::kF64);
@@ -107,7 +109,11 @@ TEST(ModelWeights, WriteThenReadKeepsNamesValuesAndTypes) {
   EXPECT_TRUE(torch::equal(read_tensor(f, *f.find("h")), in[2].second));
   EXPECT_EQ(read_tensor(f, *f.find("h"), ReadOptions{.to_float32 = true}).scalar_type(), torch::kFloat);
 
-  expect_data_error([&] { write_tensors(dir / "x.safetensors", {{"a", base}, {"a", base}}); }, "a", {"duplicate"});
+  expect_data_error(
+      [&] {
+        write_tensors(dir / "x.safetensors", {{"a", base}, {"a", base}});
+      },
+      "a", {"duplicate"});
 }
 
 TEST(ModelWeights, ReadsANumpyFileWithFloat32Conversion) {
@@ -132,7 +138,8 @@ TEST(ModelWeights, ReadsANumpyFileWithFloat32Conversion) {
   };
   EXPECT_EQ(floats(c["f32"]), (std::vector<float>{-1.5f, 0.f, 0.25f, 3.5f, 1e-3f, 65504.f}));
   EXPECT_EQ(c["f32"].sizes(), (std::vector<std::int64_t>{2, 3}));
-  EXPECT_EQ(floats(c["f16"]), (std::vector<float>{1.f, -2.5f, 0.0999755859375f, 65504.f, 5.9604644775390625e-08f}));
+  EXPECT_EQ(floats(c["f16"]),
+            (std::vector<float>{1.f, -2.5f, 0.0999755859375f, 65504.f, 5.9604644775390625e-08f}));
   EXPECT_EQ(floats(c["bf16"]), (std::vector<float>{1.f, -3.140625f, 0.0078125f, 256.f}));
   EXPECT_EQ(c["bf16"].sizes(), (std::vector<std::int64_t>{2, 2}));
   EXPECT_EQ(c["i64"].scalar_type(), torch::kLong);  // integers are kept
@@ -209,11 +216,11 @@ TEST(ModelWeights, LoadIntoNamesMissingMisshapedAndUnexpectedTensors) {
   expect_data_error([&] { load_into(*m, p); }, "a.bias", {"missing", "strict"});
   EXPECT_EQ(m->get("a.weight").sum().item<float>(), 0.f);  // nothing changed
 
-  write_tensors(p, {{"a.weight", torch::ones({3, 2})},
-                    {"a.bias", torch::ones({3})},
-                    {"b.count", longs({1})}});
+  write_tensors(p,
+                {{"a.weight", torch::ones({3, 2})}, {"a.bias", torch::ones({3})}, {"b.count", longs({1})}});
   expect_data_error([&] { load_into(*m, p); }, "a.weight", {"[3, 2] in the file", "[2, 3] in the module"});
-  expect_data_error([&] { load_into(*m, p, {}, LoadOptions{.strict = false}); }, "a.weight", {"[3, 2]", "[2, 3]"});
+  expect_data_error([&] { load_into(*m, p, {}, LoadOptions{.strict = false}); }, "a.weight",
+                    {"[3, 2]", "[2, 3]"});
 
   write_tensors(p, {{"a.weight", torch::ones({2, 3})},
                     {"a.bias", torch::ones({3})},
@@ -277,7 +284,9 @@ Shapes gemma_layer(const std::string& prefix, std::int64_t width, std::int64_t m
            {prefix + "input_layernorm.weight", {width}},
            {prefix + "post_attention_layernorm.weight", {width}}};
   std::vector<std::string> mlps{prefix + "mlp."};
-  if (moe) mlps = {prefix + "mlp.shared_experts.0.", prefix + "mlp.skill_experts.0.", prefix + "mlp.skill_experts.1."};
+  if (moe)
+    mlps = {prefix + "mlp.shared_experts.0.", prefix + "mlp.skill_experts.0.",
+            prefix + "mlp.skill_experts.1."};
   for (const auto& m : mlps)
     s.insert(s.end(), {{m + "gate_proj.weight", {mlp, width}},
                        {m + "up_proj.weight", {mlp, width}},
@@ -293,7 +302,8 @@ Shapes spec_model() {
            {vt + "embeddings.position_embedding.weight", {NPOS, V}}};
   const std::string l = vt + "encoder.layers.0.";
   for (const char* p : {"q", "k", "v", "out"})
-    s.insert(s.end(), {{l + "self_attn." + p + "_proj.weight", {V, V}}, {l + "self_attn." + p + "_proj.bias", {V}}});
+    s.insert(s.end(),
+             {{l + "self_attn." + p + "_proj.weight", {V, V}}, {l + "self_attn." + p + "_proj.bias", {V}}});
   for (const char* n : {"layer_norm1", "layer_norm2"})
     s.insert(s.end(), {{l + n + ".weight", {V}}, {l + n + ".bias", {V}}});
   s.insert(s.end(), {{l + "mlp.fc1.weight", {VMLP, V}},
@@ -308,7 +318,8 @@ Shapes spec_model() {
   for (int i = 0; i < 2; ++i) {
     const auto vlm = gemma_layer("joint_model.mixtures.vlm.layers." + std::to_string(i) + ".", W, MLP, false);
     s.insert(s.end(), vlm.begin(), vlm.end());
-    const auto act = gemma_layer("joint_model.mixtures.action.layers." + std::to_string(i) + ".", A, AMLP, i == 1);
+    const auto act =
+        gemma_layer("joint_model.mixtures.action.layers." + std::to_string(i) + ".", A, AMLP, i == 1);
     s.insert(s.end(), act.begin(), act.end());
   }
   const auto proprio = gemma_layer("joint_model.mixtures.proprio.layers.1.", A, AMLP, false);
@@ -369,8 +380,8 @@ TEST(ModelWeights, LoadsAShardedBf16PaliGemmaHubCheckpoint) {
   EXPECT_NE(std::find(r.missing.begin(), r.missing.end(), "prompt_embeddings"), r.missing.end());
   EXPECT_TRUE(r.unexpected.empty()) << r.unexpected.front();
   EXPECT_EQ(std::set<std::string>(r.ignored.begin(), r.ignored.end()),
-            (std::set<std::string>{"language_model.model.embed_tokens.weight", "language_model.model.norm.weight",
-                                   "language_model.lm_head.weight"}));
+            (std::set<std::string>{"language_model.model.embed_tokens.weight",
+                                   "language_model.model.norm.weight", "language_model.lm_head.weight"}));
   expect_pattern_values(*m, index, r);
   EXPECT_EQ(m->get("joint_model.mixtures.vlm.layers.1.self_attn.k_proj.weight").scalar_type(), torch::kFloat);
   // Untouched: what the checkpoint does not have.
@@ -402,8 +413,9 @@ TEST(ModelWeights, LoadsPi0VlmAndTheDenseActionExpert) {
     EXPECT_EQ(r.loaded.size(), kVisionAndProjector + kVlmLayers + 9 + 6 + 1) << layout;
     const std::string top = std::string(layout) == "lerobot" ? "model." : "";
     const std::string ex = top + "paligemma_with_expert.gemma_expert.model.layers.1.mlp.";
-    EXPECT_EQ(std::set<std::string>(r.unexpected.begin(), r.unexpected.end()),
-              (std::set<std::string>{ex + "gate_proj.weight", ex + "up_proj.weight", ex + "down_proj.weight"}))
+    EXPECT_EQ(
+        std::set<std::string>(r.unexpected.begin(), r.unexpected.end()),
+        (std::set<std::string>{ex + "gate_proj.weight", ex + "up_proj.weight", ex + "down_proj.weight"}))
         << layout;
     EXPECT_EQ(r.ignored.size(), 3u + 10u) << layout;  // embed, norm, lm_head, pi0's 5 projections
     expect_pattern_values(*m, p, r);

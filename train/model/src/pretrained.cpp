@@ -44,15 +44,26 @@ constexpr std::array<std::string_view, 9> kGemmaLeaves{
     "mlp.down_proj.weight",    "input_layernorm.weight",  "post_attention_layernorm.weight"};
 
 // SigLIP encoder layer leaves.
-constexpr std::array<std::string_view, 16> kSiglipLayerLeaves{
-    "self_attn.q_proj.weight", "self_attn.q_proj.bias",   "self_attn.k_proj.weight", "self_attn.k_proj.bias",
-    "self_attn.v_proj.weight", "self_attn.v_proj.bias",   "self_attn.out_proj.weight", "self_attn.out_proj.bias",
-    "layer_norm1.weight",      "layer_norm1.bias",        "layer_norm2.weight",      "layer_norm2.bias",
-    "mlp.fc1.weight",          "mlp.fc1.bias",            "mlp.fc2.weight",          "mlp.fc2.bias"};
+constexpr std::array<std::string_view, 16> kSiglipLayerLeaves{"self_attn.q_proj.weight",
+                                                              "self_attn.q_proj.bias",
+                                                              "self_attn.k_proj.weight",
+                                                              "self_attn.k_proj.bias",
+                                                              "self_attn.v_proj.weight",
+                                                              "self_attn.v_proj.bias",
+                                                              "self_attn.out_proj.weight",
+                                                              "self_attn.out_proj.bias",
+                                                              "layer_norm1.weight",
+                                                              "layer_norm1.bias",
+                                                              "layer_norm2.weight",
+                                                              "layer_norm2.bias",
+                                                              "mlp.fc1.weight",
+                                                              "mlp.fc1.bias",
+                                                              "mlp.fc2.weight",
+                                                              "mlp.fc2.bias"};
 
 constexpr std::array<std::string_view, 5> kSiglipOtherLeaves{
-    "embeddings.patch_embedding.weight", "embeddings.patch_embedding.bias", "embeddings.position_embedding.weight",
-    "post_layernorm.weight", "post_layernorm.bias"};
+    "embeddings.patch_embedding.weight", "embeddings.patch_embedding.bias",
+    "embeddings.position_embedding.weight", "post_layernorm.weight", "post_layernorm.bias"};
 
 // Gemma layers "layers.N.X" under `to` (".layers." is appended).
 PretrainedName gemma_layer(std::string_view rest, std::string_view to) {
@@ -109,10 +120,9 @@ PretrainedName expert(std::string_view r) {
   return gemma_layer(r, "joint_model.mixtures.action");
 }
 
-constexpr std::array<std::string_view, 7> kPi0Projections{"state_proj.",         "action_in_proj.",
-                                                         "action_time_mlp_in.", "action_time_mlp_out.",
-                                                         "action_out_proj.",    "time_mlp_in.",
-                                                         "time_mlp_out."};
+constexpr std::array<std::string_view, 7> kPi0Projections{
+    "state_proj.",      "action_in_proj.", "action_time_mlp_in.", "action_time_mlp_out.",
+    "action_out_proj.", "time_mlp_in.",    "time_mlp_out."};
 
 }  // namespace
 

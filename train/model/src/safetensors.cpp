@@ -67,7 +67,8 @@ std::string shape_string(const std::vector<std::int64_t>& shape) {
 }
 
 // numel x bits / 8, or nullopt on overflow or a sub-byte remainder.
-std::optional<std::uint64_t> byte_size(Dtype dtype, const std::vector<std::int64_t>& shape, std::string* why) {
+std::optional<std::uint64_t> byte_size(Dtype dtype, const std::vector<std::int64_t>& shape,
+                                       std::string* why) {
   std::uint64_t n = 1;
   for (std::int64_t d : shape) {
     if (__builtin_mul_overflow(n, static_cast<std::uint64_t>(d), &n)) {
@@ -81,7 +82,8 @@ std::optional<std::uint64_t> byte_size(Dtype dtype, const std::vector<std::int64
     return std::nullopt;
   }
   if (bits % 8 != 0) {
-    *why = std::to_string(n) + " elements of " + std::string(dtype_name(dtype)) + " are not a whole number of bytes";
+    *why = std::to_string(n) + " elements of " + std::string(dtype_name(dtype)) +
+           " are not a whole number of bytes";
     return std::nullopt;
   }
   return bits / 8;
@@ -100,7 +102,8 @@ void refuse_duplicate_keys(json::Value obj, const std::string& source, const std
   seen.reserve(obj.size());
   for (std::size_t i = 0; i < obj.size(); ++i) {
     const std::string_view key = obj.key_at(i);
-    if (!seen.insert(key).second) throw_data_error(source, prefix + std::string(key), "duplicate key in the header");
+    if (!seen.insert(key).second)
+      throw_data_error(source, prefix + std::string(key), "duplicate key in the header");
   }
 }
 
@@ -248,11 +251,12 @@ Header parse_header(std::string_view text, std::uint64_t file_size, const std::s
     if (t.end < t.begin) throw_data_error(source, field, offsets + ": END before BEGIN");
     if (t.begin > at)
       throw_data_error(source, field,
-                       offsets + " leaves a hole: bytes " + std::to_string(at) + ".." + std::to_string(t.begin) +
-                           " of the data buffer belong to no tensor");
+                       offsets + " leaves a hole: bytes " + std::to_string(at) + ".." +
+                           std::to_string(t.begin) + " of the data buffer belong to no tensor");
     if (t.begin < at)
       throw_data_error(source, field,
-                       offsets + " overlaps " + (prev ? "tensor '" + prev->name + "'" : std::string("another tensor")) +
+                       offsets + " overlaps " +
+                           (prev ? "tensor '" + prev->name + "'" : std::string("another tensor")) +
                            " (which ends at " + std::to_string(at) + ")");
     std::string why;
     const auto need = byte_size(t.dtype, t.shape, &why);
@@ -318,8 +322,9 @@ SafetensorsFile SafetensorsFile::open(const std::filesystem::path& path) {
     throw_data_error(name, "header length",
                      std::to_string(n) + " bytes, above the limit of " + std::to_string(kMaxHeaderBytes));
   if (8 + n > size)
-    throw_data_error(name, "header length",
-                     std::to_string(n) + " bytes run past the end of the file (" + std::to_string(size) + " bytes)");
+    throw_data_error(
+        name, "header length",
+        std::to_string(n) + " bytes run past the end of the file (" + std::to_string(size) + " bytes)");
   std::string text(static_cast<std::size_t>(n), '\0');
   if (!pread_all(fd, text.data(), text.size(), 8, name))
     throw_data_error(name, "header", "file shrank while reading");
@@ -357,8 +362,8 @@ std::string serialize_safetensors(const std::vector<TensorBytes>& tensors, const
     if (!need) throw_data_error(source, t.name + ".shape", why);
     if (t.bytes.size() != *need)
       throw_data_error(source, t.name,
-                       std::to_string(t.bytes.size()) + " bytes given, " + std::string(dtype_name(t.dtype)) + " " +
-                           shape_string(t.shape) + " needs " + std::to_string(*need));
+                       std::to_string(t.bytes.size()) + " bytes given, " + std::string(dtype_name(t.dtype)) +
+                           " " + shape_string(t.shape) + " needs " + std::to_string(*need));
     order.push_back(&t);
   }
   std::sort(order.begin(), order.end(), [](const TensorBytes* a, const TensorBytes* b) {
@@ -437,7 +442,8 @@ SafetensorsIndex read_safetensors_index(const std::filesystem::path& path) {
   if (!root.is_object()) throw_data_error(name, "", "expected a JSON object");
   refuse_duplicate_keys(root, name, "");
   const json::Value map = root.find("weight_map");
-  if (!map.is_object()) throw_data_error(name, "weight_map", "expected an object of tensor name -> shard file");
+  if (!map.is_object())
+    throw_data_error(name, "weight_map", "expected an object of tensor name -> shard file");
   refuse_duplicate_keys(map, name, "weight_map.");
   SafetensorsIndex out;
   std::vector<std::string> shard_names;
@@ -450,7 +456,8 @@ SafetensorsIndex read_safetensors_index(const std::filesystem::path& path) {
     bool up = false;
     for (const auto& part : shard) up = up || part == "..";
     if (shard.empty() || shard.is_absolute() || up)
-      throw_data_error(name, field, "shard '" + shard.string() + "' is not a relative name inside the index's folder");
+      throw_data_error(name, field,
+                       "shard '" + shard.string() + "' is not a relative name inside the index's folder");
     const auto it = std::find(shard_names.begin(), shard_names.end(), shard.string());
     std::size_t k = static_cast<std::size_t>(it - shard_names.begin());
     if (it == shard_names.end()) {
@@ -487,7 +494,8 @@ SafetensorsCheckpoint SafetensorsCheckpoint::open(const std::filesystem::path& f
   }
   for (const Entry& e : c.entries_)
     if (!listed.contains(e.info->name))
-      throw_data_error(index_name, "weight_map", "tensor '" + e.info->name + "' of " + e.file->path() + " is not listed");
+      throw_data_error(index_name, "weight_map",
+                       "tensor '" + e.info->name + "' of " + e.file->path() + " is not listed");
   return c;
 }
 
@@ -522,9 +530,9 @@ void SafetensorsCheckpoint::index_entries() {
 }
 
 const SafetensorsCheckpoint::Entry* SafetensorsCheckpoint::find(std::string_view name) const {
-  const auto it = std::lower_bound(by_name_.begin(), by_name_.end(), name, [&](std::size_t i, std::string_view n) {
-    return std::string_view(entries_[i].info->name) < n;
-  });
+  const auto it = std::lower_bound(
+      by_name_.begin(), by_name_.end(), name,
+      [&](std::size_t i, std::string_view n) { return std::string_view(entries_[i].info->name) < n; });
   if (it == by_name_.end() || entries_[*it].info->name != name) return nullptr;
   return &entries_[*it];
 }

@@ -18,7 +18,9 @@ std::string shape_string(c10::IntArrayRef shape) {
   return s + "]";
 }
 
-bool is_float_dtype(Dtype d) { return d == Dtype::kF16 || d == Dtype::kBF16 || d == Dtype::kF32 || d == Dtype::kF64; }
+bool is_float_dtype(Dtype d) {
+  return d == Dtype::kF16 || d == Dtype::kBF16 || d == Dtype::kF32 || d == Dtype::kF64;
+}
 
 // The file's tensor in its own type (no conversion), on the CPU.
 torch::Tensor read_raw(const SafetensorsFile& file, const TensorInfo& info) {
@@ -31,7 +33,8 @@ torch::Tensor read_raw(const SafetensorsFile& file, const TensorInfo& info) {
   if (*type == torch::kBool) {
     const auto* b = static_cast<const std::uint8_t*>(t.data_ptr());
     for (std::int64_t i = 0; i < info.numel(); ++i)
-      if (b[i] > 1) throw_data_error(file.path(), info.name, "BOOL byte " + std::to_string(b[i]) + " is not 0 or 1");
+      if (b[i] > 1)
+        throw_data_error(file.path(), info.name, "BOOL byte " + std::to_string(b[i]) + " is not 0 or 1");
   }
   return t;
 }
@@ -40,18 +43,30 @@ torch::Tensor read_raw(const SafetensorsFile& file, const TensorInfo& info) {
 
 std::optional<torch::ScalarType> torch_dtype(Dtype dtype) {
   switch (dtype) {
-    case Dtype::kBool: return torch::kBool;
-    case Dtype::kU8: return torch::kByte;
-    case Dtype::kI8: return torch::kChar;
-    case Dtype::kI16: return torch::kShort;
-    case Dtype::kI32: return torch::kInt;
-    case Dtype::kI64: return torch::kLong;
-    case Dtype::kF16: return torch::kHalf;
-    case Dtype::kBF16: return torch::kBFloat16;
-    case Dtype::kF32: return torch::kFloat;
-    case Dtype::kF64: return torch::kDouble;
-    case Dtype::kC64: return torch::kComplexFloat;
-    default: return std::nullopt;
+    case Dtype::kBool:
+      return torch::kBool;
+    case Dtype::kU8:
+      return torch::kByte;
+    case Dtype::kI8:
+      return torch::kChar;
+    case Dtype::kI16:
+      return torch::kShort;
+    case Dtype::kI32:
+      return torch::kInt;
+    case Dtype::kI64:
+      return torch::kLong;
+    case Dtype::kF16:
+      return torch::kHalf;
+    case Dtype::kBF16:
+      return torch::kBFloat16;
+    case Dtype::kF32:
+      return torch::kFloat;
+    case Dtype::kF64:
+      return torch::kDouble;
+    case Dtype::kC64:
+      return torch::kComplexFloat;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -88,7 +103,8 @@ NamedTensors read_tensors(const std::vector<std::filesystem::path>& files, const
   return read_all(SafetensorsCheckpoint::open(files), options);
 }
 
-void write_tensors(const std::filesystem::path& path, const NamedTensors& tensors, const WriteOptions& options) {
+void write_tensors(const std::filesystem::path& path, const NamedTensors& tensors,
+                   const WriteOptions& options) {
   const std::string source = path.string();
   std::vector<torch::Tensor> keep;  // the CPU copies the views point into
   std::vector<TensorBytes> views;
@@ -97,11 +113,13 @@ void write_tensors(const std::filesystem::path& path, const NamedTensors& tensor
   for (const auto& [name, tensor] : tensors) {
     if (!tensor.defined()) throw_data_error(source, name, "undefined tensor");
     torch::Tensor t = tensor.detach();
-    if (t.is_sparse() || t.is_quantized()) throw_data_error(source, name, "sparse and quantized tensors are not written");
+    if (t.is_sparse() || t.is_quantized())
+      throw_data_error(source, name, "sparse and quantized tensors are not written");
     if (options.float_type && t.is_floating_point()) t = t.to(*options.float_type);
     t = t.to(torch::kCPU).contiguous();
     const auto dtype = safetensors_dtype(t.scalar_type());
-    if (!dtype) throw_data_error(source, name, std::string("type ") + c10::toString(t.scalar_type()) + " has no dtype");
+    if (!dtype)
+      throw_data_error(source, name, std::string("type ") + c10::toString(t.scalar_type()) + " has no dtype");
     TensorBytes v;
     v.name = name;
     v.dtype = *dtype;
@@ -176,11 +194,13 @@ LoadReport load_into(torch::nn::Module& module, const SafetensorsCheckpoint& che
                        "shape " + shape_string(info.shape) + " in the file, " + shape_string(dst.sizes()) +
                            " in the module (" + label + ")");
     const auto type = torch_dtype(info.dtype);
-    const bool ok = type && (*type == dst.scalar_type() || (is_float_dtype(info.dtype) && dst.is_floating_point()));
+    const bool ok =
+        type && (*type == dst.scalar_type() || (is_float_dtype(info.dtype) && dst.is_floating_point()));
     if (!ok)
       throw_data_error(file, info.name,
-                       "dtype " + std::string(dtype_name(info.dtype)) + " in the file cannot be loaded into " +
-                           c10::toString(dst.scalar_type()) + " (" + label + ")");
+                       "dtype " + std::string(dtype_name(info.dtype)) +
+                           " in the file cannot be loaded into " + c10::toString(dst.scalar_type()) + " (" +
+                           label + ")");
   }
 
   torch::NoGradGuard no_grad;
@@ -199,19 +219,20 @@ LoadReport load_into(torch::nn::Module& module, const SafetensorsCheckpoint& che
   return report;
 }
 
-LoadReport load_into(torch::nn::Module& module, const std::filesystem::path& file_or_index, const NameMap& map,
-                     const LoadOptions& options) {
+LoadReport load_into(torch::nn::Module& module, const std::filesystem::path& file_or_index,
+                     const NameMap& map, const LoadOptions& options) {
   return load_into(module, SafetensorsCheckpoint::open(file_or_index), map, options);
 }
 
-LoadReport load_into(torch::nn::Module& module, const std::vector<std::filesystem::path>& files, const NameMap& map,
-                     const LoadOptions& options) {
+LoadReport load_into(torch::nn::Module& module, const std::vector<std::filesystem::path>& files,
+                     const NameMap& map, const LoadOptions& options) {
   return load_into(module, SafetensorsCheckpoint::open(files), map, options);
 }
 
 LoadReport load_pretrained(torch::nn::Module& module, const std::filesystem::path& file_or_index) {
   LoadReport r = load_into(
-      module, file_or_index, [](std::string_view n) { return map_pretrained_name(n); }, LoadOptions{.strict = false});
+      module, file_or_index, [](std::string_view n) { return map_pretrained_name(n); },
+      LoadOptions{.strict = false});
   // Names the map does not know are unexpected, not deliberately ignored.
   std::vector<std::string> ignored;
   for (std::string& n : r.ignored) {

@@ -148,7 +148,7 @@ void write_safetensors(const std::filesystem::path& path, const std::vector<Tens
 // Sharded checkpoints: `model.safetensors.index.json` =
 // {"metadata": {...}, "weight_map": {"tensor name": "shard file name", ...}}.
 struct SafetensorsIndex {
-  std::vector<std::filesystem::path> shards;                 // distinct, in first-mention order
+  std::vector<std::filesystem::path> shards;                    // distinct, in first-mention order
   std::vector<std::pair<std::string, std::size_t>> weight_map;  // tensor name -> index into shards
 };
 // True when `path`'s file name ends with ".index.json".

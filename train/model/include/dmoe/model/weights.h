@@ -40,7 +40,8 @@ struct ReadOptions {
 NamedTensors read_tensors(const std::filesystem::path& file_or_index, const ReadOptions& options = {});
 NamedTensors read_tensors(const std::vector<std::filesystem::path>& files, const ReadOptions& options = {});
 // One tensor of an open file (`info` is one of file.tensors()).
-torch::Tensor read_tensor(const SafetensorsFile& file, const TensorInfo& info, const ReadOptions& options = {});
+torch::Tensor read_tensor(const SafetensorsFile& file, const TensorInfo& info,
+                          const ReadOptions& options = {});
 
 struct WriteOptions {
   // Floating tensors are written as this type (F32 by default); nullopt
@@ -53,7 +54,8 @@ struct WriteOptions {
 // Writes contiguous CPU copies of `tensors` (any device, layout or strides)
 // atomically in the reference writer's layout (safetensors.h). Names must be
 // distinct.
-void write_tensors(const std::filesystem::path& path, const NamedTensors& tensors, const WriteOptions& options = {});
+void write_tensors(const std::filesystem::path& path, const NamedTensors& tensors,
+                   const WriteOptions& options = {});
 
 // A module's parameters then buffers with their full names (the state dict).
 NamedTensors state_tensors(const torch::nn::Module& module);
@@ -83,12 +85,12 @@ struct LoadReport {
 // must match). Only the tensors that are loaded are read. Errors
 // (Error(kDataErr)) name the file and tensor, and for a shape mismatch both
 // shapes.
-LoadReport load_into(torch::nn::Module& module, const std::filesystem::path& file_or_index, const NameMap& map = {},
-                     const LoadOptions& options = {});
+LoadReport load_into(torch::nn::Module& module, const std::filesystem::path& file_or_index,
+                     const NameMap& map = {}, const LoadOptions& options = {});
 LoadReport load_into(torch::nn::Module& module, const std::vector<std::filesystem::path>& files,
                      const NameMap& map = {}, const LoadOptions& options = {});
-LoadReport load_into(torch::nn::Module& module, const SafetensorsCheckpoint& checkpoint, const NameMap& map = {},
-                     const LoadOptions& options = {});
+LoadReport load_into(torch::nn::Module& module, const SafetensorsCheckpoint& checkpoint,
+                     const NameMap& map = {}, const LoadOptions& options = {});
 
 // A pretrained PaliGemma (Hugging Face, any transformers layout) or pi0
 // (openpi / lerobot) checkpoint into a model with the spec's parameter names:
