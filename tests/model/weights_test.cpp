@@ -369,12 +369,25 @@ void expect_pattern_values(const Tree& m, const fs::path& file, const LoadReport
 
 constexpr std::size_t kVisionAndProjector = 3 + 16 + 2 + 2, kVlmLayers = 2 * 9;
 
-TEST(ModelWeights, LoadsAShardedBf16PaliGemmaHubCheckpoint) {
+struct Loaded {
+  std::shared_ptr<Tree> module;
+  LoadReport report;
+};
+
+// The helper's tiny checkpoint of `layout` (an index.json when shards > 1)
+// loaded into a fresh spec module, its values checked.
+Loaded load_layout(const std::string& layout, const std::string& dtype, int shards) {
   TempDir dir;
-  const fs::path index = dir / "model.safetensors.index.json";
-  run_helper("paligemma '" + index.string() + "' hf-v4 BF16 2");
-  auto m = spec_module();
-  const LoadReport r = load_pretrained(*m, index);
+  const fs::path p = dir / (shards > 1 ? "model.safetensors.index.json" : "model.safetensors");
+  run_helper("paligemma '" + p.string() + "' " + layout + " " + dtype + " " + std::to_string(shards));
+  Loaded l{spec_module(), {}};
+  l.report = load_pretrained(*l.module, p);
+  expect_pattern_values(*l.module, p, l.report);
+  return l;
+}
+
+TEST(ModelWeights, LoadsAShardedBf16PaliGemmaHubCheckpoint) {
+  const auto [m, r] = load_layout("hf-v4", "BF16", 2);
   EXPECT_EQ(r.loaded.size(), kVisionAndProjector + kVlmLayers);
   EXPECT_EQ(r.missing.size(), spec_model().size() - r.loaded.size());
   EXPECT_NE(std::find(r.missing.begin(), r.missing.end(), "prompt_embeddings"), r.missing.end());
@@ -382,7 +395,6 @@ TEST(ModelWeights, LoadsAShardedBf16PaliGemmaHubCheckpoint) {
   EXPECT_EQ(std::set<std::string>(r.ignored.begin(), r.ignored.end()),
             (std::set<std::string>{"language_model.model.embed_tokens.weight",
                                    "language_model.model.norm.weight", "language_model.lm_head.weight"}));
-  expect_pattern_values(*m, index, r);
   EXPECT_EQ(m->get("joint_model.mixtures.vlm.layers.1.self_attn.k_proj.weight").scalar_type(), torch::kFloat);
   // Untouched: what the checkpoint does not have.
   EXPECT_EQ(m->get("prompt_embeddings").abs().sum().item<float>(), 0.f);
@@ -390,36 +402,26 @@ TEST(ModelWeights, LoadsAShardedBf16PaliGemmaHubCheckpoint) {
 
 TEST(ModelWeights, LoadsNewerTransformersLayouts) {
   for (const char* layout : {"hf-v452", "hf-v56"}) {
-    TempDir dir;
-    const fs::path p = dir / "model.safetensors";
-    run_helper("paligemma '" + p.string() + "' " + layout + " F32 1");
-    auto m = spec_module();
-    const LoadReport r = load_pretrained(*m, p);
+    const LoadReport r = load_layout(layout, "F32", 1).report;
     EXPECT_EQ(r.loaded.size(), kVisionAndProjector + kVlmLayers) << layout;
     EXPECT_TRUE(r.unexpected.empty()) << layout;
     EXPECT_EQ(r.ignored.size(), 3u) << layout;
-    expect_pattern_values(*m, p, r);
   }
 }
 
 TEST(ModelWeights, LoadsPi0VlmAndTheDenseActionExpert) {
-  for (const char* layout : {"openpi", "lerobot"}) {
-    TempDir dir;
-    const fs::path p = dir / "model.safetensors";
-    run_helper("paligemma '" + p.string() + "' " + layout + " F32 1");
-    auto m = spec_module();
-    const LoadReport r = load_pretrained(*m, p);
+  for (const std::string layout : {"openpi", "lerobot"}) {
+    const auto [m, r] = load_layout(layout, "F32", 1);
     // Action layer 0 whole, layer 1 (MoE here) without its MLP, the final norm.
     EXPECT_EQ(r.loaded.size(), kVisionAndProjector + kVlmLayers + 9 + 6 + 1) << layout;
-    const std::string top = std::string(layout) == "lerobot" ? "model." : "";
-    const std::string ex = top + "paligemma_with_expert.gemma_expert.model.layers.1.mlp.";
+    const std::string ex = std::string(layout == "lerobot" ? "model." : "") +
+                           "paligemma_with_expert.gemma_expert.model.layers.1.mlp.";
     EXPECT_EQ(
         std::set<std::string>(r.unexpected.begin(), r.unexpected.end()),
         (std::set<std::string>{ex + "gate_proj.weight", ex + "up_proj.weight", ex + "down_proj.weight"}))
         << layout;
     EXPECT_EQ(r.ignored.size(), 3u + 10u) << layout;  // embed, norm, lm_head, pi0's 5 projections
-    expect_pattern_values(*m, p, r);
-    EXPECT_TRUE(m->get("joint_model.mixtures.action.norm.weight").abs().sum().item<float>() > 0.f);
+    EXPECT_GT(m->get("joint_model.mixtures.action.norm.weight").abs().sum().item<float>(), 0.f);
   }
 }
 
