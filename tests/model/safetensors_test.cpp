@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dmoe/core/error.h"
-#include "safetensors_np.h"
+#include "safetensors_support.h"
 #include "test_support.h"
 
 namespace dmoe::model {
@@ -44,15 +44,7 @@ fs::path raw_file(const TempDir& dir, const std::string& header, const std::stri
 // open(file) must throw Error(kDataErr) naming the file and `field`, with
 // `part` in the message.
 void expect_refused(const fs::path& file, const std::string& field, const std::string& part) {
-  try {
-    SafetensorsFile::open(file);
-    ADD_FAILURE() << "accepted; expected a refusal of " << field;
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ExitCode::kDataErr) << e.what();
-    EXPECT_EQ(e.file(), file.string()) << e.what();
-    EXPECT_EQ(e.field(), field) << e.what();
-    EXPECT_NE(e.message().find(part), std::string::npos) << e.what();
-  }
+  test::expect_data_error([&] { SafetensorsFile::open(file); }, field, {part}, file.string());
 }
 
 const std::string kEntryA = R"("a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]})";
@@ -241,15 +233,8 @@ TEST(ModelSafetensors, WriterSortsByAlignmentThenNameAndRoundTrips) {
 TEST(ModelSafetensors, WriterRefusesDuplicatesAndWrongSizes) {
   const std::string four(4, 'x');
   auto refused = [](const std::vector<TensorBytes>& t, const std::string& field, const std::string& part) {
-    try {
-      serialize_safetensors(t, {}, "out.safetensors");
-      ADD_FAILURE() << "accepted";
-    } catch (const Error& e) {
-      EXPECT_EQ(e.code(), ExitCode::kDataErr);
-      EXPECT_EQ(e.file(), "out.safetensors");
-      EXPECT_EQ(e.field(), field) << e.what();
-      EXPECT_NE(e.message().find(part), std::string::npos) << e.what();
-    }
+    test::expect_data_error([&] { serialize_safetensors(t, {}, "out.safetensors"); }, field, {part},
+                            "out.safetensors");
   };
   refused({{"a", Dtype::kF32, {1}, four}, {"a", Dtype::kI32, {1}, four}}, "a", "duplicate");
   refused({{"a", Dtype::kF32, {2}, four}}, "a", "4 bytes given, F32 [2] needs 8");
@@ -338,14 +323,7 @@ TEST(ModelSafetensors, ShardedCheckpointThroughItsIndex) {
   EXPECT_EQ(c.find("zz"), nullptr);
 
   auto refused = [&](const std::string& field, const std::string& part) {
-    try {
-      SafetensorsCheckpoint::open(index);
-      ADD_FAILURE() << "accepted";
-    } catch (const Error& e) {
-      EXPECT_EQ(e.code(), ExitCode::kDataErr);
-      EXPECT_EQ(e.field(), field) << e.what();
-      EXPECT_NE(e.message().find(part), std::string::npos) << e.what();
-    }
+    test::expect_data_error([&] { SafetensorsCheckpoint::open(index); }, field, {part}, index.string());
   };
   write_index(R"("a":"m-1.safetensors","c":"m-1.safetensors","b":"m-1.safetensors")");
   refused("weight_map.c", "not in its shard");
@@ -358,13 +336,11 @@ TEST(ModelSafetensors, ShardedCheckpointThroughItsIndex) {
   // A list of files is one name space; a name in two files is refused.
   const auto both = SafetensorsCheckpoint::open({dir / "m-1.safetensors", dir / "m-2.safetensors"});
   EXPECT_EQ(both.tensors().size(), 3u);
-  try {
-    SafetensorsCheckpoint::open({dir / "m-1.safetensors", dir / "m-1.safetensors"});
-    ADD_FAILURE();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ExitCode::kDataErr);
-    EXPECT_NE(std::string(e.what()).find("also in"), std::string::npos);
-  }
+  test::expect_data_error(
+      [&] {
+        SafetensorsCheckpoint::open({dir / "m-1.safetensors", dir / "m-1.safetensors"});
+      },
+      "a", {"also in"});
 }
 
 }  // namespace

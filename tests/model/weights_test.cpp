@@ -10,13 +10,14 @@
 
 #include "dmoe/core/error.h"
 #include "dmoe/model/pretrained.h"
-#include "safetensors_np.h"
+#include "safetensors_support.h"
 #include "test_support.h"
 
 namespace dmoe::model {
 namespace {
 
 namespace fs = std::filesystem;
+using test::expect_data_error;
 using test::TempDir;
 
 // Runs the numpy helper with `args`; its stdout.
@@ -27,20 +28,6 @@ std::string run_helper(const std::string& args) {
 }
 
 torch::Tensor longs(std::vector<std::int64_t> v) { return torch::tensor(v, torch::kLong); }
-
-// Expects Error(kDataErr) whose field is `field` and whose message holds every part.
-template <class F>
-void expect_data_error(F&& f, const std::string& field, std::initializer_list<std::string> parts) {
-  try {
-    f();
-    ADD_FAILURE() << "no error for " << field;
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ExitCode::kDataErr) << e.what();
-    EXPECT_EQ(e.field(), field) << e.what();
-    for (const auto& p : parts)
-      EXPECT_NE(e.message().find(p), std::string::npos) << p << " not in: " << e.what();
-  }
-}
 
 // A module tree holding parameters (or buffers) at dotted names.
 class Tree : public torch::nn::Module {
