@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dmoe/core/error.h"
+#include "safetensors_support.h"
 #include "test_support.h"
 
 namespace dmoe::model {
@@ -20,8 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::TempDir;
-
-const std::string kPyHelper = std::string(DMOE_SOURCE_DIR) + "/tests/model/py/safetensors_np.py";
 
 std::string le64(std::uint64_t n) {
   std::string s;
@@ -45,15 +44,7 @@ fs::path raw_file(const TempDir& dir, const std::string& header, const std::stri
 // open(file) must throw Error(kDataErr) naming the file and `field`, with
 // `part` in the message.
 void expect_refused(const fs::path& file, const std::string& field, const std::string& part) {
-  try {
-    SafetensorsFile::open(file);
-    ADD_FAILURE() << "accepted; expected a refusal of " << field;
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ExitCode::kDataErr) << e.what();
-    EXPECT_EQ(e.file(), file.string()) << e.what();
-    EXPECT_EQ(e.field(), field) << e.what();
-    EXPECT_NE(e.message().find(part), std::string::npos) << e.what();
-  }
+  test::expect_data_error([&] { SafetensorsFile::open(file); }, field, {part}, file.string());
 }
 
 const std::string kEntryA = R"("a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]})";
@@ -88,7 +79,8 @@ TEST(ModelSafetensors, AcceptsAValidFileWithPaddingRankZeroAndEmptyTensors) {
 TEST(ModelSafetensors, AcceptsAnEmptyHeaderAndSubByteDtypes) {
   TempDir dir;
   EXPECT_TRUE(SafetensorsFile::open(raw_file(dir, "{}      ", "")).tensors().empty());
-  const auto f = SafetensorsFile::open(raw_file(dir, R"({"q":{"dtype":"F4","shape":[4],"data_offsets":[0,2]}})", "ab"));
+  const auto f =
+      SafetensorsFile::open(raw_file(dir, R"({"q":{"dtype":"F4","shape":[4],"data_offsets":[0,2]}})", "ab"));
   EXPECT_EQ(f.tensors()[0].dtype, Dtype::kF4);
   expect_refused(raw_file(dir, R"({"q":{"dtype":"F4","shape":[3],"data_offsets":[0,2]}})", "ab"), "q.shape",
                  "not a whole number of bytes");
@@ -132,14 +124,18 @@ TEST(ModelSafetensors, RefusesLyingOffsets) {
   const std::string b_over = R"("b":{"dtype":"F32","shape":[2],"data_offsets":[4,12]})";
   expect_refused(raw_file(dir, "{" + kEntryA + "," + b_over + "}", std::string(12, 'x')), "b.data_offsets",
                  "overlaps tensor 'a'");
-  expect_refused(raw_file(dir, R"({"a":{"dtype":"F32","shape":[3],"data_offsets":[0,8]}})", std::string(8, 'x')),
-                 "a.data_offsets", "holds 8 bytes, but F32 [3] needs 12");
-  expect_refused(raw_file(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[4,12]}})", std::string(12, 'x')),
-                 "a.data_offsets", "hole: bytes 0..4");
-  expect_refused(raw_file(dir, R"({"a":{"dtype":"F32","shape":[0],"data_offsets":[8,0]}})", std::string(8, 'x')),
-                 "a.data_offsets", "END before BEGIN");
-  expect_refused(raw_file(dir, R"({"a":{"dtype":"U8","shape":[281474976710655,281474976710655],)"
-                               R"("data_offsets":[0,0]}})",
+  expect_refused(
+      raw_file(dir, R"({"a":{"dtype":"F32","shape":[3],"data_offsets":[0,8]}})", std::string(8, 'x')),
+      "a.data_offsets", "holds 8 bytes, but F32 [3] needs 12");
+  expect_refused(
+      raw_file(dir, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[4,12]}})", std::string(12, 'x')),
+      "a.data_offsets", "hole: bytes 0..4");
+  expect_refused(
+      raw_file(dir, R"({"a":{"dtype":"F32","shape":[0],"data_offsets":[8,0]}})", std::string(8, 'x')),
+      "a.data_offsets", "END before BEGIN");
+  expect_refused(raw_file(dir,
+                          R"({"a":{"dtype":"U8","shape":[281474976710655,281474976710655],)"
+                          R"("data_offsets":[0,0]}})",
                           ""),
                  "a.shape", "overflows");
 }
@@ -148,8 +144,10 @@ TEST(ModelSafetensors, RefusesBadEntries) {
   TempDir dir;
   const std::string data = f32_bytes({1, 2});
   auto one = [&](const std::string& entry) { return raw_file(dir, R"({"a":)" + entry + "}", data); };
-  expect_refused(one(R"({"dtype":"F128","shape":[2],"data_offsets":[0,8]})"), "a.dtype", "unknown dtype 'F128'");
-  expect_refused(one(R"({"dtype":"F32","shape":[2],"data_offsets":[0,8],"extra":1})"), "a.extra", "unknown key");
+  expect_refused(one(R"({"dtype":"F128","shape":[2],"data_offsets":[0,8]})"), "a.dtype",
+                 "unknown dtype 'F128'");
+  expect_refused(one(R"({"dtype":"F32","shape":[2],"data_offsets":[0,8],"extra":1})"), "a.extra",
+                 "unknown key");
   expect_refused(one(R"({"dtype":"F32","data_offsets":[0,8]})"), "a.shape", "missing");
   expect_refused(one(R"({"dtype":"F32","dtype":"F32","shape":[2],"data_offsets":[0,8]})"), "a.dtype",
                  "duplicate key");
@@ -165,13 +163,13 @@ TEST(ModelSafetensors, RefusesBadEntries) {
 TEST(ModelSafetensors, RefusesNonStringMetadata) {
   TempDir dir;
   const std::string data = f32_bytes({1, 2});
-  expect_refused(raw_file(dir, R"({"__metadata__":{"format":"pt","n":1},)" + kEntryA + "}", data), "__metadata__.n",
-                 "expected a string, got number");
+  expect_refused(raw_file(dir, R"({"__metadata__":{"format":"pt","n":1},)" + kEntryA + "}", data),
+                 "__metadata__.n", "expected a string, got number");
   expect_refused(raw_file(dir, R"({"__metadata__":{"x":{"y":"z"}},)" + kEntryA + "}", data), "__metadata__.x",
                  "got object");
   expect_refused(raw_file(dir, R"({"__metadata__":"pt",)" + kEntryA + "}", data), "__metadata__", "object");
-  expect_refused(raw_file(dir, R"({"__metadata__":{},"__metadata__":{},)" + kEntryA + "}", data), "__metadata__",
-                 "duplicate key");
+  expect_refused(raw_file(dir, R"({"__metadata__":{},"__metadata__":{},)" + kEntryA + "}", data),
+                 "__metadata__", "duplicate key");
 }
 
 TEST(ModelSafetensors, RefusesFifosFoldersAndMissingFiles) {
@@ -235,15 +233,8 @@ TEST(ModelSafetensors, WriterSortsByAlignmentThenNameAndRoundTrips) {
 TEST(ModelSafetensors, WriterRefusesDuplicatesAndWrongSizes) {
   const std::string four(4, 'x');
   auto refused = [](const std::vector<TensorBytes>& t, const std::string& field, const std::string& part) {
-    try {
-      serialize_safetensors(t, {}, "out.safetensors");
-      ADD_FAILURE() << "accepted";
-    } catch (const Error& e) {
-      EXPECT_EQ(e.code(), ExitCode::kDataErr);
-      EXPECT_EQ(e.file(), "out.safetensors");
-      EXPECT_EQ(e.field(), field) << e.what();
-      EXPECT_NE(e.message().find(part), std::string::npos) << e.what();
-    }
+    test::expect_data_error([&] { serialize_safetensors(t, {}, "out.safetensors"); }, field, {part},
+                            "out.safetensors");
   };
   refused({{"a", Dtype::kF32, {1}, four}, {"a", Dtype::kI32, {1}, four}}, "a", "duplicate");
   refused({{"a", Dtype::kF32, {2}, four}}, "a", "4 bytes given, F32 [2] needs 8");
@@ -254,8 +245,7 @@ TEST(ModelSafetensors, WriterRefusesDuplicatesAndWrongSizes) {
 TEST(ModelSafetensors, ReadsAFileWrittenByNumpy) {
   TempDir dir;
   const fs::path p = dir / "np.safetensors";
-  const auto r = test::run_python(std::string("import runpy, sys; sys.argv = ['x', 'values', '") + p.string() +
-                                  "']; runpy.run_path('" + kPyHelper + "', run_name='__main__')");
+  const auto r = test::run_safetensors_np("values '" + p.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto f = SafetensorsFile::open(p);
   EXPECT_EQ(f.metadata(), (Metadata{{"format", "pt"}, {"note", "written by numpy"}}));
@@ -271,7 +261,8 @@ TEST(ModelSafetensors, ReadsAFileWrittenByNumpy) {
   const std::uint16_t f16[] = {0x3C00, 0xC100, 0x2E66, 0x7BFF, 0x0001};  // 1, -2.5, 0.1, 65504, 2^-24
   EXPECT_EQ(bytes("f16", Dtype::kF16, {5}), std::string(reinterpret_cast<const char*>(f16), sizeof f16));
   const std::uint16_t bf16[] = {0x3F80, 0xC049, 0x3C00, 0x4380};  // 1, -3.140625, 2^-7, 256
-  EXPECT_EQ(bytes("bf16", Dtype::kBF16, {2, 2}), std::string(reinterpret_cast<const char*>(bf16), sizeof bf16));
+  EXPECT_EQ(bytes("bf16", Dtype::kBF16, {2, 2}),
+            std::string(reinterpret_cast<const char*>(bf16), sizeof bf16));
   const std::int64_t i64[] = {-(std::int64_t{1} << 40), 0, (std::int64_t{1} << 62) + 1};
   EXPECT_EQ(bytes("i64", Dtype::kI64, {3}), std::string(reinterpret_cast<const char*>(i64), sizeof i64));
   const std::int32_t i32[] = {-7, 2147483647};
@@ -295,8 +286,7 @@ TEST(ModelSafetensors, NumpyReadsAFileWrittenHere) {
                      {"n", Dtype::kI64, {2}, i64s},
                      {"m", Dtype::kBool, {2}, std::string("\x01\x00", 2)}},
                     {{"step", "7"}});
-  const auto r = test::run_python(std::string("import runpy, sys; sys.argv = ['x', 'dump', '") + p.string() +
-                                  "']; runpy.run_path('" + kPyHelper + "', run_name='__main__')");
+  const auto r = test::run_safetensors_np("dump '" + p.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["__metadata__"], (nlohmann::json{{"format", "pt"}, {"step", "7"}}));
@@ -333,14 +323,7 @@ TEST(ModelSafetensors, ShardedCheckpointThroughItsIndex) {
   EXPECT_EQ(c.find("zz"), nullptr);
 
   auto refused = [&](const std::string& field, const std::string& part) {
-    try {
-      SafetensorsCheckpoint::open(index);
-      ADD_FAILURE() << "accepted";
-    } catch (const Error& e) {
-      EXPECT_EQ(e.code(), ExitCode::kDataErr);
-      EXPECT_EQ(e.field(), field) << e.what();
-      EXPECT_NE(e.message().find(part), std::string::npos) << e.what();
-    }
+    test::expect_data_error([&] { SafetensorsCheckpoint::open(index); }, field, {part}, index.string());
   };
   write_index(R"("a":"m-1.safetensors","c":"m-1.safetensors","b":"m-1.safetensors")");
   refused("weight_map.c", "not in its shard");
@@ -353,13 +336,11 @@ TEST(ModelSafetensors, ShardedCheckpointThroughItsIndex) {
   // A list of files is one name space; a name in two files is refused.
   const auto both = SafetensorsCheckpoint::open({dir / "m-1.safetensors", dir / "m-2.safetensors"});
   EXPECT_EQ(both.tensors().size(), 3u);
-  try {
-    SafetensorsCheckpoint::open({dir / "m-1.safetensors", dir / "m-1.safetensors"});
-    ADD_FAILURE();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ExitCode::kDataErr);
-    EXPECT_NE(std::string(e.what()).find("also in"), std::string::npos);
-  }
+  test::expect_data_error(
+      [&] {
+        SafetensorsCheckpoint::open({dir / "m-1.safetensors", dir / "m-1.safetensors"});
+      },
+      "a", {"also in"});
 }
 
 }  // namespace
