@@ -35,7 +35,7 @@ def write(path, tensors, metadata=None):
     header = {"__metadata__": {"format": "pt", **(metadata or {})}}
     blobs, off = [], 0
     for name in sorted(tensors):
-        a = np.ascontiguousarray(tensors[name])
+        a = np.array(tensors[name], order="C", copy=True)
         if a.dtype == np.bool_:
             dt = "BOOL"
         else:
