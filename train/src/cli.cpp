@@ -38,7 +38,7 @@ void register_cli(CLI::App& root) {
                               "dmoe train train/configs/ablations/routing_token.yaml --shards S --out runs/tok",
                               "dmoe train train/configs/drivemoe.yaml --shards S --out runs/moe --resume",
                               "scripts/train_ddp.sh 2 train/configs/drivemoe.yaml --shards S --out R   (2 processes)",
-                              "torchrun --no-python --nproc-per-node 4 dmoe-train train CONFIG --shards S --out R",
+                              "torchrun --no-python --nproc-per-node 4 dmoe-train CONFIG --shards S --out R",
                               "exit codes: 0 done, 64 usage, 65 bad data, 66 missing input, 69 process group, "
                               "73 --out holds something else, 78 bad config",
                           });
