@@ -108,6 +108,8 @@ TEST(ModelConfig, OverridesApplyWithTheSameChecks) {
   expect_config_error([&] { load_model_config(preset("tiny"), {"vlm.width=abc"}); },
                       "override 'vlm.width=abc'", "vlm.width");
   expect_config_error([&] { load_model_config(preset("tiny"), {"horizon"}); }, "override 'horizon'", "");
+  expect_config_error([&] { load_model_config(preset("tiny"), {"base=x.yaml"}); }, "override 'base=x.yaml'",
+                      "base");
   expect_config_error([&] { load_model_config(preset("tiny"), {"action_moe.top_k=9"}); }, "",
                       "action_moe.top_k");
 }

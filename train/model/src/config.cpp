@@ -50,17 +50,14 @@ void get_enum(Reader& r, const YAML::Node& parent, const std::string& path, std:
 
 // Applies the keys present in `root` onto `c` (absent keys keep their values).
 void apply(Reader& r, const YAML::Node& root, ModelConfig& c, bool allow_file_keys) {
-  if (allow_file_keys) {
-    r.expect_map(root, "", {"version",     "base",          "image_size",   "patch_size",
-                            "vision",      "vlm",           "action",       "prompt_tokens",
-                            "pad_to",      "rope_theta",    "attn_softcap", "proprio_dim",
-                            "cond_steps",  "action_dim",    "horizon",      "tie_action_proprio",
-                            "extra_views", "camera_router", "action_moe",   "flow"});
-  } else {
-    r.expect_map(root, "",
-                 {"image_size", "patch_size", "vision", "vlm", "action", "prompt_tokens", "pad_to",
-                  "rope_theta", "attn_softcap", "proprio_dim", "cond_steps", "action_dim", "horizon",
-                  "tie_action_proprio", "extra_views", "camera_router", "action_moe", "flow"});
+  r.expect_map(root, "", {"version",     "base",          "image_size",   "patch_size",
+                          "vision",      "vlm",           "action",       "prompt_tokens",
+                          "pad_to",      "rope_theta",    "attn_softcap", "proprio_dim",
+                          "cond_steps",  "action_dim",    "horizon",      "tie_action_proprio",
+                          "extra_views", "camera_router", "action_moe",   "flow"});
+  if (!allow_file_keys) {
+    for (const char* k : {"version", "base"})
+      if (root[k]) fail(r.source(), k, "is a file key; it cannot be overridden");
   }
   r.get(root, "", "image_size", c.image_size);
   r.get(root, "", "patch_size", c.patch_size);

@@ -263,6 +263,16 @@ class Forward {
 
   torch::Tensor decode(const torch::Tensor& xa) { return p_.action_decoder(p_.action->norm(xa)); }
 
+  // The VLM and proprio tokens after layer i (attention residual, then the dense MLP).
+  void advance_prefix(int64_t i, const detail::AttnResult& a, torch::Tensor& xv, torch::Tensor& xp) {
+    DecoderLayerImpl* vl = vlm_layer(i);
+    DecoderLayerImpl* pl = proprio_layer(i);
+    xv = xv + a.out[0];
+    xv = xv + vl->mlp(vl->post_attention_layernorm(xv));
+    xp = xp + a.out[1];
+    xp = xp + pl->mlp(pl->post_attention_layernorm(xp));
+  }
+
   // The joint (uncached) forward: v_pred [B, H, action_dim].
   torch::Tensor run_joint(const Prefix& pre, torch::Tensor xa, Routing& r, ForwardTrace* trace) {
     torch::Tensor xv = pre.vlm, xp = pre.proprio;
@@ -282,11 +292,7 @@ class Forward {
         trace->proprio_v.push_back(a.v[1]);
       }
       if (!last) {
-        xv = xv + a.out[0];
-        xv = xv + vlm_layer(i)->mlp(vlm_layer(i)->post_attention_layernorm(xv));
-        DecoderLayerImpl* pl = proprio_layer(i);
-        xp = xp + a.out[1];
-        xp = xp + pl->mlp(pl->post_attention_layernorm(xp));
+        advance_prefix(i, a, xv, xp);
       }
       xa = action_mlp(i, xa + a.out[2], r);
     }
@@ -310,11 +316,7 @@ class Forward {
       cache.k.push_back(torch::cat({a.k[0], a.k[1]}, 2));
       cache.v.push_back(torch::cat({a.v[0], a.v[1]}, 2));
       if (last) break;
-      xv = xv + a.out[0];
-      xv = xv + vlm_layer(i)->mlp(vlm_layer(i)->post_attention_layernorm(xv));
-      DecoderLayerImpl* pl = proprio_layer(i);
-      xp = xp + a.out[1];
-      xp = xp + pl->mlp(pl->post_attention_layernorm(xp));
+      advance_prefix(i, a, xv, xp);
     }
     return cache;
   }
