@@ -256,6 +256,34 @@ TEST_F(DriveMoETest, ExactlyTopKExpertsGetGradient) {
   EXPECT_EQ(grad_abs(*m, "joint_model.action_router.router_linear.weight"), 0.0);
 }
 
+TEST_F(DriveMoETest, MixingGradientIsScaledByOneOverL) {
+  // With no router loss the router learns only through p-hat, whose gradient is divided by
+  // L = moe_layers: autograd's directional derivative is 1/L of the finite difference.
+  const ModelConfig c = tiny({"action_moe.moe_layers=2"});
+  DriveMoE m(c);
+  m->eval();
+  const test::Batch b = make_batch(c, 2, 15);
+  LossOptions o;
+  o.lambda_act = 0;
+  o.lambda_cam = 0;
+  torch::Tensor w = param(*m, "joint_model.action_router.router_linear.weight");
+  m->loss(b.in, b.traj, b.noise, o).total.backward();
+  const torch::Tensor g = w.grad().clone();
+  ASSERT_GT(g.norm().item<double>(), 0);
+  const torch::Tensor d = g / g.norm();
+  torch::NoGradGuard ng;
+  const double eps = 1e-3;
+  const auto f = [&](double s) {
+    w.add_(d * s);
+    const double v = m->loss(b.in, b.traj, b.noise, o).total.item<double>();
+    w.sub_(d * s);
+    return v;
+  };
+  const double fd = (f(eps) - f(-eps)) / (2 * eps);
+  const double autograd = (g * d).sum().item<double>();
+  EXPECT_NEAR(fd / autograd, 2.0, 0.2) << "fd " << fd << " autograd " << autograd;
+}
+
 TEST_F(DriveMoETest, GroundTruthViewEncodesTheLabelledCamera) {
   const ModelConfig c = tiny();
   DriveMoE m(c);
