@@ -27,4 +27,5 @@ dmoe_add_subcommand(dataset dmoe_shards dmoe/shards/cli.h dmoe::shards::register
 dmoe_add_subcommand(audit dmoe_audit dmoe/audit/cli.h dmoe::audit::register_cli)
 # The trainer: LibTorch is loaded by dmoe-train only.
 dmoe_add_subcommand(train dmoe_train dmoe/train/cli.h dmoe::train::register_cli)
+target_compile_definitions(dmoe-train PRIVATE DMOE_SUBCOMMAND_PASSIVE_OPENMP)
 target_compile_definitions(dmoe PRIVATE DMOE_EXTERNAL_SUBCOMMANDS=${DMOE_EXTERNAL_SUBCOMMANDS})

@@ -126,4 +126,11 @@ int run_as_subcommand(const std::string& name, int argc, char** argv, const cli:
   return cli::run_main(n, args.data(), {module});
 }
 
+void ensure_passive_openmp(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+  ::setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+  ::execv("/proc/self/exe", argv);
+  // exec failed (no /proc): go on with the default policy
+}
+
 }  // namespace dmoe::app

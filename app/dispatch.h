@@ -3,7 +3,7 @@
 // the running `dmoe` (/proc/self/exe) with ARGS (execv: its exit code is
 // dmoe's). The subcommands that need OpenCV (synth, dataset, audit) are such
 // executables, so that `dmoe --version`, `inspect`, `annotate` and `eval`
-// start without loading it; the trainer (`dmoe-train`, with LibTorch) will be
+// start without loading it; the trainer (`dmoe-train`, with LibTorch) is
 // one too. A root option before NAME reaches the executable as an
 // environment variable: --log-level L as DMOE_LOG_LEVEL=L.
 #pragma once
@@ -45,5 +45,12 @@ int run_external(int argc, char** argv, const Invocation& inv, const std::vector
 // The main of dmoe-NAME: runs `module`'s subcommand NAME with this process's
 // arguments, as `dmoe NAME ARGS...` would (same help, errors and exit codes).
 int run_as_subcommand(const std::string& name, int argc, char** argv, const cli::Registrar& module);
+
+// For the LibTorch executables: unless the user set OMP_WAIT_POLICY, re-executes
+// this program with OMP_WAIT_POLICY=PASSIVE. libgomp reads it once, when it is
+// loaded, and its default (threads spin after every parallel region) made the
+// trainer's decode workers starve: 17 vs 380 samples/s for the tiny recipe on 2
+// cores. Returns only when it did not re-execute.
+void ensure_passive_openmp(char** argv);
 
 }  // namespace dmoe::app

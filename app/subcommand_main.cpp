@@ -4,5 +4,8 @@
 #include "dispatch.h"
 
 int main(int argc, char** argv) {
+#ifdef DMOE_SUBCOMMAND_PASSIVE_OPENMP
+  dmoe::app::ensure_passive_openmp(argv);
+#endif
   return dmoe::app::run_as_subcommand(DMOE_SUBCOMMAND, argc, argv, DMOE_SUBCOMMAND_REGISTRAR);
 }

@@ -20,6 +20,7 @@ HERE=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${DMOE_TRAIN:-$HERE/build/app/dmoe-train}
 [ -x "$BIN" ] || { echo "train_ddp.sh: no $BIN (build first, or set DMOE_TRAIN)" >&2; exit 69; }
 PORT=${MASTER_PORT:-$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')}
+# dmoe-train sets OMP_WAIT_POLICY=PASSIVE itself when unset (app/dispatch.h).
 THREADS=$(( $(nproc) / N ))
 [ "$THREADS" -ge 1 ] || THREADS=1
 pids=()

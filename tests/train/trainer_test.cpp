@@ -42,7 +42,7 @@ const std::string kCommon =
 const std::string kFast = kCommon + " --set stages.stage1.steps=4 --set stages.stage2.steps=3";
 
 test::CommandResult train(const std::string& args, const std::string& env = "") {
-  return test::run_dmoe_env(env, "train " + args);
+  return test::run_dmoe_env("env -u OMP_WAIT_POLICY " + env, "train " + args);
 }
 
 std::vector<Json> train_records(const fs::path& run) {
@@ -105,6 +105,7 @@ TEST(Trainer, StageTwoStartsFromStageOneAndIsRouterDriven) {
   EXPECT_EQ(meta(s2, "teacher_force_skill"), "false");
   const Json summary = Json::parse(r.out);
   EXPECT_EQ(summary["stages"][1]["final"]["stage"], "stage2");
+  EXPECT_EQ(summary["omp_wait_policy"], "PASSIVE");  // dmoe-train re-executes itself with it
   const Json cfg = Json::parse(read_file(run / "config.json"));
   EXPECT_EQ(cfg["recipe"]["stages"][1]["init"], "stage:stage1");
   EXPECT_DOUBLE_EQ(cfg["recipe"]["stages"][1]["lr"]["vlm"].get<double>() * 10,

@@ -644,6 +644,7 @@ Json run_training(const TrainJob& job) {
                   {"model_config_hash", s.model_hash},
                   {"world_size", dp.world_size()},
                   {"threads", threads},
+                  {"omp_wait_policy", std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "default"},
                   {"parameters", model::count_parameters(s.mcfg)},
                   {"stages", stages}};
   if (main) {
