@@ -83,7 +83,7 @@ void set_path(YAML::Node& root, std::string_view path, std::string_view value, c
 void apply_assignment(YAML::Node& root, std::string_view assignment, const std::string& source) {
   const std::size_t eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0)
-    fail(source, std::string(assignment), "expected key=value (e.g. stages.stage1.steps=100)");
+    fail(source, std::string(assignment), "expected key=value (a dotted key path, e.g. a.b=1)");
   set_path(root, assignment.substr(0, eq), assignment.substr(eq + 1), source);
 }
 

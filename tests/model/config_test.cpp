@@ -107,7 +107,7 @@ TEST(ModelConfig, OverridesApplyWithTheSameChecks) {
                       "override 'action_moe.skil_experts=6'", "action_moe.skil_experts");
   expect_config_error([&] { load_model_config(preset("tiny"), {"vlm.width=abc"}); },
                       "override 'vlm.width=abc'", "vlm.width");
-  expect_config_error([&] { load_model_config(preset("tiny"), {"horizon"}); }, "override 'horizon'", "");
+  expect_config_error([&] { load_model_config(preset("tiny"), {"horizon"}); }, "override 'horizon'", "horizon");
   expect_config_error([&] { load_model_config(preset("tiny"), {"base=x.yaml"}); }, "override 'base=x.yaml'",
                       "base");
   expect_config_error([&] { load_model_config(preset("tiny"), {"action_moe.top_k=9"}); }, "",

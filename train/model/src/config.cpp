@@ -287,26 +287,9 @@ void ModelConfig::validate() const {
 void apply_overrides(ModelConfig& c, const std::vector<std::string>& overrides) {
   for (const std::string& o : overrides) {
     const std::string source = "override '" + o + "'";
-    const auto eq = o.find('=');
-    if (eq == std::string::npos || eq == 0) fail(source, "", "expected key.path=value");
-    const std::string key = o.substr(0, eq);
+    // a tree holding just this key (core/yaml_reader.h), read like an overlay file
     YAML::Node root(YAML::NodeType::Map);
-    YAML::Node leaf = yaml::load(o.substr(eq + 1), source);
-    std::vector<std::string> parts;
-    for (std::size_t b = 0;;) {
-      const auto dot = key.find('.', b);
-      parts.push_back(key.substr(b, dot == std::string::npos ? std::string::npos : dot - b));
-      if (parts.back().empty()) fail(source, key, "empty key component");
-      if (dot == std::string::npos) break;
-      b = dot + 1;
-    }
-    YAML::Node value = leaf;
-    for (auto it = parts.rbegin(); it != parts.rend(); ++it) {
-      YAML::Node m(YAML::NodeType::Map);
-      m[*it] = value;
-      value = m;
-    }
-    root = value;
+    yaml::apply_assignment(root, o, source);
     Reader r(source);
     apply(r, root, c, false);
   }
