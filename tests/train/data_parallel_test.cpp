@@ -15,6 +15,9 @@
 #include <fstream>
 #include <thread>
 
+#include "dmoe/model/drivemoe.h"
+#include "dmoe/model/flow.h"
+#include "dmoe/model/losses.h"
 #include "test_support.h"
 
 namespace {
@@ -65,6 +68,44 @@ std::vector<torch::Tensor> train(dmoe::train::DataParallel& dp, std::int64_t beg
   return out;
 }
 
+// The tiny DriveMoE, router-driven (Gumbel view, top-k experts: unused experts get no
+// gradient on some ranks), 3 AdamW steps on rows [begin, end) of a fixed batch of 8.
+std::vector<torch::Tensor> train_drivemoe(dmoe::train::DataParallel& dp, std::int64_t begin,
+                                          std::int64_t end) {
+  using namespace dmoe::model;
+  const ModelConfig cfg = load_model_config(
+      std::filesystem::path(DMOE_SOURCE_DIR) / "train/configs/model/tiny.yaml", {"camera_router.dropout=0"});
+  DriveMoE net(cfg);
+  net->reset_parameters(dp.rank() == 0 ? 5 : 6);  // different on purpose: broadcast must fix it
+  dp.broadcast(net->parameters());
+  at::Generator g = at::detail::createCPUGenerator(9);
+  const int64_t B = 8, S = cfg.image_size;
+  Inputs in{torch::rand({B, kNumImages, 3, S, S}, g) * 2 - 1,
+            torch::randn({B, cfg.cond_steps, cfg.proprio_dim}, g), torch::randn({B, 2}, g),
+            torch::randint(0, 5, {B}, g, torch::kLong),
+            torch::randint(0, cfg.action_moe.skill_experts, {B}, g, torch::kLong)};
+  const torch::Tensor traj = torch::rand({B, cfg.horizon, 2}, g) * 2 - 1;
+  const Noise noise = draw_noise(cfg, B, g, true);
+  const auto rows = [&](const torch::Tensor& t) { return t.slice(0, begin, end); };
+  Inputs part{rows(in.images), rows(in.state), rows(in.nav), rows(in.camera_id), rows(in.skill_id)};
+  Noise np{rows(noise.x0), rows(noise.t), rows(noise.gumbel), {}};
+  LossOptions lo;
+  lo.view_mode = ViewMode::kGumbel;
+  // SGD, not AdamW: Adam's step g / (sqrt(v) + 1e-8) turns the rounding differences of
+  // gradients near 1e-8 (sums that cancel) into ~lr-sized weight differences, whatever the
+  // reduction is; SGD keeps the comparison about the reduction itself.
+  torch::optim::SGD opt(net->parameters(), torch::optim::SGDOptions(0.1));
+  for (int s = 0; s < 3; ++s) {
+    for (auto& p : net->parameters()) p.mutable_grad() = torch::Tensor();
+    net->loss(part, rows(traj), np, lo).total.backward();
+    dp.average_gradients(net->parameters());
+    opt.step();
+  }
+  std::vector<torch::Tensor> out;
+  for (auto& p : net->parameters()) out.push_back(p.detach().clone());
+  return out;
+}
+
 int free_port() {
   const int s = socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in a{};
@@ -84,7 +125,9 @@ TEST(DataParallelRank, Run) {
     GTEST_SKIP() << "runs only as a rank of DataParallel.TwoGlooRanksEqualOneProcessWithTheWholeBatch";
   const auto env = dmoe::train::read_launch_env();
   dmoe::train::DataParallel dp(env, 60);
-  const auto w = train(dp, env.rank * 4, env.rank * 4 + 4);
+  const bool model = std::getenv("DMOE_DDP_MODEL") != nullptr;
+  const auto w =
+      model ? train_drivemoe(dp, env.rank * 4, env.rank * 4 + 4) : train(dp, env.rank * 4, env.rank * 4 + 4);
   torch::save(w, out);
   const auto sums = dp.sum({1.0, static_cast<double>(env.rank)});
   EXPECT_DOUBLE_EQ(sums[0], 2.0);
@@ -92,7 +135,7 @@ TEST(DataParallelRank, Run) {
   dp.barrier();
 }
 
-TEST(DataParallel, TwoGlooRanksEqualOneProcessWithTheWholeBatch) {
+void expect_two_ranks_equal_one(bool model) {
   dmoe::test::TempDir dir;
   const int port = free_port();
   std::vector<std::thread> ranks;
@@ -100,7 +143,7 @@ TEST(DataParallel, TwoGlooRanksEqualOneProcessWithTheWholeBatch) {
   for (int r = 0; r < 2; ++r) {
     ranks.emplace_back([&, r] {
       results[r] = dmoe::test::run_command(
-          "RANK=" + std::to_string(r) +
+          std::string(model ? "DMOE_DDP_MODEL=1 " : "") + "RANK=" + std::to_string(r) +
           " WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=" + std::to_string(port) +
           " OMP_NUM_THREADS=1 DMOE_DDP_OUT='" + (dir / ("rank" + std::to_string(r) + ".pt")).string() +
           "' /proc/" + std::to_string(getpid()) + "/exe --gtest_filter=DataParallelRank.Run");
@@ -110,14 +153,25 @@ TEST(DataParallel, TwoGlooRanksEqualOneProcessWithTheWholeBatch) {
   for (int r = 0; r < 2; ++r) ASSERT_EQ(results[r].exit_code, 0) << results[r].out << results[r].err;
 
   dmoe::train::DataParallel single(dmoe::train::LaunchEnv{});
-  const auto ref = train(single, 0, 8);
+  const auto ref = model ? train_drivemoe(single, 0, 8) : train(single, 0, 8);
   for (int r = 0; r < 2; ++r) {
     std::vector<torch::Tensor> w;
     torch::load(w, (dir / ("rank" + std::to_string(r) + ".pt")).string());
     ASSERT_EQ(w.size(), ref.size());
-    for (std::size_t i = 0; i < w.size(); ++i)
-      EXPECT_LT((w[i] - ref[i]).abs().max().item<double>(), 1e-5) << "rank " << r << " tensor " << i;
+    for (std::size_t i = 0; i < w.size(); ++i) {  // 1e-5, relative for values above 1 (as the parity test)
+      const double scale = std::max(1.0, ref[i].abs().max().item<double>());
+      EXPECT_LT((w[i] - ref[i]).abs().max().item<double>(), 1e-5 * scale)
+          << "rank " << r << " tensor " << i << " of shape " << ref[i].sizes() << ", max |value| " << scale;
+    }
   }
+}
+
+TEST(DataParallel, TwoGlooRanksEqualOneProcessWithTheWholeBatch) { expect_two_ranks_equal_one(false); }
+
+// The same with the tiny DriveMoE (router-driven: top-k experts, Gumbel view): the weights after
+// 3 SGD steps of 2 ranks x 4 samples equal 1 process x 8 samples.
+TEST(DataParallel, TwoGlooRanksTrainTheTinyDriveMoELikeOneProcessWithTheDoubledBatch) {
+  expect_two_ranks_equal_one(true);
 }
 
 }  // namespace
