@@ -66,6 +66,23 @@ void copy_floats(const NpyView& v, float* dst) {
 
 }  // namespace
 
+void rgb_to_unit_chw(const std::uint8_t* hwc, std::size_t pixels, float* chw) {
+  // A table of the 256 values (each computed as the expression would be).
+  static const std::array<float, 256> unit = [] {
+    std::array<float, 256> t{};
+    for (std::size_t x = 0; x < t.size(); ++x) t[x] = static_cast<float>(x) * (1.0f / 127.5f) - 1.0f;
+    return t;
+  }();
+  float* r = chw;
+  float* g = chw + pixels;
+  float* b = chw + 2 * pixels;
+  for (std::size_t p = 0; p < pixels; ++p) {
+    r[p] = unit[hwc[3 * p]];
+    g[p] = unit[hwc[3 * p + 1]];
+    b[p] = unit[hwc[3 * p + 2]];
+  }
+}
+
 void decode_sample(const RawSample& raw, const StreamOptions& o, std::uint64_t epoch, StreamSample& out,
                    const std::string& source) {
   thread_local std::unique_ptr<ViewDecoder> decoder;
@@ -137,15 +154,7 @@ void decode_sample(const RawSample& raw, const StreamOptions& o, std::uint64_t e
       cv::cvtColor(d, d, cv::COLOR_BGR2RGB);
       if (o.augment) apply_color_jitter(d, aug);
     }
-    if (o.images == ImageOutput::kFloatCHW) {
-      float* f = out.fpixels.data() + v * per_view;
-      const std::size_t plane = W * H;
-      for (std::size_t p = 0; p < plane; ++p) {
-        f[p] = static_cast<float>(dst[3 * p]) * (1.0f / 127.5f) - 1.0f;
-        f[plane + p] = static_cast<float>(dst[3 * p + 1]) * (1.0f / 127.5f) - 1.0f;
-        f[2 * plane + p] = static_cast<float>(dst[3 * p + 2]) * (1.0f / 127.5f) - 1.0f;
-      }
-    }
+    if (o.images == ImageOutput::kFloatCHW) rgb_to_unit_chw(dst, W * H, out.fpixels.data() + v * per_view);
   }
 }
 

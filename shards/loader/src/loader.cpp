@@ -48,8 +48,11 @@ class Loader::BufferPool {
 };
 
 namespace {
-StreamOptions with_output(StreamOptions s, bool uint8_images) {
-  if (s.images != ImageOutput::kNone) s.images = uint8_images ? ImageOutput::kUint8HWC : ImageOutput::kFloatCHW;
+// The workers always decode to RGB bytes; next() writes float images straight
+// into the batch (rgb_to_unit_chw), one pass instead of a float copy per
+// sample and a second copy into the batch.
+StreamOptions with_output(StreamOptions s) {
+  if (s.images != ImageOutput::kNone) s.images = ImageOutput::kUint8HWC;
   return s;
 }
 }  // namespace
@@ -61,15 +64,14 @@ torch::Tensor Loader::empty(std::vector<int64_t> sizes, torch::ScalarType type) 
   for (int64_t s : sizes) bytes *= static_cast<std::size_t>(s);
   void* p = pool_->get(bytes);
   std::shared_ptr<BufferPool> pool = pool_;
-  return torch::from_blob(p, sizes, [pool, bytes](void* q) { pool->put(q, bytes); }, torch::TensorOptions().dtype(type));
+  return torch::from_blob(
+      p, sizes, [pool, bytes](void* q) { pool->put(q, bytes); }, torch::TensorOptions().dtype(type));
 }
 
 void LoaderOptions::validate() const { options::at_least("batch_size", batch_size, 1); }
 
 Loader::Loader(LoaderOptions options)
-    : opt_(std::move(options)),
-      stream_(with_output(opt_.stream, opt_.uint8_images)),
-      pool_(std::make_shared<BufferPool>()) {
+    : opt_(std::move(options)), stream_(with_output(opt_.stream)), pool_(std::make_shared<BufferPool>()) {
   opt_.validate();
 }
 
@@ -77,8 +79,10 @@ LoaderOptions Loader::for_split(const std::filesystem::path& dir, const std::str
   const Manifest m = Manifest::load(dir);
   LoaderOptions o;
   o.stream.shards = m.shard_paths(split);
-  if (o.stream.shards.empty()) throw Error(ExitCode::kNoInput, (dir / kManifestFile).string(), split, "no shards in this split");
-  if (std::filesystem::exists(dir / kStatsFile) && m.samples("train") > 0) o.stats = NormStats::load(dir / kStatsFile);
+  if (o.stream.shards.empty())
+    throw Error(ExitCode::kNoInput, (dir / kManifestFile).string(), split, "no shards in this split");
+  if (std::filesystem::exists(dir / kStatsFile) && m.samples("train") > 0)
+    o.stats = NormStats::load(dir / kStatsFile);
   return o;
 }
 
@@ -112,7 +116,8 @@ std::optional<Batch> Loader::next() {
   }
   std::size_t kmax = 0;
   for (std::size_t i = 0; i < n; ++i) kmax = std::max(kmax, rows_[i].box_count);
-  if (opt_.with_boxes) b.boxes = torch::zeros({B, static_cast<int64_t>(kmax), H, kBoxFields}, torch::kFloat32);
+  if (opt_.with_boxes)
+    b.boxes = torch::zeros({B, static_cast<int64_t>(kmax), H, kBoxFields}, torch::kFloat32);
 
   float* st = b.state.data_ptr<float>();
   float* nv = b.nav.data_ptr<float>();
@@ -132,16 +137,23 @@ std::optional<Batch> Loader::next() {
     std::memcpy(nv + i * 2, r.nav.data(), 2 * sizeof(float));
     std::memcpy(tr + static_cast<int64_t>(i) * H * 2, r.traj.data(), r.traj.size() * sizeof(float));
     cam[i] = r.camera_id;
-    for (int64_t s = 0; s < S; ++s) sk[static_cast<int64_t>(i) * S + s] = r.skill_ids[static_cast<std::size_t>(s)];
+    for (int64_t s = 0; s < S; ++s)
+      sk[static_cast<int64_t>(i) * S + s] = r.skill_ids[static_cast<std::size_t>(s)];
     if (imgs) {
-      if (opt_.uint8_images)
-        std::memcpy(b.images.data_ptr<std::uint8_t>() + i * r.pixels.size(), r.pixels.data(), r.pixels.size());
-      else
-        std::memcpy(b.images.data_ptr<float>() + i * r.fpixels.size(), r.fpixels.data(), r.fpixels.size() * sizeof(float));
+      if (opt_.uint8_images) {
+        std::memcpy(b.images.data_ptr<std::uint8_t>() + i * r.pixels.size(), r.pixels.data(),
+                    r.pixels.size());
+      } else {
+        const auto plane = static_cast<std::size_t>(so.width) * static_cast<std::size_t>(so.height);
+        float* dst = b.images.data_ptr<float>() + i * r.pixels.size();
+        for (std::size_t v = 0; v < static_cast<std::size_t>(V); ++v)
+          rgb_to_unit_chw(r.pixels.data() + v * 3 * plane, plane, dst + v * 3 * plane);
+      }
     }
     if (opt_.with_boxes && r.box_count > 0)
-      std::memcpy(b.boxes.data_ptr<float>() + static_cast<int64_t>(i) * static_cast<int64_t>(kmax) * H * kBoxFields,
-                  r.boxes.data(), r.boxes.size() * sizeof(float));
+      std::memcpy(
+          b.boxes.data_ptr<float>() + static_cast<int64_t>(i) * static_cast<int64_t>(kmax) * H * kBoxFields,
+          r.boxes.data(), r.boxes.size() * sizeof(float));
     b.keys.push_back(r.key);
   }
   return b;

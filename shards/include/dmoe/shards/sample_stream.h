@@ -104,6 +104,10 @@ class SampleStream {
   std::size_t turn_ = 0;
 };
 
+// kFloatCHW's values from kUint8HWC's: `pixels` RGB byte triples (HWC) to
+// three planes (CHW) of x / 127.5 - 1.
+void rgb_to_unit_chw(const std::uint8_t* hwc, std::size_t pixels, float* chw);
+
 // Decodes one raw sample (arrays, meta, images) as a worker does.
 void decode_sample(const RawSample& raw, const StreamOptions& o, std::uint64_t epoch, StreamSample& out,
                    const std::string& source);
