@@ -81,87 +81,116 @@ void run_candidates(const std::string& kind, const std::string& clip, const std:
   }
 }
 
-AgreementResult section_against(const AuditInputs& in, std::vector<Candidate>& candidates) {
-  AgreementResult res;
-  const LabelSet& A = *in.against;
-  const LabelSet& L = in.labels;
-  Json heads = Json::object();
-  for (const std::string& hn : L.heads) {
-    if (!A.has_head(hn)) continue;
-    const HeadSpec& h = *find_head(hn);
-    const auto& ours = L.files.at(hn);
-    const auto& theirs = A.files.at(hn);
-    // Classes: the vocabulary (single-label) or the label sets seen on either side (multi-label).
-    std::vector<std::uint16_t> codes;
-    if (!h.multi_label) {
-      for (std::size_t k = 0; k < h.classes.size(); ++k) codes.push_back(static_cast<std::uint16_t>(k));
-    } else {
-      std::set<std::uint16_t> seen;
-      for (const auto* side : {&ours, &theirs})
-        for (const auto& [clip, f] : *side)
-          for (std::uint16_t c : f.codes)
-            if (c != kInvalidCode) seen.insert(c);
-      codes.assign(seen.begin(), seen.end());
-    }
-    std::map<std::uint16_t, std::size_t> index;
-    std::vector<std::string> names;
-    for (std::size_t k = 0; k < codes.size(); ++k) {
-      index[codes[k]] = k;
-      names.push_back(code_name(h, codes[k]));
-    }
-    Confusion m(codes.size());
-    std::vector<ClipAgreement> rows;
-    std::size_t only_ours = 0, only_theirs = 0, compared = 0;
-    Json mismatch = Json::array();
-    std::uint64_t invalid = 0;
-    for (const auto& [clip, f] : ours)
-      if (!theirs.count(clip)) ++only_ours;
-    for (const auto& [clip, f] : theirs) {
-      const auto it = ours.find(clip);
-      if (it == ours.end()) {
-        ++only_theirs;
+namespace {
+
+using HeadFiles = std::map<std::string, HeadFile>;  // clip -> file
+
+// A head's classes for the confusion matrix: the vocabulary (single-label) or
+// the label sets seen on either side (multi-label); code -> row, and the names.
+struct ClassIndex {
+  std::map<std::uint16_t, std::size_t> row;
+  std::vector<std::string> names;
+};
+
+ClassIndex head_classes(const HeadSpec& h, const HeadFiles& ours, const HeadFiles& theirs) {
+  std::vector<std::uint16_t> codes;
+  if (!h.multi_label) {
+    for (std::size_t k = 0; k < h.classes.size(); ++k) codes.push_back(static_cast<std::uint16_t>(k));
+  } else {
+    std::set<std::uint16_t> seen;
+    for (const auto* side : {&ours, &theirs})
+      for (const auto& [clip, f] : *side)
+        for (std::uint16_t c : f.codes)
+          if (c != kInvalidCode) seen.insert(c);
+    codes.assign(seen.begin(), seen.end());
+  }
+  ClassIndex ci;
+  for (std::size_t k = 0; k < codes.size(); ++k) {
+    ci.row[codes[k]] = k;
+    ci.names.push_back(code_name(h, codes[k]));
+  }
+  return ci;
+}
+
+// One head's comparison of LABELS (a) with --against (f), clip by clip.
+struct HeadComparison {
+  explicit HeadComparison(std::size_t classes) : m(classes) {}
+  Confusion m;
+  std::vector<ClipAgreement> rows;
+  std::size_t only_ours = 0, only_theirs = 0, compared = 0;
+  Json mismatch = Json::array();
+  std::uint64_t invalid = 0;
+
+  // Frame by frame over the common length; `bad` marks the disagreements.
+  ClipAgreement compare(const std::string& clip, const HeadFile& a, const HeadFile& f, ClassIndex& ci,
+                        std::vector<std::uint8_t>& bad) {
+    const std::size_t n = std::min(a.codes.size(), f.codes.size());
+    ClipAgreement row{clip, 0, 0, {}};
+    bad.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (a.codes[i] == kInvalidCode || f.codes[i] == kInvalidCode) {
+        ++invalid;
         continue;
       }
-      const HeadFile& a = it->second;
-      if (!a.error.empty() || !f.error.empty()) continue;
-      ++compared;
-      if (a.codes.size() != f.codes.size())
-        push_capped(mismatch, Json{{"clip", clip}, {"labels", a.codes.size()}, {"against", f.codes.size()}});
-      const std::size_t n = std::min(a.codes.size(), f.codes.size());
-      ClipAgreement row{clip, 0, 0, {}};
-      std::vector<std::uint8_t> bad(n, 0);
-      for (std::size_t i = 0; i < n; ++i) {
-        if (a.codes[i] == kInvalidCode || f.codes[i] == kInvalidCode) {
-          ++invalid;
-          continue;
-        }
-        m.add(index[a.codes[i]], index[f.codes[i]]);
-        ++row.frames;
-        if (a.codes[i] == f.codes[i]) {
-          ++row.agree;
-        } else {
-          bad[i] = 1;
-          if (row.disagreements.size() < 64) row.disagreements.push_back(i);
-        }
+      m.add(ci.row[a.codes[i]], ci.row[f.codes[i]]);
+      ++row.frames;
+      if (a.codes[i] == f.codes[i]) {
+        ++row.agree;
+      } else {
+        bad[i] = 1;
+        if (row.disagreements.size() < 64) row.disagreements.push_back(i);
       }
-      if (hn == "camera")
-        run_candidates("disagree_against", clip, bad, candidates, "labels differ from --against");
-      rows.push_back(std::move(row));
     }
-    Json hj = confusion_json(m, names, "against");
-    hj["clips_compared"] = compared;
-    hj["clips_only_in_labels"] = only_ours;
-    hj["clips_only_in_against"] = only_theirs;
-    hj["invalid_frames"] = invalid;
-    hj["length_mismatch"] = mismatch;
-    std::size_t changed_clips = 0;
-    for (const ClipAgreement& r : rows) changed_clips += r.agree != r.frames ? 1 : 0;
-    hj["clips_changed"] = changed_clips;
-    hj["worst_clips"] = worst_clips_json(rows, in.config);
-    res.head_scores[hn] = {m.raw_agreement(), m.kappa()};
-    heads[hn] = hj;
+    return row;
   }
-  res.json = {{"path", A.root.string()}, {"heads", heads}};
+};
+
+Json head_against(const AuditInputs& in, const std::string& hn, std::vector<Candidate>& candidates,
+                  AgreementResult& res) {
+  const HeadFiles& ours = in.labels.files.at(hn);
+  const HeadFiles& theirs = in.against->files.at(hn);
+  ClassIndex ci = head_classes(*find_head(hn), ours, theirs);
+  HeadComparison hc(ci.names.size());
+  for (const auto& [clip, f] : ours)
+    if (!theirs.count(clip)) ++hc.only_ours;
+  std::vector<std::uint8_t> bad;
+  for (const auto& [clip, f] : theirs) {
+    const auto it = ours.find(clip);
+    if (it == ours.end()) {
+      ++hc.only_theirs;
+      continue;
+    }
+    const HeadFile& a = it->second;
+    if (!a.error.empty() || !f.error.empty()) continue;
+    ++hc.compared;
+    if (a.codes.size() != f.codes.size())
+      push_capped(hc.mismatch, Json{{"clip", clip}, {"labels", a.codes.size()}, {"against", f.codes.size()}});
+    hc.rows.push_back(hc.compare(clip, a, f, ci, bad));
+    if (hn == "camera")
+      run_candidates("disagree_against", clip, bad, candidates, "labels differ from --against");
+  }
+  Json hj = confusion_json(hc.m, ci.names, "against");
+  hj["clips_compared"] = hc.compared;
+  hj["clips_only_in_labels"] = hc.only_ours;
+  hj["clips_only_in_against"] = hc.only_theirs;
+  hj["invalid_frames"] = hc.invalid;
+  hj["length_mismatch"] = hc.mismatch;
+  std::size_t changed_clips = 0;
+  for (const ClipAgreement& r : hc.rows) changed_clips += r.agree != r.frames ? 1 : 0;
+  hj["clips_changed"] = changed_clips;
+  hj["worst_clips"] = worst_clips_json(hc.rows, in.config);
+  res.head_scores[hn] = {hc.m.raw_agreement(), hc.m.kappa()};
+  return hj;
+}
+
+}  // namespace
+
+AgreementResult section_against(const AuditInputs& in, std::vector<Candidate>& candidates) {
+  AgreementResult res;
+  Json heads = Json::object();
+  for (const std::string& hn : in.labels.heads)
+    if (in.against->has_head(hn)) heads[hn] = head_against(in, hn, candidates, res);
+  res.json = {{"path", in.against->root.string()}, {"heads", heads}};
   return res;
 }
 

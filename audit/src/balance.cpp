@@ -37,6 +37,40 @@ void tally_file(const HeadSpec& h, const HeadFile& f, Tally& t) {
   }
 }
 
+// The camera head's frames and class weights per training id (the upstream
+// trainer's get_cam_id, drivemoe-implementation.md §2.1): NULL and CAM_BACK share id 2.
+Json training_id_weights(const HeadSpec& h, const Tally& t) {
+  std::vector<std::uint64_t> ids(5, 0);
+  std::map<std::string, Json> members;
+  for (std::size_t k = 0; k < h.classes.size(); ++k) {
+    const int id = labels::camera_training_id(static_cast<labels::CameraLabel>(k));
+    ids[static_cast<std::size_t>(id)] += t.counts[k];
+    members[std::to_string(id)].push_back(h.classes[k]);
+  }
+  const auto iw = balanced_class_weights(ids);
+  Json tw = Json::object();
+  for (std::size_t id = 0; id < ids.size(); ++id)
+    tw[std::to_string(id)] = {
+        {"classes", members[std::to_string(id)]}, {"frames", ids[id]}, {"weight", opt_json(iw[id])}};
+  return tw;
+}
+
+// A dominant majority class (single-label), a low entropy, empty classes (cfg.balance's thresholds).
+Json balance_warnings(const HeadSpec& h, const Tally& t, std::size_t major, std::uint64_t mx, double entropy,
+                      std::size_t empty_classes, const AuditConfig& cfg) {
+  Json warn = Json::array();
+  if (!t.frames) return warn;
+  const double ms = static_cast<double>(mx) / static_cast<double>(t.frames);
+  if (!h.multi_label && ms > cfg.balance.warn_majority_share)
+    warn.push_back("majority class " + h.classes[major] + " holds " + std::to_string(r6(ms)) +
+                   " of the frames (> " + std::to_string(cfg.balance.warn_majority_share) + ")");
+  if (entropy < cfg.balance.warn_min_entropy)
+    warn.push_back("normalized entropy " + std::to_string(r6(entropy)) + " < " +
+                   std::to_string(cfg.balance.warn_min_entropy));
+  if (empty_classes) warn.push_back(std::to_string(empty_classes) + " class(es) without frames");
+  return warn;
+}
+
 Json balance_json(const HeadSpec& h, const Tally& t, const AuditConfig& cfg) {
   Json j;
   j["clips"] = t.clips;
@@ -68,34 +102,8 @@ Json balance_json(const HeadSpec& h, const Tally& t, const AuditConfig& cfg) {
       (mn > 0 && t.frames) ? Json(r6(static_cast<double>(mx) / static_cast<double>(mn))) : Json(nullptr);
   j["empty_classes"] = empty;
   j["class_weights"] = weights;
-  if (h.name == "camera") {
-    // The upstream trainer's ids (get_cam_id, drivemoe-implementation.md §2.1): NULL and CAM_BACK share id 2.
-    std::vector<std::uint64_t> ids(5, 0);
-    std::map<std::string, Json> members;
-    for (std::size_t k = 0; k < h.classes.size(); ++k) {
-      const int id = labels::camera_training_id(static_cast<labels::CameraLabel>(k));
-      ids[static_cast<std::size_t>(id)] += t.counts[k];
-      members[std::to_string(id)].push_back(h.classes[k]);
-    }
-    const auto iw = balanced_class_weights(ids);
-    Json tw = Json::object();
-    for (std::size_t id = 0; id < ids.size(); ++id)
-      tw[std::to_string(id)] = {
-          {"classes", members[std::to_string(id)]}, {"frames", ids[id]}, {"weight", opt_json(iw[id])}};
-    j["training_id_weights"] = tw;
-  }
-  Json warn = Json::array();
-  if (t.frames) {
-    const double ms = static_cast<double>(mx) / static_cast<double>(t.frames);
-    if (!h.multi_label && ms > cfg.balance.warn_majority_share)
-      warn.push_back("majority class " + h.classes[major] + " holds " + std::to_string(r6(ms)) +
-                     " of the frames (> " + std::to_string(cfg.balance.warn_majority_share) + ")");
-    if (entropy < cfg.balance.warn_min_entropy)
-      warn.push_back("normalized entropy " + std::to_string(r6(entropy)) + " < " +
-                     std::to_string(cfg.balance.warn_min_entropy));
-    if (!empty.empty()) warn.push_back(std::to_string(empty.size()) + " class(es) without frames");
-  }
-  j["warnings"] = warn;
+  if (h.name == "camera") j["training_id_weights"] = training_id_weights(h, t);
+  j["warnings"] = balance_warnings(h, t, major, mx, entropy, empty.size(), cfg);
   return j;
 }
 

@@ -1,6 +1,8 @@
 // audit.json "integrity": clips, frames and files that do not line up.
 
 #include <map>
+#include <string>
+#include <utility>
 
 #include "audit_sections.h"
 #include "dmoe/audit/label_set.h"
@@ -9,6 +11,93 @@
 namespace dmoe::audit {
 
 namespace {
+
+// A problem list of audit.json: its full count and the first kMaxListed entries.
+struct Listed {
+  std::size_t count = 0;
+  Json list = Json::array();
+  void add(Json v) {
+    ++count;
+    push_capped(list, std::move(v));
+  }
+  // j[name + "_count"], then j[name].
+  void put(Json& j, const std::string& name) const {
+    j[name + "_count"] = count;
+    j[name] = list;
+  }
+};
+
+// The clips the labels manifest records as skipped by annotate.
+struct ManifestSkips {
+  std::map<std::string, std::string> reason;  // clip -> reason
+  Json list = Json::array();
+  std::map<std::string, std::size_t> by_kind;  // the reason's text before the first ':' -> clips
+};
+
+ManifestSkips manifest_skips(const LabelSet& L) {
+  ManifestSkips s;
+  if (!L.manifest) return s;
+  for (const labels::SkippedClip& k : L.manifest->skipped) {
+    s.reason[k.clip] = k.reason;
+    // The reason's kind: the text before the first ':' (e.g. "frame gaps: 3 missing").
+    ++s.by_kind[k.reason.substr(0, k.reason.find(':'))];
+    push_capped(s.list, Json{{"clip", k.clip}, {"reason", k.reason}});
+  }
+  return s;
+}
+
+// Clips of the data root against the labelled ones.
+struct ClipCoverage {
+  std::size_t scanned = 0, labelled = 0, frames = 0;
+  Listed unlabelled, orphan, open_errors;  // in the data only (not skipped), labels only, unreadable
+};
+
+ClipCoverage clip_coverage(const AuditInputs& in, const ManifestSkips& skips) {
+  ClipCoverage r;
+  for (const ClipInfo& c : in.clips) {
+    const bool has_labels = in.labelled(c.name);
+    if (c.in_data) {
+      ++r.scanned;
+      if (!c.open_error.empty()) r.open_errors.add(Json{{"clip", c.name}, {"error", c.open_error}});
+      if (has_labels) {
+        ++r.labelled;
+        r.frames += c.frames;
+      } else if (!skips.reason.count(c.name)) {
+        r.unlabelled.add(c.name);
+      }
+    } else if (has_labels) {
+      r.orphan.add(c.name);
+    }
+  }
+  return r;
+}
+
+// Label files per head: unreadable, with values outside the classes, of the wrong length, missing.
+struct FileProblems {
+  Listed mismatch, unreadable, invalid, missing;
+};
+
+FileProblems label_file_problems(const AuditInputs& in) {
+  const LabelSet& L = in.labels;
+  FileProblems r;
+  for (const std::string& h : L.heads) {
+    for (const auto& [clip, f] : L.files.at(h)) {
+      const ClipInfo* c = in.find(clip);
+      if (!f.error.empty()) {
+        r.unreadable.add(Json{{"head", h}, {"clip", clip}, {"error", f.error}});
+        continue;
+      }
+      if (!f.invalid.empty()) r.invalid.add(Json{{"head", h}, {"clip", clip}, {"values", f.invalid}});
+      if (c && c->in_data && c->open_error.empty() && f.codes.size() != c->frames)
+        r.mismatch.add(
+            Json{{"head", h}, {"clip", clip}, {"label_frames", f.codes.size()}, {"anno_frames", c->frames}});
+    }
+    // A labelled clip without this head's file.
+    for (const ClipInfo& c : in.clips)
+      if (in.labelled(c.name) && !L.find(h, c.name)) r.missing.add(Json{{"head", h}, {"clip", c.name}});
+  }
+  return r;
+}
 
 // Provenance: present, readable, one line per frame, same label as the camera file (null for a flat folder).
 Json provenance_integrity(const AuditInputs& in, std::size_t& errors) {
@@ -97,99 +186,29 @@ Json truth_integrity(const AuditInputs& in, std::size_t& errors) {
 }  // namespace
 
 Integrity section_integrity(const AuditInputs& in) {
-  const LabelSet& L = in.labels;
   Integrity r;
-  Json& j = r.json;
-  std::size_t scanned = 0, labelled = 0, frames = 0;
-  Json unlabelled = Json::array(), orphan = Json::array(), open_errors = Json::array();
-  std::size_t n_unlabelled = 0, n_orphan = 0, n_open = 0;
-
-  std::map<std::string, std::string> skipped;  // clip -> reason (manifest)
-  Json skipped_list = Json::array();
-  std::map<std::string, std::size_t> by_reason;
-  if (L.manifest)
-    for (const labels::SkippedClip& s : L.manifest->skipped) {
-      const std::string &clip = s.clip, &reason = s.reason;
-      skipped[clip] = reason;
-      // The reason's kind: the text before the first ':' (e.g. "frame gaps: 3 missing").
-      ++by_reason[reason.substr(0, reason.find(':'))];
-      push_capped(skipped_list, Json{{"clip", clip}, {"reason", reason}});
-    }
-
-  for (const ClipInfo& c : in.clips) {
-    const bool has_labels = in.labelled(c.name);
-    if (c.in_data) {
-      ++scanned;
-      if (!c.open_error.empty()) {
-        ++n_open;
-        push_capped(open_errors, Json{{"clip", c.name}, {"error", c.open_error}});
-      }
-      if (has_labels) {
-        ++labelled;
-        frames += c.frames;
-      } else if (!skipped.count(c.name)) {
-        ++n_unlabelled;
-        push_capped(unlabelled, c.name);
-      }
-    } else if (has_labels) {
-      ++n_orphan;
-      push_capped(orphan, c.name);
-    }
-  }
-
-  Json mismatch = Json::array(), unreadable = Json::array(), invalid = Json::array(), missing = Json::array();
-  std::size_t n_mismatch = 0, n_unreadable = 0, n_invalid = 0, n_missing = 0;
-  for (const std::string& h : L.heads) {
-    for (const auto& [clip, f] : L.files.at(h)) {
-      const ClipInfo* c = in.find(clip);
-      if (!f.error.empty()) {
-        ++n_unreadable;
-        push_capped(unreadable, Json{{"head", h}, {"clip", clip}, {"error", f.error}});
-        continue;
-      }
-      if (!f.invalid.empty()) {
-        ++n_invalid;
-        push_capped(invalid, Json{{"head", h}, {"clip", clip}, {"values", f.invalid}});
-      }
-      if (c && c->in_data && c->open_error.empty() && f.codes.size() != c->frames) {
-        ++n_mismatch;
-        push_capped(
-            mismatch,
-            Json{{"head", h}, {"clip", clip}, {"label_frames", f.codes.size()}, {"anno_frames", c->frames}});
-      }
-    }
-    // A labelled clip without this head's file.
-    for (const ClipInfo& c : in.clips)
-      if (in.labelled(c.name) && !L.find(h, c.name)) {
-        ++n_missing;
-        push_capped(missing, Json{{"head", h}, {"clip", c.name}});
-      }
-  }
-
+  const ManifestSkips skips = manifest_skips(in.labels);
+  const ClipCoverage cov = clip_coverage(in, skips);
+  const FileProblems files = label_file_problems(in);
   const Json prov = provenance_integrity(in, r.errors);
   const Json truth = truth_integrity(in, r.errors);
+  r.errors += cov.unlabelled.count + files.unreadable.count + files.invalid.count + files.mismatch.count +
+              files.missing.count + cov.open_errors.count;
 
-  r.errors += n_unlabelled + n_unreadable + n_invalid + n_mismatch + n_missing + n_open;
-  j["clips_scanned"] = scanned;
-  j["clips_labelled"] = labelled;
-  j["frames_labelled"] = frames;
-  j["clips_skipped_count"] = skipped.size();
-  j["clips_skipped"] = skipped_list;
-  j["skipped_by_reason"] = by_reason;
-  j["clips_unlabelled_count"] = n_unlabelled;
-  j["clips_unlabelled"] = unlabelled;
-  j["clips_unreadable_count"] = n_open;
-  j["clips_unreadable"] = open_errors;
-  j["labels_without_clip_count"] = n_orphan;
-  j["labels_without_clip"] = orphan;
-  j["length_mismatch_count"] = n_mismatch;
-  j["length_mismatch"] = mismatch;
-  j["unreadable_label_files_count"] = n_unreadable;
-  j["unreadable_label_files"] = unreadable;
-  j["invalid_values_count"] = n_invalid;
-  j["invalid_values"] = invalid;
-  j["missing_head_files_count"] = n_missing;
-  j["missing_head_files"] = missing;
+  Json& j = r.json;
+  j["clips_scanned"] = cov.scanned;
+  j["clips_labelled"] = cov.labelled;
+  j["frames_labelled"] = cov.frames;
+  j["clips_skipped_count"] = skips.reason.size();
+  j["clips_skipped"] = skips.list;
+  j["skipped_by_reason"] = skips.by_kind;
+  cov.unlabelled.put(j, "clips_unlabelled");
+  cov.open_errors.put(j, "clips_unreadable");
+  cov.orphan.put(j, "labels_without_clip");
+  files.mismatch.put(j, "length_mismatch");
+  files.unreadable.put(j, "unreadable_label_files");
+  files.invalid.put(j, "invalid_values");
+  files.missing.put(j, "missing_head_files");
   j["provenance"] = prov;
   j["truth"] = truth;
   j["data_notes"] = data_notes(in);
