@@ -8,10 +8,5 @@ add_library(dmoe_shards STATIC ${DMOE_SHARDS_SOURCES})
 target_include_directories(dmoe_shards PUBLIC include PRIVATE src)
 target_link_libraries(dmoe_shards
   PUBLIC dmoe_labels dmoe_image dmoe_dataset dmoe_core OpenCV::min Threads::Threads)
-# GCC 12 at -O3 reports a false -Wrestrict inside libstdc++ for
-# `"literal" + std::string(...)` (GCC bug 105651, fixed in GCC 13).
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  target_compile_options(dmoe_shards PRIVATE -Wno-restrict)
-endif()
 
 add_subdirectory(loader)
