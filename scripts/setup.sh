@@ -22,6 +22,8 @@ PKGS=(
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-numpy python3-yaml
   # the PyTorch reference of the model parity tests and benchmarks (same 1.13 build as libtorch)
   python3-torch
+  # the Python side of the training benchmark (scripts/bench/train.py: JPEG decode)
+  python3-pil
   # c10d's Gloo backend headers for distributed training (training-reference.md §5)
   libgloo-dev
 )
