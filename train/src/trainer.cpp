@@ -330,7 +330,12 @@ Json StageRunner::validate(const StageConfig& st) {
   at::Generator gen = at::detail::createCPUGenerator(mix_seed(s_.recipe.seed, 0x7a1, 0, 0));
   val_->seek(0, 0);
   const std::int64_t n = std::min<std::int64_t>(s_.recipe.validate_batches, val_->batches_in_epoch(0));
-  double fm = 0, ade = 0, ade_n = 0, cam_ok = 0, cam_n = 0, sk_ok = 0, sk_n = 0;
+  double fm = 0, ade = 0, ade_n = 0, fde = 0, rows = 0, cam_ok = 0, cam_n = 0, sk_ok = 0, sk_n = 0;
+  // Open-loop L2 at 1 s and 2 s (drivemoe-implementation.md §6.1): 10 Hz waypoints with
+  // traj[0] = the current position, so t seconds is index 10 t (needs H > 10 t). Two
+  // definitions: UniAD's distance at that timestep, VAD's mean over the future prefix 1..10 t.
+  constexpr int kHorizonSeconds[] = {1, 2};
+  double l2_at[2] = {0, 0}, l2_avg[2] = {0, 0};
   const auto& stats = val_->stats();
   torch::Tensor lo, hi;
   if (stats) {
@@ -357,8 +362,18 @@ Json StageRunner::validate(const StageConfig& st) {
       pred = model::denormalize(pred, lo, hi);
       truth = model::denormalize(truth, lo, hi);
     }
-    ade += (pred - truth).norm(2, -1).sum().item<double>();
-    ade_n += static_cast<double>(pred.size(0) * pred.size(1));
+    const torch::Tensor dist = (pred - truth).norm(2, -1).to(torch::kFloat64);  // [B, H] metres
+    const int64_t H = dist.size(1);
+    ade += dist.sum().item<double>();
+    ade_n += static_cast<double>(dist.numel());
+    fde += dist.select(1, H - 1).sum().item<double>();
+    rows += static_cast<double>(dist.size(0));
+    for (int k = 0; k < 2; ++k) {
+      const int64_t idx = 10 * kHorizonSeconds[k];
+      if (idx >= H) continue;
+      l2_at[k] += dist.select(1, idx).sum().item<double>();
+      l2_avg[k] += dist.narrow(1, 1, idx).mean(1).sum().item<double>();
+    }
     if (s.view.defined()) {
       cam_ok += (s.view == b.camera_id).sum().item<double>();
       cam_n += static_cast<double>(b.size());
@@ -375,6 +390,13 @@ Json StageRunner::validate(const StageConfig& st) {
             {"fm", fm / static_cast<double>(std::max<std::int64_t>(n, 1))},
             {"ade", ade / std::max(ade_n, 1.0)},
             {"ade_units", stats ? "m" : "normalized"}};
+  r["fde"] = fde / std::max(rows, 1.0);
+  for (int k = 0; k < 2; ++k) {
+    const bool has = 10 * kHorizonSeconds[k] < s_.mcfg.horizon && rows > 0;
+    const std::string sec = std::to_string(kHorizonSeconds[k]) + "s";
+    r["l2_" + sec] = has ? Json(l2_at[k] / rows) : Json(nullptr);            // UniAD: at the timestep
+    r["l2_" + sec + "_avg"] = has ? Json(l2_avg[k] / rows) : Json(nullptr);  // VAD: prefix mean
+  }
   r["cam_acc"] = cam_n > 0 ? Json(cam_ok / cam_n) : Json(nullptr);
   r["skill_acc"] = sk_n > 0 ? Json(sk_ok / sk_n) : Json(nullptr);
   return r;
@@ -473,7 +495,8 @@ Json StageRunner::run(std::size_t si, const std::optional<fs::path>& resume, std
     // The noise of the whole global batch is drawn at once from a stream shared by all
     // ranks, and each micro-batch takes its rows: accumulation (and data parallel) then
     // see the same x0 / t / Gumbel draws as one step over the global batch would.
-    const model::Noise global = model::draw_noise(s_.mcfg, s_.recipe.data.global_batch, gen, st.view_mode == "gumbel");
+    const model::Noise global =
+        model::draw_noise(s_.mcfg, s_.recipe.data.global_batch, gen, st.view_mode == "gumbel");
     for (int m = 0; m < s_.accum; ++m) {
       TrainBatch tb = train.next();
       const int64_t row = (static_cast<int64_t>(dp_.rank()) * s_.accum + m) * s_.recipe.data.micro_batch;
