@@ -66,28 +66,36 @@ for r in $(seq 1 "$ROUNDS"); do
   py=$($PY scripts/bench/train.py --run "$WORK/cpp" --shards "$WORK/shards" --steps "$STEPS" --warmup "$WARMUP" \
     --window $LOG --threads "$THREADS" | $PY -c 'import json,sys; print(json.load(sys.stdin)["samples_per_s"])')
   l2=$(load)
-  ddp=null
+  ddp=null cpp2=null
   if [ "$DDP" = 1 ]; then
     DMOE_TRAIN=$ROOT/$BUILD_DIR/app/dmoe-train scripts/train_ddp.sh 2 $RECIPE --shards "$WORK/shards" \
       --out "$WORK/ddp" "${SETS[@]}" --no-progress >/dev/null 2>"$WORK/ddp.log"
     ddp=$(cpp_rate "$WORK/ddp")
+    cpp2=$cpp
+    if [ "$THREADS" != 2 ]; then # the 1 process x 2 threads side
+      OMP_NUM_THREADS=2 "$BUILD_DIR/app/dmoe-train" $RECIPE --shards "$WORK/shards" --out "$WORK/cpp2" \
+        "${SETS[@]}" --set threads=2 --no-progress >/dev/null 2>"$WORK/cpp2.log"
+      cpp2=$(cpp_rate "$WORK/cpp2")
+    fi
   fi
   l3=$(load)
-  echo "{\"round\": $r, \"cpp\": $cpp, \"python\": $py, \"ddp_2x1\": $ddp, \"load\": [$l0, $l1, $l2, $l3]}" |
+  echo "{\"round\": $r, \"cpp\": $cpp, \"python\": $py, \"ddp_2x1\": $ddp, \"cpp_1x2\": $cpp2, \"load\": [$l0, $l1, $l2, $l3]}" |
     tee -a "$results" >&2
 done
 $PY - "$results" "$THREADS" <<'EOF'
 import json, statistics, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 med = lambda k: statistics.median(r[k] for r in rows) if rows[0][k] is not None else None
-cpp, py, ddp = med("cpp"), med("python"), med("ddp_2x1")
-out = {"rounds": rows, "cpp_samples_per_s": cpp, "python_samples_per_s": py, "cpp_vs_python": cpp / py,
-       "ddp_2x1_samples_per_s": ddp, "ddp_2x1_vs_1x%s" % sys.argv[2]: (ddp / cpp) if ddp else None,
+cpp, py, ddp, cpp2 = med("cpp"), med("python"), med("ddp_2x1"), med("cpp_1x2")
+out = {"threads": int(sys.argv[2]), "rounds": rows, "cpp_samples_per_s": cpp, "python_samples_per_s": py,
+       "cpp_vs_python": cpp / py, "ddp_2x1_samples_per_s": ddp, "cpp_1x2_samples_per_s": cpp2,
+       "ddp_2x1_vs_1x2": (ddp / cpp2) if ddp else None,
        "load_range": [min(min(r["load"]) for r in rows), max(max(r["load"]) for r in rows)]}
 print(json.dumps(out, indent=2))
-print("dmoe train %.1f samples/s vs PyTorch %.1f -> %.2fx (target >= 1.2x)" % (cpp, py, cpp / py), file=sys.stderr)
+print("%s thread(s): dmoe train %.1f samples/s vs PyTorch %.1f -> %.2fx (target >= 1.2x)" % (
+    sys.argv[2], cpp, py, cpp / py), file=sys.stderr)
 if ddp:
-    print("DDP 2 processes x 1 thread %.1f samples/s vs 1 x %s threads %.1f -> %.2fx" % (ddp, sys.argv[2], cpp, ddp / cpp),
+    print("DDP 2 processes x 1 thread %.1f samples/s vs 1 x 2 threads %.1f -> %.2fx" % (ddp, cpp2, ddp / cpp2),
           file=sys.stderr)
 print("load average (1 min) during the rounds: %.2f..%.2f on %d cores" % (*out["load_range"], __import__("os").cpu_count()),
       file=sys.stderr)
