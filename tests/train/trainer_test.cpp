@@ -37,7 +37,8 @@ std::string recipe(const std::string& name) {
 
 // Small, fast, deterministic settings on top of the shipped recipe.
 const std::string kCommon =
-    " --set log.every=1 --set checkpoint.every=2 --set data.micro_batch=2 --set data.global_batch=4 --set data.workers=1 --set validation.every=2"
+    " --set log.every=1 --set checkpoint.every=2 --set data.micro_batch=2 --set data.global_batch=4 --set "
+    "data.workers=1 --set validation.every=2"
     " --set validation.batches=1 --set model.camera_router.dropout=0 --no-progress --compact";
 const std::string kFast = kCommon + " --set stages.stage1.steps=4 --set stages.stage2.steps=3";
 
@@ -105,6 +106,13 @@ TEST(Trainer, StageTwoStartsFromStageOneAndIsRouterDriven) {
   EXPECT_EQ(meta(s2, "teacher_force_skill"), "false");
   const Json summary = Json::parse(r.out);
   EXPECT_EQ(summary["stages"][1]["final"]["stage"], "stage2");
+  // validation: FDE (the last waypoint) bounds neither way but is a distance; the fixture's
+  // horizon 10 ends at 0.9 s, so neither L2@1s (index 10) nor L2@2s exists
+  const Json& val = summary["stages"][1]["validation"];
+  ASSERT_TRUE(val.is_object()) << summary.dump();
+  for (const char* k : {"fm", "ade", "fde", "cam_acc", "skill_acc"}) EXPECT_TRUE(val[k].is_number()) << k;
+  EXPECT_GE(val["fde"].get<double>(), 0.0);
+  for (const char* k : {"l2_1s", "l2_1s_avg", "l2_2s", "l2_2s_avg"}) EXPECT_TRUE(val[k].is_null()) << k;
   const Json cfg = Json::parse(read_file(run / "config.json"));
   EXPECT_EQ(cfg["recipe"]["stages"][1]["init"], "stage:stage1");
   EXPECT_DOUBLE_EQ(cfg["recipe"]["stages"][1]["lr"]["vlm"].get<double>() * 10,
