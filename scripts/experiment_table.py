@@ -101,7 +101,7 @@ def main():
              "Open loop on the val split (all of it), %s; mean ± half the range over seeds %s; preset %s, "
              "steps %s (Drive-π0: the same total in one stage), torch threads %s (0 = all cores). "
              "L2@t: distance at t (UniAD); L2avg@t: mean over the waypoints 0.1 s..t (VAD); cam / skill acc: "
-             "router argmax vs the labels on val (%%), the skill router at the last Euler step."
+             "router argmax vs the labels on val (%%), the skill router at the last Euler step; samples/s: training samples over the stages' wall time (the end-of-stage validation and checkpoint included)."
              % (units, "/".join(a.seeds), a.preset, a.steps, a.threads)]
     flags = []
     for x, y in COMPARE:
