@@ -4,8 +4,11 @@ foreach(src ${DMOE_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   # dmoe_allocator: the benchmarks run with the dmoe binary's allocator (app/allocator.cpp).
-  target_link_libraries(${name} PRIVATE dmoe_allocator dmoe_dataset dmoe_core benchmark::benchmark PkgConfig::LIBDEFLATE
-                                        ZLIB::ZLIB)
+  target_link_libraries(${name} PRIVATE dmoe_dataset dmoe_core benchmark::benchmark PkgConfig::LIBDEFLATE ZLIB::ZLIB)
+  # model_bench runs on glibc malloc, the allocator of the Python reference it is compared with.
+  if(NOT name STREQUAL "model_bench")
+    target_link_libraries(${name} PRIVATE dmoe_allocator)
+  endif()
   target_compile_definitions(${name} PRIVATE DMOE_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
 endforeach()
 # The camera renderer benchmark needs the synth library.
@@ -16,4 +19,8 @@ endif()
 if(TARGET shards_bench)
   target_link_libraries(shards_bench PRIVATE dmoe_loader dmoe_shards)
   target_include_directories(shards_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/shards)
+endif()
+# The model benchmarks (training step, inference, loader at the preset's size).
+if(TARGET model_bench)
+  target_link_libraries(model_bench PRIVATE dmoe_model dmoe_loader)
 endif()
