@@ -52,24 +52,39 @@ Args parse(int argc, char** argv) {
     const std::string k = argv[i];
     if (i + 1 >= argc) throw std::runtime_error("missing value after " + k);
     const std::string v = argv[++i];
-    if (k == "--config") a.config = v;
-    else if (k == "--set") a.overrides.push_back(v);
-    else if (k == "--out") a.out = v;
-    else if (k == "--shards") a.shards = v;
-    else if (k == "--threads") a.threads = std::stoi(v);
-    else if (k == "--batch") a.batch = std::stoi(v);
-    else if (k == "--rounds") a.rounds = std::stoi(v);
-    else if (k == "--steps") a.steps = std::stoi(v);
-    else if (k == "--warmup") a.warmup = std::stoi(v);
-    else if (k == "--workers") a.workers = std::stoi(v);
-    else if (k == "--epochs") a.epochs = std::stoi(v);
-    else if (k == "--image-size") a.image_size = std::stoi(v);
-    else throw std::runtime_error("unknown option " + k);
+    if (k == "--config")
+      a.config = v;
+    else if (k == "--set")
+      a.overrides.push_back(v);
+    else if (k == "--out")
+      a.out = v;
+    else if (k == "--shards")
+      a.shards = v;
+    else if (k == "--threads")
+      a.threads = std::stoi(v);
+    else if (k == "--batch")
+      a.batch = std::stoi(v);
+    else if (k == "--rounds")
+      a.rounds = std::stoi(v);
+    else if (k == "--steps")
+      a.steps = std::stoi(v);
+    else if (k == "--warmup")
+      a.warmup = std::stoi(v);
+    else if (k == "--workers")
+      a.workers = std::stoi(v);
+    else if (k == "--epochs")
+      a.epochs = std::stoi(v);
+    else if (k == "--image-size")
+      a.image_size = std::stoi(v);
+    else
+      throw std::runtime_error("unknown option " + k);
   }
   return a;
 }
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -134,9 +149,14 @@ Json train(const Args& a) {
                           {"t", b.noise.t}},
                          model::WriteOptions{std::nullopt, {}});
     std::ofstream(fs::path(a.out) / "config.json") << dmoe::dump_json(model::to_json(cfg));
-    const Json o = {{"view_mode", "ground_truth"}, {"teacher_force_skill", false}, {"lambda_cam", lo.lambda_cam},
-                    {"lambda_act", lo.lambda_act}, {"focal", lo.focal},           {"gamma", lo.gamma},
-                    {"lr", 1e-4},                  {"weight_decay", 0.01}};
+    const Json o = {{"view_mode", "ground_truth"},
+                    {"teacher_force_skill", false},
+                    {"lambda_cam", lo.lambda_cam},
+                    {"lambda_act", lo.lambda_act},
+                    {"focal", lo.focal},
+                    {"gamma", lo.gamma},
+                    {"lr", 1e-4},
+                    {"weight_decay", 0.01}};
     std::ofstream(fs::path(a.out) / "options.json") << dmoe::dump_json(o);
   }
   torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(1e-4).weight_decay(0.01));
@@ -156,8 +176,14 @@ Json train(const Args& a) {
     rounds.push_back(seconds_since(t0) / a.steps);
   }
   const double med = median(rounds);
-  return {{"impl", "cpp"},      {"threads", a.threads}, {"batch", a.batch},           {"steps_per_round", a.steps},
-          {"rounds_s", rounds}, {"median_s", med},      {"samples_per_s", a.batch / med}, {"last_loss", loss},
+  return {{"impl", "cpp"},
+          {"threads", a.threads},
+          {"batch", a.batch},
+          {"steps_per_round", a.steps},
+          {"rounds_s", rounds},
+          {"median_s", med},
+          {"samples_per_s", a.batch / med},
+          {"last_loss", loss},
           {"parameters", model::count_parameters(cfg)}};
 }
 
@@ -183,7 +209,7 @@ Json infer(const Args& a) {
   const double peak = peak_rss_mb();
   return {{"impl", "cpp"},
           {"extra_views", model::to_string(cfg.extra_views)},
-          {"images_encoded", cfg.extra_views == model::ExtraViews::kAll      ? 7
+          {"images_encoded", cfg.extra_views == model::ExtraViews::kAll    ? 7
                              : cfg.extra_views == model::ExtraViews::kNone ? 2
                                                                            : 3},
           {"vlm_tokens", cfg.vlm_length()},
@@ -217,8 +243,9 @@ Json loader(const Args& a) {
     while (auto bt = l.next()) samples += static_cast<std::size_t>(bt->size());
     if (e > 0) rates.push_back(static_cast<double>(samples) / seconds_since(t0));
   }
-  return {{"image_size", a.image_size}, {"batch", a.batch},         {"workers", a.workers},
-          {"samples", samples},         {"rounds_samples_per_s", rates}, {"samples_per_s", median(rates)}};
+  return {{"image_size", a.image_size},    {"batch", a.batch},
+          {"workers", a.workers},          {"samples", samples},
+          {"rounds_samples_per_s", rates}, {"samples_per_s", median(rates)}};
 }
 
 }  // namespace
@@ -228,10 +255,14 @@ int main(int argc, char** argv) {
     const Args a = parse(argc, argv);
     torch::set_num_threads(a.threads);
     Json j;
-    if (a.mode == "train") j = train(a);
-    else if (a.mode == "infer") j = infer(a);
-    else if (a.mode == "loader") j = loader(a);
-    else throw std::runtime_error("unknown mode " + a.mode);
+    if (a.mode == "train")
+      j = train(a);
+    else if (a.mode == "infer")
+      j = infer(a);
+    else if (a.mode == "loader")
+      j = loader(a);
+    else
+      throw std::runtime_error("unknown mode " + a.mode);
     std::cout << dmoe::dump_json(j, false) << "\n";
     return 0;
   } catch (const std::exception& e) {
