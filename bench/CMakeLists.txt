@@ -4,11 +4,8 @@ foreach(src ${DMOE_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   # dmoe_allocator: the benchmarks run with the dmoe binary's allocator (app/allocator.cpp).
-  target_link_libraries(${name} PRIVATE dmoe_dataset dmoe_core benchmark::benchmark PkgConfig::LIBDEFLATE ZLIB::ZLIB)
-  # model_bench runs on glibc malloc, the allocator of the Python reference it is compared with.
-  if(NOT name STREQUAL "model_bench")
-    target_link_libraries(${name} PRIVATE dmoe_allocator)
-  endif()
+  target_link_libraries(${name} PRIVATE dmoe_allocator dmoe_dataset dmoe_core benchmark::benchmark PkgConfig::LIBDEFLATE
+                                        ZLIB::ZLIB)
   target_compile_definitions(${name} PRIVATE DMOE_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
 endforeach()
 # The camera renderer benchmark needs the synth library.
