@@ -162,10 +162,15 @@ SiglipAttentionImpl::SiglipAttentionImpl(int64_t width, int64_t heads) : heads_(
 }
 
 torch::Tensor SiglipAttentionImpl::forward(const torch::Tensor& x) {
-  const torch::Tensor q = split_heads(q_proj(x), heads_), k = split_heads(k_proj(x), heads_),
-                      v = split_heads(v_proj(x), heads_);
-  const double scale = 1.0 / std::sqrt(static_cast<double>(x.size(-1) / heads_));
-  const torch::Tensor p = torch::softmax(torch::matmul(q, k.transpose(-2, -1)) * scale, -1);
+  const int64_t w = x.size(-1);
+  const torch::Tensor y =
+      torch::nn::functional::linear(x, torch::cat({q_proj->weight, k_proj->weight, v_proj->weight}),
+                                    torch::cat({q_proj->bias, k_proj->bias, v_proj->bias}));
+  const torch::Tensor q = split_heads(y.narrow(-1, 0, w), heads_),
+                      k = split_heads(y.narrow(-1, w, w), heads_),
+                      v = split_heads(y.narrow(-1, 2 * w, w), heads_);
+  const double scale = 1.0 / std::sqrt(static_cast<double>(w / heads_));
+  const torch::Tensor p = torch::softmax(torch::matmul(q * scale, k.transpose(-2, -1)), -1);
   return out_proj(merge_heads(torch::matmul(p, v)));
 }
 
@@ -268,11 +273,16 @@ AttnResult joint_attention(const std::vector<AttnStream>& streams, const torch::
   for (const AttnStream& s : streams) {
     GemmaAttentionImpl& a = *s.layer->self_attn;
     const torch::Tensor xn = s.layer->input_layernorm(s.x);
-    r.k.push_back(apply_rope(split_heads(a.k_proj(xn), kv), *s.rope));
-    r.v.push_back(split_heads(a.v_proj(xn), kv));
+    // One matmul for q (query streams), k and v: the weights' rows concatenated.
+    const int64_t nq = s.query ? heads * hd : 0, nkv = kv * hd;
+    const torch::Tensor w = s.query ? torch::cat({a.q_proj->weight, a.k_proj->weight, a.v_proj->weight})
+                                    : torch::cat({a.k_proj->weight, a.v_proj->weight});
+    const torch::Tensor y = torch::nn::functional::linear(xn, w);
+    r.k.push_back(apply_rope(split_heads(y.narrow(-1, nq, nkv), kv), *s.rope));
+    r.v.push_back(split_heads(y.narrow(-1, nq + nkv, nkv), kv));
     ks.push_back(r.k.back());
     vs.push_back(r.v.back());
-    if (s.query) qs.push_back(apply_rope(split_heads(a.q_proj(xn), heads), *s.rope));
+    if (s.query) qs.push_back(apply_rope(split_heads(y.narrow(-1, 0, nq), heads), *s.rope));
   }
   r.out.resize(streams.size());
   if (qs.empty()) return r;
