@@ -289,7 +289,8 @@ AttnResult joint_attention(const std::vector<AttnStream>& streams, const torch::
   // Grouped-query attention without repeating K/V: the g = heads / kv query heads of one
   // K/V head are rows of one matmul ([B, kv, g * Nq, hd], heads are grouped consecutively
   // as in repeat_interleave). The 1/sqrt(hd) scale (and 1/softcap) is applied to q, the
-  // smaller tensor, and cap * tanh(.) + mask is one add.
+  // smaller tensor, tanh runs in place (matmul does not save its output) and cap * tanh(.) + mask
+  // is one add.
   const int64_t B = qs.front().size(0), g = heads / kv;
   const torch::Tensor k = torch::cat(ks, 2), v = torch::cat(vs, 2);
   const int64_t nk = k.size(2);
@@ -297,10 +298,10 @@ AttnResult joint_attention(const std::vector<AttnStream>& streams, const torch::
   const double qscale = (1.0 / std::sqrt(static_cast<double>(hd))) / (cap > 0 ? cap : 1.0);
   const torch::Tensor q = torch::cat(qs, 2) * qscale;  // [B, heads, Nq, hd]
   const int64_t nq = q.size(2);
-  const torch::Tensor raw =
-      torch::matmul(q.reshape({B, kv, g * nq, hd}), k.transpose(-2, -1)).view({B, heads, nq, nk});
-  const torch::Tensor scores =
-      cap > 0 ? torch::add(mask_rows, torch::tanh(raw), cap) : torch::add(raw.to(torch::kFloat32), mask_rows);
+  torch::Tensor raw = torch::matmul(q.reshape({B, kv, g * nq, hd}), k.transpose(-2, -1));
+  if (cap > 0) raw.tanh_();
+  raw = raw.view({B, heads, nq, nk});
+  const torch::Tensor scores = cap > 0 ? torch::add(mask_rows, raw, cap) : torch::add(raw, mask_rows);
   const torch::Tensor p = torch::softmax(scores, -1).to(v.scalar_type());
   const torch::Tensor o = torch::matmul(p.reshape({B, kv, g * nq, nk}), v).view({B, heads, nq, hd});
   int64_t at = 0;
