@@ -68,9 +68,12 @@ for v in routed all; do
     --batch 1 --rounds "$INFER_ROUNDS" --warmup 1
 done
 if [ "$PAPER" = 1 ]; then
+  # pad_to 788 is the routed sequence (3 x 256 + 4 prompt tokens, padded); all views are 1796 tokens.
   for v in routed all; do
+    pad=()
+    [ $v = all ] && pad=(--set pad_to=0)
     emit infer "paper_$v" timeout 900 "$BENCH" infer --config train/configs/model/paper.yaml --set extra_views=$v \
-      --threads 2 --batch 1 --rounds 1 --warmup 0 || echo "model.sh: paper $v did not finish" >&2
+      "${pad[@]}" --threads 2 --batch 1 --rounds 1 --warmup 0 || echo "model.sh: paper $v did not finish" >&2
   done
 fi
 
