@@ -20,4 +20,6 @@ endif()
 # The model benchmarks (training step, inference, loader at the preset's size).
 if(TARGET model_bench)
   target_link_libraries(model_bench PRIVATE dmoe_model dmoe_loader)
+  target_include_directories(model_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/model)
+  target_compile_definitions(model_bench PRIVATE DMOE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()

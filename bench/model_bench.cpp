@@ -30,6 +30,7 @@
 #include "dmoe/model/drivemoe.h"
 #include "dmoe/model/losses.h"
 #include "dmoe/model/weights.h"
+#include "model_fixtures.h"  // tests/model: the seeded random batch of the model tests
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -104,32 +105,12 @@ double peak_rss_mb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // KiB on Linux
 }
 
-struct BenchBatch {
-  model::Inputs in;
-  torch::Tensor traj;
-  model::Noise noise;
-};
-
-BenchBatch make_batch(const model::ModelConfig& c, int64_t B, uint64_t seed) {
-  at::Generator g = at::detail::createCPUGenerator(seed);
-  BenchBatch b;
-  const int64_t S = c.image_size;
-  b.in.images = torch::rand({B, model::kNumImages, 3, S, S}, g) * 2 - 1;
-  b.in.state = torch::randn({B, c.cond_steps, c.proprio_dim}, g);
-  b.in.nav = torch::randn({B, model::kNavDim}, g);
-  b.in.camera_id = torch::randint(0, model::kNumCandidates, {B}, g, torch::kLong);
-  b.in.skill_id = torch::randint(0, std::max<int64_t>(1, c.action_moe.skill_experts), {B}, g, torch::kLong);
-  b.traj = torch::rand({B, c.horizon, c.action_dim}, g) * 2 - 1;
-  b.noise = model::draw_noise(c, B, g, false);
-  return b;
-}
-
 Json train(const Args& a) {
   const model::ModelConfig cfg = model::load_model_config(a.config, a.overrides);
   model::DriveMoE net(cfg);
   net->reset_parameters(1);
   net->train();
-  const BenchBatch b = make_batch(cfg, a.batch, 7);
+  const model::test::Batch b = model::test::make_batch(cfg, a.batch, 7);
   model::LossOptions lo;
   lo.view_mode = model::ViewMode::kGroundTruth;
   lo.teacher_force_skill = false;  // router-driven top-k: every expert path runs
@@ -194,7 +175,7 @@ Json infer(const Args& a) {
   model::DriveMoE net(cfg);
   net->eval();
   const double build_s = seconds_since(tb);
-  const BenchBatch b = make_batch(cfg, a.batch, 7);
+  const model::test::Batch b = model::test::make_batch(cfg, a.batch, 7);
   const torch::Tensor x0 = torch::randn({a.batch, cfg.horizon, cfg.action_dim});
   const double rss_built = rss_mb(), peak_built = peak_rss_mb();
   model::SampleOptions so;
