@@ -10,7 +10,7 @@
 #    both sides 5-10x slower and the figures noise).
 # 2. Inference (flow.steps Euler steps, KV cache, batch 1) latency and peak RSS, one process per
 #    variant: extra_views routed (3 images encoded) vs all (7 images), small and medium sizes
-#    (--paper: also the paper preset, ~12 GB each).
+#    (--paper: also the paper preset, ~12.5 GB and 2-4 minutes each, 2 threads, OMP_WAIT_POLICY=passive).
 # 3. Loader samples/s at the small preset's image size over shards of the synthetic mini world
 #    vs the training step's samples/s (micro-batch 8, 2 threads).
 # Each figure carries the load average (/proc/loadavg) sampled before its runs.
@@ -72,7 +72,7 @@ if [ "$PAPER" = 1 ]; then
   for v in routed all; do
     pad=()
     [ $v = all ] && pad=(--set pad_to=0)
-    emit infer "paper_$v" timeout 900 "$BENCH" infer --config train/configs/model/paper.yaml --set extra_views=$v \
+    emit infer "paper_$v" env OMP_WAIT_POLICY=passive timeout 900 "$BENCH" infer --config train/configs/model/paper.yaml --set extra_views=$v \
       "${pad[@]}" --threads 2 --batch 1 --rounds 1 --warmup 0 || echo "model.sh: paper $v did not finish" >&2
   done
 fi
