@@ -44,6 +44,18 @@ Invocation find_subcommand(int argc, char** argv) {
   return inv;
 }
 
+Invocation resolve_nested(int argc, char** argv, Invocation inv, const std::vector<NestedCommand>& nested) {
+  if (inv.index <= 0 || inv.index + 1 >= argc) return inv;
+  for (const auto& n : nested) {
+    if (n.parent == argv[inv.index] && n.child == argv[inv.index + 1]) {
+      inv.index += 1;
+      inv.name = n.parent + "-" + n.child;
+      return inv;
+    }
+  }
+  return inv;
+}
+
 bool is_builtin(const std::vector<cli::Registrar>& modules, const std::string& name) {
   CLI::App probe;
   for (const auto& m : modules) m(probe);
@@ -84,7 +96,7 @@ void list_external_subcommands(CLI::App& root) {
 }
 
 int run_external(int argc, char** argv, const Invocation& inv, const std::vector<std::string>& known) {
-  const std::string name = argv[inv.index];
+  const std::string name = inv.name.empty() ? std::string(argv[inv.index]) : inv.name;
   const fs::path exe = self_dir() / (std::string(kPrefix) + name);
   // argv[0] is dmoe's own with "-NAME" appended: dmoe-NAME's help and errors
   // then name the command as it was typed (run_as_subcommand strips it again).

@@ -22,8 +22,19 @@ namespace dmoe::app {
 struct Invocation {
   int index = 0;
   std::string log_level;
+  std::string name;  // the executable's NAME when it is not argv[index] (nested names)
 };
 Invocation find_subcommand(int argc, char** argv);
+
+// A two-word command that runs an executable: `dmoe eval open-loop ARGS...`
+// runs dmoe-eval-open-loop ARGS... (the model evaluators load LibTorch, while
+// `dmoe eval bench2drive` is built into dmoe).
+struct NestedCommand {
+  std::string parent, child;
+};
+// `inv` moved onto the second word, named PARENT-CHILD, when argv holds one of
+// `nested` there; otherwise `inv` unchanged.
+Invocation resolve_nested(int argc, char** argv, Invocation inv, const std::vector<NestedCommand>& nested);
 
 // Whether one of `modules` registers a subcommand called `name`.
 bool is_builtin(const std::vector<cli::Registrar>& modules, const std::string& name);

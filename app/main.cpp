@@ -11,9 +11,15 @@
 int main(int argc, char** argv) {
   const std::vector<dmoe::cli::Registrar> builtins = {dmoe::dataset::register_cli,
                                                       dmoe::annotate::register_cli, dmoe::eval::register_cli};
-  const dmoe::app::Invocation inv = dmoe::app::find_subcommand(argc, argv);
-  if (inv.index > 0 && !dmoe::app::is_builtin(builtins, argv[inv.index]))
-    return dmoe::app::run_external(argc, argv, inv, {DMOE_EXTERNAL_SUBCOMMANDS});
+  // The model evaluators (LibTorch) under `dmoe eval` (dmoe-eval-open-loop, dmoe-eval-closed-loop).
+  const std::vector<dmoe::app::NestedCommand> nested = {{"eval", "open-loop"}, {"eval", "closed-loop"}};
+  const dmoe::app::Invocation inv =
+      dmoe::app::resolve_nested(argc, argv, dmoe::app::find_subcommand(argc, argv), nested);
+  if (inv.index > 0 && (!inv.name.empty() || !dmoe::app::is_builtin(builtins, argv[inv.index]))) {
+    std::vector<std::string> known = {DMOE_EXTERNAL_SUBCOMMANDS};
+    for (const auto& n : nested) known.push_back(n.parent + "-" + n.child);
+    return dmoe::app::run_external(argc, argv, inv, known);
+  }
   std::vector<dmoe::cli::Registrar> modules = builtins;
   modules.push_back(dmoe::app::list_external_subcommands);
   return dmoe::cli::run_main(argc, argv, modules);

@@ -69,8 +69,16 @@ void run_bench2drive(const Bench2DriveArgs& a, const CLI::App& cmd) {
 }  // namespace
 
 void register_cli(CLI::App& root) {
-  auto* eval = root.add_subcommand("eval", "Evaluation: Bench2Drive's official closed-loop metrics");
+  auto* eval = root.add_subcommand(
+      "eval", "Evaluation: Bench2Drive's official closed-loop metrics; trained models open and closed loop");
   eval->require_subcommand(1);
+  // The model evaluators load LibTorch, so they are the executables dmoe-eval-open-loop and
+  // dmoe-eval-closed-loop; `dmoe eval open-loop ...` runs them (app/dispatch.h resolve_nested).
+  eval->footer(
+      "\nAlso (executables next to dmoe, LibTorch):\n"
+      "  open-loop CKPT --shards DIR --out DIR     trajectory, collision and router metrics on a split\n"
+      "  closed-loop AGENT --out DIR ...           drive routes in the synthetic world, leaderboard files\n"
+      "`dmoe eval open-loop --help` and `dmoe eval closed-loop --help` show their options.");
   auto* b2d = eval->add_subcommand(
       "bench2drive",
       "Driving Score, Success Rate, Efficiency, Comfortness and the five ability success rates from "

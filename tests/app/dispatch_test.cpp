@@ -51,6 +51,24 @@ TEST_F(Dispatch, RunsTheSiblingWithTheRemainingArgumentsAndItsExitCode) {
   EXPECT_EQ(dmoe("--log-level=error xyz").err, "level=error\n");
 }
 
+TEST_F(Dispatch, NestedModelEvaluatorsRunTheirExecutable) {
+  // `dmoe eval open-loop ARGS` runs dmoe-eval-open-loop ARGS (LibTorch stays out of dmoe).
+  write_script("dmoe-eval-open-loop", "#!/bin/sh\nprintf 'open %s' \"$*\"; echo\nexit 5\n", 0755);
+  const auto r = dmoe("eval open-loop ck --shards s");
+  EXPECT_EQ(r.exit_code, 5) << r.err;
+  EXPECT_EQ(r.out, "open ck --shards s\n");
+  // Missing executable: a part of the toolkit not installed here (69), named.
+  const auto absent = dmoe("eval closed-loop expert");
+  EXPECT_EQ(absent.exit_code, 69) << absent.err;
+  EXPECT_NE(absent.err.find("dmoe-eval-closed-loop"), std::string::npos) << absent.err;
+  // The built-in eval subcommands are untouched, and eval's help lists the two.
+  const auto help = dmoe("eval --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("bench2drive"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("open-loop"), std::string::npos) << help.out;
+  EXPECT_EQ(dmoe("eval bench2drive --no-such-option").exit_code, 64);
+}
+
 TEST_F(Dispatch, ListedInHelp) {
   write_script("dmoe-notexec", "#!/bin/sh\n", 0644);
   const auto r = dmoe("--help");
