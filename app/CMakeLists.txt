@@ -34,6 +34,7 @@ endfunction()
 dmoe_add_subcommand(synth dmoe_synth dmoe/synth/cli.h dmoe::synth::register_cli)
 dmoe_add_subcommand(dataset dmoe_shards dmoe/shards/cli.h dmoe::shards::register_cli)
 dmoe_add_subcommand(audit dmoe_audit dmoe/audit/cli.h dmoe::audit::register_cli)
+dmoe_add_subcommand(eval-closed-loop dmoe_closed_loop dmoe/closed_loop/cli.h dmoe::closed_loop::register_cli)
 # The trainer: LibTorch is loaded by dmoe-train only.
 dmoe_add_subcommand(train dmoe_train dmoe/train/cli.h dmoe::train::register_cli dmoe_allocator_train)
 target_compile_definitions(dmoe-train PRIVATE DMOE_SUBCOMMAND_PASSIVE_OPENMP)

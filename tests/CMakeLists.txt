@@ -28,6 +28,7 @@ dmoe_add_test_dir(labels dmoe_labels dmoe_dataset dmoe_core)
 dmoe_add_test_dir(image dmoe_image dmoe_core)
 dmoe_add_test_dir(synth dmoe_synth dmoe_image dmoe_dataset dmoe_core)
 dmoe_add_test_dir(eval dmoe_eval dmoe_dataset dmoe_core)
+dmoe_add_test_dir(closed_loop dmoe_closed_loop dmoe_synth dmoe_eval dmoe_dataset dmoe_core)
 dmoe_add_test_dir(rules dmoe_rules dmoe_dataset dmoe_core)
 dmoe_add_test_dir(annotate dmoe_annotate dmoe_rules dmoe_dataset dmoe_core)
 # The annotate tests also cover its internal work scheduler (annotate/src).

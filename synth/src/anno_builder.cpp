@@ -146,6 +146,11 @@ std::vector<Sensor> AnnoBuilder::sensors(const Actor& ego) const {
 
 dataset::AnnoFrame AnnoBuilder::build(const World& w, const ExpertDriver& drv, const PlannerOutput& plan,
                                       const ImuSample& imu, int frame) const {
+  return build(w, drv, drv.should_brake(), drv.only_ap_brake(), plan, imu, frame);
+}
+
+dataset::AnnoFrame AnnoBuilder::build(const World& w, const Agent& drv, bool should_brake, bool only_ap_brake,
+                                      const PlannerOutput& plan, const ImuSample& imu, int frame) const {
   const Town& town = w.town();
   const Actor& ego = w.ego();
   dataset::AnnoFrame f;
@@ -165,14 +170,14 @@ dataset::AnnoFrame AnnoBuilder::build(const World& w, const ExpertDriver& drv, c
   f.x_command_near = plan.near.p.x();
   f.y_command_near = plan.near.p.y();
   f.command_near = plan.near.cmd;
-  f.should_brake = drv.should_brake();
+  f.should_brake = should_brake;
   f.x_target = plan.far.p.x();
   f.y_target = plan.far.p.y();
   f.next_command = plan.next_command;
   f.weather = weather_;
   f.acceleration = Vec3(imu.accel, ego.speed * imu.yaw_rate, 9.81);
   f.angular_velocity = Vec3(0.0, 0.0, imu.yaw_rate);
-  f.only_ap_brake = drv.only_ap_brake();
+  f.only_ap_brake = only_ap_brake;
 
   // Ego box.
   {

@@ -18,6 +18,7 @@
 #include "dmoe/labels/camera_label.h"
 #include "dmoe/labels/truth.h"
 #include "dmoe/synth/anno_builder.h"
+#include "dmoe/synth/clip_world.h"
 #include "dmoe/synth/route_planner.h"
 #include "dmoe/synth/scenario.h"
 #include "dmoe/synth/weather_presets.h"
@@ -31,7 +32,6 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 constexpr double kStep = 0.05;  // internal step; two per 10 Hz frame (§1.3)
-constexpr int kLightIdBase = 20;
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -155,40 +155,16 @@ ClipResult generate_clip(const Town& town, const CameraRenderer& renderer, const
   StageTimes& t = res.times;
   auto t0 = Clock::now();
 
-  const dataset::Weather& weather = weather_preset(spec.weather_id);
-  World world(town, seed_from_pair(spec.seed, 1));
-  Xoshiro256ss rng(seed_from_pair(spec.seed, 2));
-  world.set_next_actor_id(kLightIdBase + static_cast<int>(town.lights.size() + town.signs.size()) + 80 +
-                          rng.range_modulo(0, 60));
-  const bool night = weather.sun_altitude_angle < 0.0;
-  const bool fog = weather.fog_density >= 40.0;
-  std::unique_ptr<Scenario> scenario = make_scenario(spec.scenario);
-  ScenarioBuilder builder(world, rng, night, fog);
-  scenario->setup(builder);
-  const ExpertDriver& ego = builder.ego_driver();
+  ClipWorld cw(town, spec, width, height);
+  World& world = cw.world;
+  const dataset::Weather& weather = cw.weather;
+  const std::unique_ptr<Scenario>& scenario = cw.scenario;
+  const ExpertDriver& ego = *cw.ego;
   res.intended = scenario->intended();
-
-  // Global plan (dense 1 m + sparse), with the route's own lane changes at their earliest positions.
-  std::vector<RouteLaneChange> changes;
-  LateralProfile planned(ego.profile().at(ego.progress()));
-  {
-    double d = planned.at(ego.progress());
-    for (const auto& pc : ego.config().lane_changes) {
-      const double s0 = std::max(pc.s_min, ego.progress());
-      d += pc.direction * ego.config().lane_width;
-      planned.add(s0, s0 + 20.0, d);
-      changes.push_back({s0, s0 + 20.0, pc.direction});
-    }
-    if (ego.config().parking_exit) planned = LateralProfile(0.0);
-  }
-  const std::vector<RouteNode> dense =
-      dense_plan(*ego.path(), planned, changes, std::max(0.0, ego.progress() - 2.0));
   TcpRoutePlanner near_planner(4.0, 50.0), far_planner(7.5, 25.0);
-  near_planner.set_route(dense);
-  far_planner.set_route(downsample_plan(dense, 50.0));
-
-  const AnnoBuilder anno(width, height, weather, kLightIdBase,
-                         kLightIdBase + static_cast<int>(town.lights.size()));
+  near_planner.set_route(cw.dense);
+  far_planner.set_route(cw.sparse);
+  const AnnoBuilder& anno = cw.anno;
 
   // Staging folder.
   const std::string name = spec.name();

@@ -36,6 +36,17 @@ int World::add_agent(std::unique_ptr<Agent> agent, int actor_index) {
   return actor(actor_index).agent;
 }
 
+std::unique_ptr<Agent> World::replace_agent(int actor_index, std::unique_ptr<Agent> agent) {
+  const int a = actor(actor_index).agent;
+  if (a < 0) {
+    add_agent(std::move(agent), actor_index);
+    return nullptr;
+  }
+  agent->actor = actor_index;
+  std::swap(agents_[static_cast<std::size_t>(a)], agent);
+  return agent;
+}
+
 const Agent* World::agent_of(int actor_index) const {
   const int a = actor(actor_index).agent;
   return a < 0 ? nullptr : agents_[static_cast<std::size_t>(a)].get();

@@ -39,6 +39,11 @@ class AnnoBuilder {
 
   dataset::AnnoFrame build(const World& w, const ExpertDriver& ego, const PlannerOutput& plan, const ImuSample& imu,
                            int frame) const;
+  // The same for an ego moved by any route-following agent (its path() and
+  // progress() decide the affecting light / sign), with the expert-only
+  // should_brake / only_ap_brake flags given.
+  dataset::AnnoFrame build(const World& w, const Agent& ego, bool should_brake, bool only_ap_brake,
+                           const PlannerOutput& plan, const ImuSample& imu, int frame) const;
 
   // Ego transform helpers (also used by the camera rendering).
   static Mat4 actor_to_world(const Actor& a);

@@ -84,6 +84,10 @@ class World {
 
   int add_actor(Actor a);  // returns its index; actors[0] must be the ego
   int add_agent(std::unique_ptr<Agent> agent, int actor_index);
+  // Puts `agent` in the place of the agent moving `actor_index` (same slot in
+  // the step order) and returns the one it replaces (nullptr when none: then
+  // the new one is added). The closed-loop harness drives the ego this way.
+  std::unique_ptr<Agent> replace_agent(int actor_index, std::unique_ptr<Agent> agent);
   Actor& actor(int i) { return actors_[static_cast<std::size_t>(i)]; }
   const Actor& actor(int i) const { return actors_[static_cast<std::size_t>(i)]; }
   const std::vector<Actor>& actors() const { return actors_; }
