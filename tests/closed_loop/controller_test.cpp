@@ -53,7 +53,8 @@ TEST(DriveMoeController, ThrottleSeveralTicks) {
 
 TEST(DriveMoeController, FastAimSteerAndSpeedCap) {
   DriveMoeController c{DriveMoeControllerConfig{}};
-  const std::vector<Vec2> wp = {{1, 0}, {2, 0}, {3, 0.5}, {4, 1}, {5, 2}, {6, 3}, {6.5, 4}, {7, 5}, {7, 6}, {7, 7}};
+  const std::vector<Vec2> wp = {{1, 0}, {2, 0},   {3, 0.5}, {4, 1}, {5, 2},
+                                {6, 3}, {6.5, 4}, {7, 5},   {7, 6}, {7, 7}};
   ControlTrace t;
   Control u = c.control(wp, 10.0, &t);
   EXPECT_NEAR(t.desired_speed, 2.0 * std::sqrt(61.0), 1e-12);
@@ -92,7 +93,8 @@ TEST(DriveMoeController, BrakeRules) {
   EXPECT_DOUBLE_EQ(u.throttle, 0.0);
   // Standing still: the angle is 0 whatever the waypoints.
   DriveMoeController e{DriveMoeControllerConfig{}};
-  const std::vector<Vec2> wp = {{1, 1}, {2, 2}, {3, 3}, {4, 4}, {5, 5}, {6, 6}, {7, 7}, {8, 8}, {9, 9}, {10, 10}};
+  const std::vector<Vec2> wp = {{1, 1}, {2, 2}, {3, 3}, {4, 4}, {5, 5},
+                                {6, 6}, {7, 7}, {8, 8}, {9, 9}, {10, 10}};
   u = e.control(wp, 0.0);
   EXPECT_DOUBLE_EQ(u.steer, 0.0);
   EXPECT_THROW(e.control(std::vector<Vec2>(5, Vec2::Zero()), 1.0), Error);
@@ -105,7 +107,8 @@ TEST(TcpController, StraightAndThrottle) {
   Control u = c.control(wp, Vec2(20, 5), 3.0, &t);
   EXPECT_DOUBLE_EQ(t.desired_speed, 4.0);
   EXPECT_EQ(t.aim, Vec2(2, 0));  // segment midpoint norms 3, 5, 7: the first is closest to 4 (ties keep it)
-  EXPECT_FALSE(t.used_target);   // |target angle| 0.156 is not below 0 and differs from the last segment by < 0.3
+  EXPECT_FALSE(
+      t.used_target);  // |target angle| 0.156 is not below 0 and differs from the last segment by < 0.3
   EXPECT_DOUBLE_EQ(u.steer, 0.0);
   EXPECT_DOUBLE_EQ(u.throttle, 0.75);  // 5*0.25 + 0.5*0.25/40 + 0.25 clipped
   EXPECT_DOUBLE_EQ(u.brake, 0.0);
@@ -150,7 +153,8 @@ TEST(ClosedLoopConfig, ErrorsNameTheKey) {
     EXPECT_NE(std::string(e.what()).find("drivemoe_controller.trun"), std::string::npos) << e.what();
   }
   EXPECT_THROW(parse_closed_loop_config("timing:\n  jpeg_quality: 0\n", "x.yaml"), Error);
-  const ClosedLoopConfig c = parse_closed_loop_config("tcp_controller:\n  throttle_off_speed: null\n", "x.yaml");
+  const ClosedLoopConfig c =
+      parse_closed_loop_config("tcp_controller:\n  throttle_off_speed: null\n", "x.yaml");
   EXPECT_FALSE(c.tcp.throttle_off_speed.has_value());
 }
 

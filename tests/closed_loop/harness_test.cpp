@@ -80,14 +80,17 @@ synth::Pose2 ahead_of_ego(const synth::ClipWorld& cw, double ahead) {
   return synth::offset_pose(*cw.ego->path(), cw.ego->profile(), cw.ego->progress() + ahead);
 }
 
-std::size_t count(const RouteOutcome& o, Infraction k) { return o.lists()[static_cast<std::size_t>(k)].size(); }
+std::size_t count(const RouteOutcome& o, Infraction k) {
+  return o.lists()[static_cast<std::size_t>(k)].size();
+}
 
 const ClosedLoopConfig& defaults() {
   static const ClosedLoopConfig c;
   return c;
 }
 
-RouteOutcome run(const RouteSpec& r, DrivingAgent& a, const RouteSettings& s, const ClosedLoopConfig& cfg = defaults()) {
+RouteOutcome run(const RouteSpec& r, DrivingAgent& a, const RouteSettings& s,
+                 const ClosedLoopConfig& cfg = defaults()) {
   return run_route(town(r.clip.town), nullptr, r, a, cfg, s).outcome;
 }
 
@@ -119,7 +122,8 @@ TEST(ClosedLoop, CollisionWithAVehicle) {
   };
   const RouteOutcome o = run(spec_of("NoScenario", "Town12"), a, s);
   ASSERT_EQ(count(o, Infraction::kCollisionsVehicle), 1u);  // pushing on: the same actor once per 5 s
-  EXPECT_NE(o.lists()[static_cast<std::size_t>(Infraction::kCollisionsVehicle)][0].find("Agent collided against object with type=vehicle."),
+  EXPECT_NE(o.lists()[static_cast<std::size_t>(Infraction::kCollisionsVehicle)][0].find(
+                "Agent collided against object with type=vehicle."),
             std::string::npos);
   EXPECT_NEAR(o.score_penalty, 0.6, 1e-9);
 }
@@ -155,9 +159,11 @@ TEST(ClosedLoop, RedLight) {
     clear_traffic(cw);
     // Keep the route's first light red: its group never gets the long green.
     const synth::RoutePath& p = *cw.ego->path();
-    const int li = p.find_lane(p.lane_index_at(cw.ego->progress()), [](const synth::Lane& l) { return l.light_id >= 0; });
+    const int li = p.find_lane(p.lane_index_at(cw.ego->progress()),
+                               [](const synth::Lane& l) { return l.light_id >= 0; });
     ASSERT_GE(li, 0);
-    const synth::TrafficLightSpec& light = cw.world.town().lights[static_cast<std::size_t>(p.lane_ref(li).light_id)];
+    const synth::TrafficLightSpec& light =
+        cw.world.town().lights[static_cast<std::size_t>(p.lane_ref(li).light_id)];
     for (auto& c : cw.world.controllers()) {
       if (c.junction_id != light.junction_id) continue;
       c.green = 1000.0;
@@ -223,7 +229,8 @@ TEST(ClosedLoop, RouteTimeoutAndTickLimit) {
   s.edit_world = clear_traffic;
   RouteOutcome o = run(spec_of("NoScenario", "Town12"), a, s, cfg);
   EXPECT_EQ(o.status, "Failed - Agent timed out");
-  EXPECT_EQ(o.lists()[static_cast<std::size_t>(Infraction::kRouteTimeout)], std::vector<std::string>{"Route timeout."});
+  EXPECT_EQ(o.lists()[static_cast<std::size_t>(Infraction::kRouteTimeout)],
+            std::vector<std::string>{"Route timeout."});
   cfg.criteria.max_ticks = 50;
   o = run(spec_of("NoScenario", "Town12"), a, quiet(1.0), cfg);
   EXPECT_EQ(o.status, "Failed - TickRuntime");
@@ -265,10 +272,13 @@ TEST(ClosedLoop, LeaderboardFilesRoundTripThroughEval) {
   ok.route_length = 150.0;
   ok.duration_game = 20.0;
   ok.driven = 100.0;
-  ok.events = {{Infraction::kCollisionsVehicle, 3, "Agent collided against object with type=vehicle.audi.tt and id=3 at (x=1.000, y=2.000, z=0.000)"},
-               {Infraction::kRedLight, 5, "Agent ran a red light 21 at (x=1.000, y=2.000, z=0.000)"},
-               {Infraction::kOutsideRouteLanes, 9, "Agent went outside its route lanes for about 2.5 meters (2.5% of the completed route)"},
-               {Infraction::kMinSpeedInfractions, 9, "Average speed is 87.5% of the surrounding traffic's one"}};
+  ok.events = {
+      {Infraction::kCollisionsVehicle, 3,
+       "Agent collided against object with type=vehicle.audi.tt and id=3 at (x=1.000, y=2.000, z=0.000)"},
+      {Infraction::kRedLight, 5, "Agent ran a red light 21 at (x=1.000, y=2.000, z=0.000)"},
+      {Infraction::kOutsideRouteLanes, 9,
+       "Agent went outside its route lanes for about 2.5 meters (2.5% of the completed route)"},
+      {Infraction::kMinSpeedInfractions, 9, "Average speed is 87.5% of the surrounding traffic's one"}};
   RouteOutcome bad;
   bad.status = "Failed - Agent got blocked";
   bad.score_route = 12.5;
@@ -280,7 +290,8 @@ TEST(ClosedLoop, LeaderboardFilesRoundTripThroughEval) {
   clean.status = "Completed";
   clean.completed = true;
   clean.score_route = clean.score_composed = 100.0;
-  clean.events = {{Infraction::kMinSpeedInfractions, 9, "Average speed is 100% of the surrounding traffic's one"}};
+  clean.events = {
+      {Infraction::kMinSpeedInfractions, 9, "Average speed is 100% of the surrounding traffic's one"}};
   std::vector<RouteSpec> specs = {spec_of("Accident", "Town12"), spec_of("NoScenario", "Town12"),
                                   spec_of("PedestrianCrossing", "Town12")};
   specs[1].id = "901";
@@ -288,7 +299,8 @@ TEST(ClosedLoop, LeaderboardFilesRoundTripThroughEval) {
   const std::vector<const RouteOutcome*> outs = {&ok, &bad, &clean};
   std::vector<RouteXmlEntry> xml;
   for (std::size_t i = 0; i < specs.size(); ++i) {
-    write_file_atomic(dir / "results" / (specs[i].record_id() + ".json"), checkpoint_json(specs[i], static_cast<int>(i), *outs[i]));
+    write_file_atomic(dir / "results" / (specs[i].record_id() + ".json"),
+                      checkpoint_json(specs[i], static_cast<int>(i), *outs[i]));
     RouteXmlEntry e;
     e.spec = specs[i];
     e.waypoints = {{0, 0, 0}, {10, 0, 0}};
@@ -374,7 +386,10 @@ TEST(ClosedLoop, OptionsAndAgents) {
   EXPECT_TRUE(f.knows("expert"));
   EXPECT_FALSE(f.knows("model.ckpt"));
   f.register_agent([](const std::string& s) { return s.ends_with(".ckpt"); },
-                   [](const AgentContext&) { return AgentFactory().make({nullptr, "do-nothing"}); }, "checkpoints");
+                   [](const AgentContext&) {
+                     return AgentFactory().make({nullptr, "do-nothing"});
+                   },
+                   "checkpoints");
   EXPECT_TRUE(f.knows("model.ckpt"));
   EXPECT_EQ(f.make({nullptr, "model.ckpt"})->name(), "do-nothing");
   try {

@@ -119,8 +119,8 @@ AgentFactory::AgentFactory() {
 
 void AgentFactory::register_agent(std::string name, AgentMaker make, std::string help) {
   const std::string n = name;
-  entries_.push_back({std::move(name), [n](const std::string& s) { return s == n; }, std::move(make),
-                      std::move(help)});
+  entries_.push_back(
+      {std::move(name), [n](const std::string& s) { return s == n; }, std::move(make), std::move(help)});
 }
 
 void AgentFactory::register_agent(std::function<bool(const std::string&)> matches, AgentMaker make,

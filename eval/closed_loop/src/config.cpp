@@ -64,10 +64,10 @@ std::vector<Field> timing_fields(TimingConfig& c) {
 }
 
 std::vector<Field> vehicle_fields(VehicleConfig& c) {
-  return {{"wheelbase", &c.wheelbase},         {"max_wheel_angle_deg", &c.max_wheel_angle_deg},
-          {"steer_rate", &c.steer_rate},       {"throttle_accel", &c.throttle_accel},
-          {"brake_decel", &c.brake_decel},     {"drag", &c.drag},
-          {"rolling", &c.rolling},             {"max_speed", &c.max_speed}};
+  return {{"wheelbase", &c.wheelbase},     {"max_wheel_angle_deg", &c.max_wheel_angle_deg},
+          {"steer_rate", &c.steer_rate},   {"throttle_accel", &c.throttle_accel},
+          {"brake_decel", &c.brake_decel}, {"drag", &c.drag},
+          {"rolling", &c.rolling},         {"max_speed", &c.max_speed}};
 }
 
 std::vector<Field> criteria_fields(CriteriaConfig& c) {
@@ -108,9 +108,12 @@ struct Section {
 };
 
 std::vector<Section> sections(ClosedLoopConfig& c) {
-  return {{"drivemoe_controller", drivemoe_fields(c.drivemoe)}, {"tcp_controller", tcp_fields(c.tcp)},
-          {"timing", timing_fields(c.timing)},                  {"vehicle", vehicle_fields(c.vehicle)},
-          {"criteria", criteria_fields(c.criteria)},            {"render", render_fields(c.render)}};
+  return {{"drivemoe_controller", drivemoe_fields(c.drivemoe)},
+          {"tcp_controller", tcp_fields(c.tcp)},
+          {"timing", timing_fields(c.timing)},
+          {"vehicle", vehicle_fields(c.vehicle)},
+          {"criteria", criteria_fields(c.criteria)},
+          {"render", render_fields(c.render)}};
 }
 
 void read_field(yaml::Reader& r, const YAML::Node& sec, const std::string& path, const Field& f) {
@@ -179,9 +182,14 @@ void DriveMoeControllerConfig::validate(const std::string& s) const {
   check_gains(speed, s, "drivemoe_controller.speed");
   require(speed_wp_from >= 0 && speed_wp_to > speed_wp_from, s, "drivemoe_controller.speed_wp_to",
           "needs 0 <= speed_wp_from < speed_wp_to");
-  for (auto [k, v] : {std::pair{"speed_factor", speed_factor}, {"brake_ratio", brake_ratio},
-                      {"clip_delta", clip_delta}, {"max_throttle", max_throttle}, {"aim_slow", aim_slow},
-                      {"aim_fast", aim_fast}, {"turn_speed", turn_speed}, {"straight_speed", straight_speed}})
+  for (auto [k, v] : {std::pair{"speed_factor", speed_factor},
+                      {"brake_ratio", brake_ratio},
+                      {"clip_delta", clip_delta},
+                      {"max_throttle", max_throttle},
+                      {"aim_slow", aim_slow},
+                      {"aim_fast", aim_fast},
+                      {"turn_speed", turn_speed},
+                      {"straight_speed", straight_speed}})
     positive(v, s, std::string("drivemoe_controller.") + k);
   require(max_throttle <= 1 && capped_throttle >= 0 && capped_throttle <= 1, s,
           "drivemoe_controller.max_throttle", "throttles must be in [0, 1]");
@@ -190,8 +198,11 @@ void DriveMoeControllerConfig::validate(const std::string& s) const {
 void TcpControllerConfig::validate(const std::string& s) const {
   check_gains(turn, s, "tcp_controller.turn");
   check_gains(speed, s, "tcp_controller.speed");
-  for (auto [k, v] : {std::pair{"speed_factor", speed_factor}, {"brake_ratio", brake_ratio},
-                      {"clip_delta", clip_delta}, {"max_throttle", max_throttle}, {"aim_dist", aim_dist}})
+  for (auto [k, v] : {std::pair{"speed_factor", speed_factor},
+                      {"brake_ratio", brake_ratio},
+                      {"clip_delta", clip_delta},
+                      {"max_throttle", max_throttle},
+                      {"aim_dist", aim_dist}})
     positive(v, s, std::string("tcp_controller.") + k);
   require(max_throttle <= 1, s, "tcp_controller.max_throttle", "must be <= 1");
 }
@@ -209,27 +220,37 @@ void TimingConfig::validate(const std::string& s) const {
 }
 
 void VehicleConfig::validate(const std::string& s) const {
-  for (auto [k, v] : {std::pair{"wheelbase", wheelbase}, {"max_wheel_angle_deg", max_wheel_angle_deg},
-                      {"steer_rate", steer_rate}, {"throttle_accel", throttle_accel},
-                      {"brake_decel", brake_decel}, {"max_speed", max_speed}})
+  for (auto [k, v] : {std::pair{"wheelbase", wheelbase},
+                      {"max_wheel_angle_deg", max_wheel_angle_deg},
+                      {"steer_rate", steer_rate},
+                      {"throttle_accel", throttle_accel},
+                      {"brake_decel", brake_decel},
+                      {"max_speed", max_speed}})
     positive(v, s, std::string("vehicle.") + k);
   require(drag >= 0 && rolling >= 0, s, "vehicle.drag", "resistances must be >= 0");
 }
 
 void CriteriaConfig::validate(const std::string& s) const {
-  for (auto [k, v] : {std::pair{"penalty_pedestrian", penalty_pedestrian}, {"penalty_vehicle", penalty_vehicle},
-                      {"penalty_layout", penalty_layout}, {"penalty_red_light", penalty_red_light},
-                      {"penalty_stop", penalty_stop}, {"completion_ratio", completion_ratio}})
+  for (auto [k, v] : {std::pair{"penalty_pedestrian", penalty_pedestrian},
+                      {"penalty_vehicle", penalty_vehicle},
+                      {"penalty_layout", penalty_layout},
+                      {"penalty_red_light", penalty_red_light},
+                      {"penalty_stop", penalty_stop},
+                      {"completion_ratio", completion_ratio}})
     require(v >= 0 && v <= 1, s, std::string("criteria.") + k, "must be in [0, 1]");
-  for (auto [k, v] : {std::pair{"offroad_max", offroad_max}, {"blocked_time", blocked_time},
-                      {"min_timeout", min_timeout}, {"timeout_speed", timeout_speed},
-                      {"traffic_radius", traffic_radius}, {"stop_zone", stop_zone},
-                      {"completion_distance", completion_distance}, {"route_max_length", route_max_length}})
+  for (auto [k, v] : {std::pair{"offroad_max", offroad_max},
+                      {"blocked_time", blocked_time},
+                      {"min_timeout", min_timeout},
+                      {"timeout_speed", timeout_speed},
+                      {"traffic_radius", traffic_radius},
+                      {"stop_zone", stop_zone},
+                      {"completion_distance", completion_distance},
+                      {"route_max_length", route_max_length}})
     positive(v, s, std::string("criteria.") + k);
   require(max_ticks >= 1, s, "criteria.max_ticks", "must be >= 1");
   require(min_speed_checkpoints >= 1, s, "criteria.min_speed_checkpoints", "must be >= 1");
-  require(route_end_margin >= 0 && collision_repeat_s >= 0 && lane_margin >= 0, s, "criteria.route_end_margin",
-          "margins must be >= 0");
+  require(route_end_margin >= 0 && collision_repeat_s >= 0 && lane_margin >= 0, s,
+          "criteria.route_end_margin", "margins must be >= 0");
 }
 
 void RenderConfig::validate(const std::string& s) const {
@@ -256,8 +277,9 @@ ClosedLoopConfig parse_closed_loop_config(const std::string& text, const std::st
   if (root && !root.IsNull()) {
     yaml::Reader r(source);
     auto secs = sections(c);
-    r.expect_map(root, "",
-                 {"version", "drivemoe_controller", "tcp_controller", "timing", "vehicle", "criteria", "render"});
+    r.expect_map(
+        root, "",
+        {"version", "drivemoe_controller", "tcp_controller", "timing", "vehicle", "criteria", "render"});
     r.get(root, "", "version", c.version);
     for (const Section& s : secs) {
       std::vector<std::string> keys;
@@ -272,7 +294,8 @@ ClosedLoopConfig parse_closed_loop_config(const std::string& text, const std::st
         if (!known) {
           std::string all;
           for (const auto& key : keys) all += (all.empty() ? "" : ", ") + key;
-          yaml::fail(source, yaml::join(s.name, k), "unknown key" + yaml::where(kv.first) + "; expected one of: " + all);
+          yaml::fail(source, yaml::join(s.name, k),
+                     "unknown key" + yaml::where(kv.first) + "; expected one of: " + all);
         }
       }
       for (const Field& f : s.fields) read_field(r, sec, s.name, f);

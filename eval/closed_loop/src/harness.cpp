@@ -52,7 +52,8 @@ EgoMeasurement measure(const synth::Actor& e) {
 }  // namespace
 
 void ClosedLoopOptions::validate() const {
-  options::require(!agent.empty(), "AGENT", "an agent is required (expert, constant-velocity, do-nothing, ...)");
+  options::require(!agent.empty(), "AGENT",
+                   "an agent is required (expert, constant-velocity, do-nothing, ...)");
   options::require(!out.empty(), "--out", "an output folder is required");
   if (routes.empty()) (void)synth::preset_info(preset);
   options::at_least("--routes-limit", routes_limit, 0);
@@ -126,8 +127,8 @@ RouteRun run_route(const synth::Town& town, const synth::SceneRenderer* renderer
     obs.near_point = plan.near.p;
     obs.near_command = plan.near.cmd;
     const bool cams = !expert_drives && agent.needs_cameras(tick);
-    const bool sheet_tick = settings.record && settings.record_every > 0 && tick % settings.record_every == 0 &&
-                            renderer != nullptr;
+    const bool sheet_tick = settings.record && settings.record_every > 0 &&
+                            tick % settings.record_every == 0 && renderer != nullptr;
     if (cams && !renderer)
       throw Error(ExitCode::kSoftware, "", "renderer", "the agent needs cameras but no renderer was given");
     std::optional<synth::DynamicScene> scene;
@@ -224,7 +225,8 @@ Json xml_entry_json(const RouteXmlEntry& e) {
 RouteXmlEntry xml_entry_from(const RouteSpec& r, const Json& j) {
   RouteXmlEntry e;
   e.spec = r;
-  for (const auto& p : j.at("waypoints")) e.waypoints.push_back({p[0].get<double>(), p[1].get<double>(), p[2].get<double>()});
+  for (const auto& p : j.at("waypoints"))
+    e.waypoints.push_back({p[0].get<double>(), p[1].get<double>(), p[2].get<double>()});
   const auto& t = j.at("trigger");
   e.trigger_x = t[0].get<double>();
   e.trigger_y = t[1].get<double>();
@@ -259,7 +261,8 @@ Json run_closed_loop(const ClosedLoopOptions& o, const AgentFactory& agents) {
   ClosedLoopConfig cfg;
   if (!o.config.empty()) cfg = load_closed_loop_config(o.config);
   const Json cfg_json = config_json(cfg);
-  std::vector<RouteSpec> routes = o.routes.empty() ? routes_from_preset(o.preset, o.seed) : routes_from_file(o.routes);
+  std::vector<RouteSpec> routes =
+      o.routes.empty() ? routes_from_preset(o.preset, o.seed) : routes_from_file(o.routes);
   if (o.routes_limit > 0 && static_cast<std::size_t>(o.routes_limit) < routes.size())
     routes.resize(static_cast<std::size_t>(o.routes_limit));
 
@@ -306,8 +309,8 @@ Json run_closed_loop(const ClosedLoopOptions& o, const AgentFactory& agents) {
   Progress progress("closed-loop", todo.size(), todo.size(), "routes", static_cast<ProgressMode>(o.progress));
   parallel_for(todo.size(), workers, [&](std::size_t k) {
     const RouteSpec& r = routes[todo[k]];
-    const std::size_t ti =
-        static_cast<std::size_t>(std::find(town_names.begin(), town_names.end(), r.clip.town) - town_names.begin());
+    const std::size_t ti = static_cast<std::size_t>(
+        std::find(town_names.begin(), town_names.end(), r.clip.town) - town_names.begin());
     std::unique_ptr<DrivingAgent> agent = agents.make({&cfg, o.agent});
     RouteSettings s;
     s.record_every = o.record_every;
@@ -335,14 +338,16 @@ Json run_closed_loop(const ClosedLoopOptions& o, const AgentFactory& agents) {
   std::vector<RouteXmlEntry> entries;
   for (std::size_t i = 0; i < routes.size(); ++i) {
     const auto st = read_state(state / (routes[i].record_id() + ".json"));
-    if (st && st->value("hash", "") == hashes[i]) entries.push_back(xml_entry_from(routes[i], st->at("route")));
+    if (st && st->value("hash", "") == hashes[i])
+      entries.push_back(xml_entry_from(routes[i], st->at("route")));
   }
   write_file_atomic(o.out / "routes.xml", routes_xml(entries));
 
   Json out = Json::object();
   out["out"] = o.out.string();
   out["agent"] = o.agent;
-  out["routes_source"] = o.routes.empty() ? "preset " + o.preset + " seed " + std::to_string(o.seed) : o.routes.string();
+  out["routes_source"] =
+      o.routes.empty() ? "preset " + o.preset + " seed " + std::to_string(o.seed) : o.routes.string();
   out["routes"] = routes.size();
   out["part_routes"] = mine.size();
   out["ran"] = todo.size();

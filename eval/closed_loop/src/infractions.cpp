@@ -94,11 +94,12 @@ void InfractionMonitor::check_lanes(const synth::World& w, int tick, double step
   if (inside && (!on_lane_ || !(hit->key == lane_))) {
     if (on_lane_ && lane->in_junction) {
       const synth::Lane& from = town.lane(lane_);
-      const bool successor = std::find(from.successors.begin(), from.successors.end(), hit->key) != from.successors.end();
-      if (successor && from.light_id >= 0 &&
-          w.light_state(from.light_id) == dataset::TrafficLightState::kRed)
+      const bool successor =
+          std::find(from.successors.begin(), from.successors.end(), hit->key) != from.successors.end();
+      if (successor && from.light_id >= 0 && w.light_state(from.light_id) == dataset::TrafficLightState::kRed)
         add(Infraction::kRedLight, tick,
-            fmt::format("Agent ran a red light {} at {}", ids_.light_id(from.light_id), location_text(ego.pos, ego.z)));
+            fmt::format("Agent ran a red light {} at {}", ids_.light_id(from.light_id),
+                        location_text(ego.pos, ego.z)));
       if (successor && from.stop_sign_id >= 0 && min_speed_near_stop_ >= c_.stop_speed)
         add(Infraction::kStopInfraction, tick,
             fmt::format("Agent ran a stop with id={} at {}", ids_.sign_id(from.stop_sign_id),
@@ -108,7 +109,8 @@ void InfractionMonitor::check_lanes(const synth::World& w, int tick, double step
     lane_ = hit->key;
     min_speed_near_stop_ = 1e9;
   }
-  if (inside && on_lane_ && hit->key == lane_ && lane->stop_sign_id >= 0 && lane->length() - hit->s <= c_.stop_zone)
+  if (inside && on_lane_ && hit->key == lane_ && lane->stop_sign_id >= 0 &&
+      lane->length() - hit->s <= c_.stop_zone)
     min_speed_near_stop_ = std::min(min_speed_near_stop_, ego.speed);
 }
 
@@ -135,7 +137,8 @@ void InfractionMonitor::check_min_speed(const synth::World& w, int tick, bool fi
     std::string pct = "100";  // the int 100 without background vehicles
     if (traffic_samples_ > 0 && ego_samples_ > 0) {
       const double traffic = traffic_speed_sum_ / traffic_samples_;
-      if (traffic > 1e-6) pct = py_number(std::round(100.0 * (ego_speed_sum_ / ego_samples_) / traffic * 100.0) / 100.0);
+      if (traffic > 1e-6)
+        pct = py_number(std::round(100.0 * (ego_speed_sum_ / ego_samples_) / traffic * 100.0) / 100.0);
     }
     last_min_speed_ = "Average speed is " + pct + "% of the surrounding traffic's one";
     add(Infraction::kMinSpeedInfractions, tick, last_min_speed_);
@@ -151,7 +154,8 @@ void InfractionMonitor::check_min_speed(const synth::World& w, int tick, bool fi
     if (ego_samples_ > 0)
       emit();
     else if (!last_min_speed_.empty())
-      add(Infraction::kMinSpeedInfractions, tick, last_min_speed_);  // duplicates of the last value occur (§6.1)
+      add(Infraction::kMinSpeedInfractions, tick,
+          last_min_speed_);  // duplicates of the last value occur (§6.1)
   }
 }
 
@@ -177,7 +181,8 @@ void InfractionMonitor::update(const synth::World& w, int tick, double t) {
   const synth::Vec2 end = route_.path.pose_at(route_.s_end).p;
   const double timeout = std::max(c_.min_timeout, route_.length() / c_.timeout_speed) * scale_;
 
-  if (progress() > c_.completion_ratio * route_.length() && (ego.pos - end).norm() <= c_.completion_distance) {
+  if (progress() > c_.completion_ratio * route_.length() &&
+      (ego.pos - end).norm() <= c_.completion_distance) {
     s_max_ = route_.s_end;
     completed_ = true;
     check_min_speed(w, tick, true);
@@ -214,21 +219,33 @@ RouteOutcome InfractionMonitor::outcome() const {
   double penalty = 1.0;
   for (const InfractionEvent& e : events_) {
     switch (e.kind) {
-      case Infraction::kCollisionsPedestrian: penalty *= c_.penalty_pedestrian; break;
-      case Infraction::kCollisionsVehicle: penalty *= c_.penalty_vehicle; break;
-      case Infraction::kCollisionsLayout: penalty *= c_.penalty_layout; break;
-      case Infraction::kRedLight: penalty *= c_.penalty_red_light; break;
-      case Infraction::kStopInfraction: penalty *= c_.penalty_stop; break;
-      default: break;
+      case Infraction::kCollisionsPedestrian:
+        penalty *= c_.penalty_pedestrian;
+        break;
+      case Infraction::kCollisionsVehicle:
+        penalty *= c_.penalty_vehicle;
+        break;
+      case Infraction::kCollisionsLayout:
+        penalty *= c_.penalty_layout;
+        break;
+      case Infraction::kRedLight:
+        penalty *= c_.penalty_red_light;
+        break;
+      case Infraction::kStopInfraction:
+        penalty *= c_.penalty_stop;
+        break;
+      default:
+        break;
     }
   }
   if (outside_ > 0.0 && driven_ > 0.0) {
     const double pct = std::min(100.0, 100.0 * outside_ / driven_);
     penalty *= 1.0 - pct / 100.0;
-    o.events.push_back({Infraction::kOutsideRouteLanes, ticks_,
-                        fmt::format("Agent went outside its route lanes for about {:.1f} meters ({:.1f}% of the "
-                                    "completed route)",
-                                    outside_, pct)});
+    o.events.push_back(
+        {Infraction::kOutsideRouteLanes, ticks_,
+         fmt::format("Agent went outside its route lanes for about {:.1f} meters ({:.1f}% of the "
+                     "completed route)",
+                     outside_, pct)});
   }
   const double route_pct = completed_ ? 100.0 : 100.0 * std::clamp(progress() / route_.length(), 0.0, 1.0);
   o.score_route = round6(route_pct);

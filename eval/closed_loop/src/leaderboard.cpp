@@ -187,7 +187,8 @@ std::string metric_info_json(const std::vector<MetricTick>& ticks) {
                   "\"%zu\": {\"acceleration\": [%.6f, %.6f, 0.0], \"angular_velocity\": [0.0, 0.0, %.6f], "
                   "\"forward_vector\": [%.6f, %.6f, 0.0], \"right_vector\": [%.6f, %.6f, 0.0], "
                   "\"location\": [%.4f, %.4f, %.4f], \"rotation\": [0.0, 0.0, %.4f]}",
-                  i, t.ax, t.ay, t.wz_deg, c, sn, -sn, c, t.x, t.y, t.z, t.yaw * 180.0 / 3.14159265358979323846);
+                  i, t.ax, t.ay, t.wz_deg, c, sn, -sn, c, t.x, t.y, t.z,
+                  t.yaw * 180.0 / 3.14159265358979323846);
     s += buf;
   }
   s += "}";

@@ -21,8 +21,10 @@ void PidController::reset() { window_.assign(static_cast<std::size_t>(g_.n), 0.0
 double PidController::step(double error) {
   window_.push_back(error);
   window_.pop_front();
-  const double integral = std::accumulate(window_.begin(), window_.end(), 0.0) / static_cast<double>(window_.size());
-  const double derivative = window_.size() >= 2 ? window_[window_.size() - 1] - window_[window_.size() - 2] : 0.0;
+  const double integral =
+      std::accumulate(window_.begin(), window_.end(), 0.0) / static_cast<double>(window_.size());
+  const double derivative =
+      window_.size() >= 2 ? window_[window_.size() - 1] - window_[window_.size() - 2] : 0.0;
   return g_.kp * error + g_.ki * integral + g_.kd * derivative;
 }
 
@@ -35,12 +37,13 @@ void DriveMoeController::reset() {
 
 Control DriveMoeController::control(std::span<const Vec2> wp, double speed, ControlTrace* trace) {
   if (wp.size() <= static_cast<std::size_t>(c_.speed_wp_to))
-    throw Error(ExitCode::kDataErr, "", "waypoints",
-                "the DriveMoE controller needs at least " + std::to_string(c_.speed_wp_to + 1) + " waypoints");
+    throw Error(
+        ExitCode::kDataErr, "", "waypoints",
+        "the DriveMoE controller needs at least " + std::to_string(c_.speed_wp_to + 1) + " waypoints");
   ControlTrace t;
-  t.desired_speed = c_.speed_factor * (wp[static_cast<std::size_t>(c_.speed_wp_to)] -
-                                       wp[static_cast<std::size_t>(c_.speed_wp_from)])
-                                          .norm();
+  t.desired_speed =
+      c_.speed_factor *
+      (wp[static_cast<std::size_t>(c_.speed_wp_to)] - wp[static_cast<std::size_t>(c_.speed_wp_from)]).norm();
   t.brake = t.desired_speed < c_.brake_speed || speed / t.desired_speed > c_.brake_ratio;
   const double delta = std::clamp(t.desired_speed - speed, 0.0, c_.clip_delta);
   double throttle = std::clamp(speed_.step(delta), 0.0, c_.max_throttle);
@@ -84,7 +87,9 @@ Control TcpController::control(std::span<const Vec2> wp_ego, const Vec2& target_
   wp.reserve(wp_ego.size());
   for (const Vec2& p : wp_ego) wp.emplace_back(p.y(), p.x());
   const Vec2 target(target_ego.y(), target_ego.x());
-  auto tcp_angle = [](const Vec2& v) { return degrees(std::numbers::pi / 2 - std::atan2(v.y(), v.x())) / 90.0; };
+  auto tcp_angle = [](const Vec2& v) {
+    return degrees(std::numbers::pi / 2 - std::atan2(v.y(), v.x())) / 90.0;
+  };
 
   ControlTrace t;
   const std::size_t pairs = wp.size() - 1;

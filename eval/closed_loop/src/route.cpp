@@ -19,7 +19,8 @@ namespace {
 // "<Type>_<k>" with k counting the routes of each type, in order.
 void name_scenarios(std::vector<RouteSpec>& routes) {
   std::map<std::string, int> seen;
-  for (RouteSpec& r : routes) r.scenario_name = r.clip.scenario + "_" + std::to_string(seen[r.clip.scenario]++);
+  for (RouteSpec& r : routes)
+    r.scenario_name = r.clip.scenario + "_" + std::to_string(seen[r.clip.scenario]++);
 }
 
 template <class T>
@@ -68,7 +69,8 @@ std::vector<RouteSpec> routes_from_file(const std::filesystem::path& path) {
     r.clip.index = index++;
     r.clip.scenario = sc.type;
     r.clip.town = route.town;
-    if (!parse_number(route.id, r.clip.route_id)) r.clip.route_id = static_cast<int>(fnv1a(route.id) % 100000);
+    if (!parse_number(route.id, r.clip.route_id))
+      r.clip.route_id = static_cast<int>(fnv1a(route.id) % 100000);
     r.clip.seed = fnv1a("route:" + route.id);
     r.clip.weather_id = 1;
     if (auto it = sc.parameters.find("seed"); it != sc.parameters.end()) {
@@ -80,7 +82,8 @@ std::vector<RouteSpec> routes_from_file(const std::filesystem::path& path) {
       auto v = it->second.find("value");
       if (v == it->second.end() || !parse_number(v->second, r.clip.weather_id) ||
           std::find(weathers.begin(), weathers.end(), r.clip.weather_id) == weathers.end())
-        throw Error(ExitCode::kDataErr, src, where + ".scenario.weather_id.value", "must be a known weather id");
+        throw Error(ExitCode::kDataErr, src, where + ".scenario.weather_id.value",
+                    "must be a known weather id");
     }
     out.push_back(std::move(r));
   }
@@ -95,11 +98,12 @@ std::string routes_xml(const std::vector<RouteXmlEntry>& routes) {
     for (const auto& p : e.waypoints)
       x += fmt::format("         <position x=\"{:.1f}\" y=\"{:.1f}\" z=\"{:.1f}\"/>\n", p[0], p[1], p[2]);
     x += "      </waypoints>\n      <scenarios>\n";
-    x += fmt::format("         <scenario name=\"{}\" type=\"{}\">\n", e.spec.scenario_name, e.spec.clip.scenario);
+    x += fmt::format("         <scenario name=\"{}\" type=\"{}\">\n", e.spec.scenario_name,
+                     e.spec.clip.scenario);
     x += fmt::format("            <trigger_point x=\"{:.1f}\" y=\"{:.1f}\" z=\"{:.1f}\" yaw=\"{:.1f}\"/>\n",
                      e.trigger_x, e.trigger_y, e.trigger_z, e.trigger_yaw_deg);
-    x += fmt::format("            <seed value=\"{}\"/>\n            <weather_id value=\"{}\"/>\n", e.spec.clip.seed,
-                     e.spec.clip.weather_id);
+    x += fmt::format("            <seed value=\"{}\"/>\n            <weather_id value=\"{}\"/>\n",
+                     e.spec.clip.seed, e.spec.clip.weather_id);
     x += "         </scenario>\n      </scenarios>\n   </route>\n";
   }
   x += "</routes>\n";

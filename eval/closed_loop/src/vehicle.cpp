@@ -16,7 +16,8 @@ void KinematicEgo::apply(synth::World& w, double dt) {
   wheel_ += std::clamp(target - wheel_, -c_.steer_rate * dt, c_.steer_rate * dt);
   const double v0 = me.speed;
   double a = c_.throttle_accel * std::clamp(control_.throttle, 0.0, 1.0) -
-             c_.brake_decel * std::clamp(control_.brake, 0.0, 1.0) - c_.drag * v0 - (v0 > 0.0 ? c_.rolling : 0.0);
+             c_.brake_decel * std::clamp(control_.brake, 0.0, 1.0) - c_.drag * v0 -
+             (v0 > 0.0 ? c_.rolling : 0.0);
   const double v1 = std::clamp(v0 + a * dt, 0.0, c_.max_speed);
   const double vm = 0.5 * (v0 + v1);
   const double omega = vm * std::tan(wheel_) / c_.wheelbase;

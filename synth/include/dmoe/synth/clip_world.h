@@ -30,7 +30,7 @@ struct ClipWorld {
   Xoshiro256ss rng;  // the scenario builder's stream
   std::unique_ptr<Scenario> scenario;
   ScenarioBuilder builder;
-  ExpertDriver* ego = nullptr;  // the world's agent of actor 0 (owned by `world`)
+  ExpertDriver* ego = nullptr;    // the world's agent of actor 0 (owned by `world`)
   std::vector<RouteNode> dense;   // 1 m global plan from the ego's start
   std::vector<RouteNode> sparse;  // downsample_plan(dense, 50 m)
   AnnoBuilder anno;

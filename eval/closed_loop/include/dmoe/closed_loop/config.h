@@ -46,10 +46,10 @@ struct TcpControllerConfig {
   PidGains turn{0.75, 0.75, 0.3, 40};
   PidGains speed{5.0, 0.5, 1.0, 40};
   double brake_speed = 0.4, brake_ratio = 1.1, clip_delta = 0.25, max_throttle = 0.75;
-  double speed_factor = 2.0;   // v_des = mean segment length x 2 (2 Hz waypoints)
-  double aim_dist = 4.0;       // the waypoint whose segment midpoint norm is closest to 4 m
-  double angle_thresh = 0.3;   // target angle overrides when |target - last segment| > 0.3 ...
-  double dist_thresh = 10.0;   // ... while the target is < 10 m ahead
+  double speed_factor = 2.0;  // v_des = mean segment length x 2 (2 Hz waypoints)
+  double aim_dist = 4.0;      // the waypoint whose segment midpoint norm is closest to 4 m
+  double angle_thresh = 0.3;  // target angle overrides when |target - last segment| > 0.3 ...
+  double dist_thresh = 10.0;  // ... while the target is < 10 m ahead
   // Agent side (uniad_b2d_agent.py): brake < 0.05 -> 0; throttle > brake -> brake 0;
   // UniAD sets throttle 0 when speed > 5 m/s (null: off, as VAD).
   double min_brake = 0.05;
@@ -59,13 +59,13 @@ struct TcpControllerConfig {
 
 // The DriveMoE agent's clock (impl §6.2 "Timing").
 struct TimingConfig {
-  int world_hz = 20;                              // CARLA runs at 20 Hz
-  int queue_length = 11;                          // queue of 11 ticks
-  int warmup_ticks = 11;                          // full brake for the first 11 ticks
-  int inference_every = 2;                        // inference every 2nd tick (10 Hz)
+  int world_hz = 20;                                // CARLA runs at 20 Hz
+  int queue_length = 11;                            // queue of 11 ticks
+  int warmup_ticks = 11;                            // full brake for the first 11 ticks
+  int inference_every = 2;                          // inference every 2nd tick (10 Hz)
   std::vector<int> proprio_indices{1, 3, 5, 7, 9};  // queue indices of the proprio frames
-  int history_index = -3;                         // front history image = queue[-3]
-  int jpeg_quality = 20;                          // re-encode of every camera
+  int history_index = -3;                           // front history image = queue[-3]
+  int jpeg_quality = 20;                            // re-encode of every camera
   void validate(const std::string& source) const;
 };
 
@@ -75,11 +75,11 @@ struct TimingConfig {
 struct VehicleConfig {
   double wheelbase = 2.85;
   double max_wheel_angle_deg = 70.0;
-  double steer_rate = 2.0;        // rad/s at the wheels
-  double throttle_accel = 4.0;    // m/s^2 at throttle 1
-  double brake_decel = 8.0;       // m/s^2 at brake 1
-  double drag = 0.05;             // 1/s: a = ... - drag * v
-  double rolling = 0.2;           // m/s^2 resistance while moving
+  double steer_rate = 2.0;      // rad/s at the wheels
+  double throttle_accel = 4.0;  // m/s^2 at throttle 1
+  double brake_decel = 8.0;     // m/s^2 at brake 1
+  double drag = 0.05;           // 1/s: a = ... - drag * v
+  double rolling = 0.2;         // m/s^2 resistance while moving
   double max_speed = 25.0;
   void validate(const std::string& source) const;
 };
@@ -89,22 +89,22 @@ struct CriteriaConfig {
   // Penalty coefficients, per event (b2d §6.1).
   double penalty_pedestrian = 0.5, penalty_vehicle = 0.6, penalty_layout = 0.65;
   double penalty_red_light = 0.7, penalty_stop = 0.8;
-  double collision_repeat_s = 5.0;   // the same actor counts again after this time
-  double offroad_max = 30.0;         // InRouteTest: deviation beyond 30 m ends the route
-  double blocked_speed = 0.1;        // ActorBlockedTest: speed < 0.1 m/s ...
-  double blocked_time = 60.0;        // ... for 60 s ends the route
-  double min_timeout = 300.0;        // RouteTimeoutBehavior: at least 300 s
-  double timeout_speed = 2.0;        // m/s: route timeout = max(min_timeout, length / timeout_speed)
-  int max_ticks = 4000;              // B2D TickRuntime: > 4000 ticks (200 s) ends the route
-  int min_speed_checkpoints = 20;    // MinimumSpeedRouteTest: 20 checkpoints
-  double traffic_radius = 50.0;      // "surrounding traffic" for the min-speed messages
-  double stop_speed = 0.1;           // RunningStopTest: a stop is speed < 0.1 m/s ...
-  double stop_zone = 6.0;            // ... within the last 6 m before the stop line
-  double lane_margin = 0.3;          // outside the driving lanes: > half width + margin from a centre line
-  double completion_ratio = 0.99;    // route done: > 99 % passed ...
-  double completion_distance = 10.0; // ... and within 10 m of its end
-  double route_max_length = 200.0;   // closed-loop routes: at most this long (m) ...
-  double route_end_margin = 6.0;     // ... and ending this far before the ego path's end
+  double collision_repeat_s = 5.0;    // the same actor counts again after this time
+  double offroad_max = 30.0;          // InRouteTest: deviation beyond 30 m ends the route
+  double blocked_speed = 0.1;         // ActorBlockedTest: speed < 0.1 m/s ...
+  double blocked_time = 60.0;         // ... for 60 s ends the route
+  double min_timeout = 300.0;         // RouteTimeoutBehavior: at least 300 s
+  double timeout_speed = 2.0;         // m/s: route timeout = max(min_timeout, length / timeout_speed)
+  int max_ticks = 4000;               // B2D TickRuntime: > 4000 ticks (200 s) ends the route
+  int min_speed_checkpoints = 20;     // MinimumSpeedRouteTest: 20 checkpoints
+  double traffic_radius = 50.0;       // "surrounding traffic" for the min-speed messages
+  double stop_speed = 0.1;            // RunningStopTest: a stop is speed < 0.1 m/s ...
+  double stop_zone = 6.0;             // ... within the last 6 m before the stop line
+  double lane_margin = 0.3;           // outside the driving lanes: > half width + margin from a centre line
+  double completion_ratio = 0.99;     // route done: > 99 % passed ...
+  double completion_distance = 10.0;  // ... and within 10 m of its end
+  double route_max_length = 200.0;    // closed-loop routes: at most this long (m) ...
+  double route_end_margin = 6.0;      // ... and ending this far before the ego path's end
   void validate(const std::string& source) const;
 };
 

@@ -61,10 +61,10 @@ struct RouteOutcome {
   std::string status;                   // "Completed", "Perfect", "Failed - ..."
   bool completed = false;
   double score_route = 0.0, score_penalty = 1.0, score_composed = 0.0;  // rounded to 6 dp
-  double route_length = 0.0;   // m
-  double duration_game = 0.0;  // s
-  double driven = 0.0;         // m driven
-  double outside_lanes = 0.0;  // m driven outside the route lanes
+  double route_length = 0.0;                                            // m
+  double duration_game = 0.0;                                           // s
+  double driven = 0.0;                                                  // m driven
+  double outside_lanes = 0.0;                                           // m driven outside the route lanes
   int ticks = 0;
   std::array<std::vector<std::string>, eval::kInfractionCount> lists() const;
 };

@@ -43,7 +43,8 @@ class ContactSheet {
   // A front image (BGR, as rendered), its camera, and the agent's trajectory
   // (DriveMoE ego frame of this tick: origin `gps`, heading from `compass`).
   void add(int tick, const cv::Mat& front, const dataset::Sensor& camera,
-           const std::optional<std::vector<Vec2>>& trajectory, const Vec2& gps, double compass, double ground_z);
+           const std::optional<std::vector<Vec2>>& trajectory, const Vec2& gps, double compass,
+           double ground_z);
   bool empty() const { return tiles_.empty(); }
   // The PNG; at most sheet_max_frames tiles, evenly spaced over the route.
   std::string png() const;
