@@ -32,6 +32,7 @@ add_subdirectory(eval)
 add_subdirectory(audit)
 add_subdirectory(shards)
 add_subdirectory(train)
+add_subdirectory(eval/model)  # dmoe_eval_model: on top of the trainer's libraries
 add_subdirectory(app)
 
 if(DMOE_BUILD_TESTS)

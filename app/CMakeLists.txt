@@ -37,4 +37,7 @@ dmoe_add_subcommand(audit dmoe_audit dmoe/audit/cli.h dmoe::audit::register_cli)
 # The trainer: LibTorch is loaded by dmoe-train only.
 dmoe_add_subcommand(train dmoe_train dmoe/train/cli.h dmoe::train::register_cli dmoe_allocator_train)
 target_compile_definitions(dmoe-train PRIVATE DMOE_SUBCOMMAND_PASSIVE_OPENMP)
+# Open-loop evaluation of checkpoints: LibTorch too.
+dmoe_add_subcommand(eval-open-loop dmoe_eval_model dmoe/eval_model/cli.h dmoe::eval_model::register_cli)
+target_compile_definitions(dmoe-eval-open-loop PRIVATE DMOE_SUBCOMMAND_PASSIVE_OPENMP)
 target_compile_definitions(dmoe PRIVATE DMOE_EXTERNAL_SUBCOMMANDS=${DMOE_EXTERNAL_SUBCOMMANDS})

@@ -8,9 +8,15 @@
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
 #include "dmoe/core/sha256.h"
+#include "dmoe/core/stable_hash.h"
 #include "dmoe/core/yaml_reader.h"
 
 namespace dmoe::train {
+
+std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c) {
+  const std::uint64_t abc = (a * 0x9E3779B97F4A7C15ULL) ^ fmix64((b + 0x632BE59BD9B4E019ULL) ^ fmix64(c + 1));
+  return fmix64(seed ^ fmix64(abc));
+}
 
 bool glob_match(std::string_view p, std::string_view s) {
   // iterative '*' backtracking

@@ -11,9 +11,10 @@
 
 #include "dmoe/core/error.h"
 #include "dmoe/core/file_io.h"
-#include "dmoe/core/stable_hash.h"
 #include "dmoe/model/drivemoe.h"
 #include "dmoe/model/losses.h"
+#include "dmoe/model/trajectory_metrics.h"
+#include "dmoe/model/validation.h"
 #include "dmoe/model/weights.h"
 #include "dmoe/shards/manifest.h"
 #include "dmoe/train/checkpoint.h"
@@ -49,11 +50,6 @@ model::ViewMode view_mode_of(const std::string& s) {
   if (s == "gumbel") return model::ViewMode::kGumbel;
   if (s == "argmax") return model::ViewMode::kArgmax;
   return model::ViewMode::kGroundTruth;
-}
-
-std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c) {
-  const std::uint64_t abc = (a * 0x9E3779B97F4A7C15ULL) ^ fmix64((b + 0x632BE59BD9B4E019ULL) ^ fmix64(c + 1));
-  return fmix64(seed ^ fmix64(abc));
 }
 
 torch::Tensor generator_state(at::Generator& g) {
@@ -327,15 +323,14 @@ Json StageRunner::validate(const StageConfig& st) {
   if (!val_) return nullptr;
   torch::NoGradGuard ng;
   net_->eval();
-  at::Generator gen = at::detail::createCPUGenerator(mix_seed(s_.recipe.seed, 0x7a1, 0, 0));
+  at::Generator gen = at::detail::createCPUGenerator(stream_seed(s_.recipe.seed, kValidationStream, 0, 0));
   val_->seek(0, 0);
   const std::int64_t n = std::min<std::int64_t>(s_.recipe.validate_batches, val_->batches_in_epoch(0));
-  double fm = 0, ade = 0, ade_n = 0, fde = 0, rows = 0, cam_ok = 0, cam_n = 0, sk_ok = 0, sk_n = 0;
-  // Open-loop L2 at 1 s and 2 s (drivemoe-implementation.md §6.1): 10 Hz waypoints with
-  // traj[0] = the current position, so t seconds is index 10 t (needs H > 10 t). Two
-  // definitions: UniAD's distance at that timestep, VAD's mean over the future prefix 1..10 t.
+  double fm = 0, cam_ok = 0, cam_n = 0, sk_ok = 0, sk_n = 0;
+  // Open-loop metrics (drivemoe-implementation.md §6.1; model/trajectory_metrics.h): ADE,
+  // FDE and L2 at 1 s / 2 s under both definitions (UniAD at the timestep, VAD the prefix mean).
   constexpr int kHorizonSeconds[] = {1, 2};
-  double l2_at[2] = {0, 0}, l2_avg[2] = {0, 0};
+  model::TrajectoryMetrics metrics(s_.mcfg.horizon);
   const auto& stats = val_->stats();
   torch::Tensor lo, hi;
   if (stats) {
@@ -350,30 +345,20 @@ Json StageRunner::validate(const StageConfig& st) {
     TrainBatch tb = val_->next();
     const shards::Batch& b = tb.batch;
     model::Inputs in{b.images, b.state, b.nav, b.camera_id, tb.skill_id};
-    const model::Noise noise = model::draw_noise(s_.mcfg, b.size(), gen, false);
-    model::LossOptions lo_opt;
-    lo_opt.view_mode = model::ViewMode::kArgmax;
-    lo_opt.lambda_cam = lo_opt.lambda_act = 0;
-    fm += net_->loss(in, b.traj, noise, lo_opt).fm.item<double>();
-    const torch::Tensor x0 = torch::randn(b.traj.sizes(), gen);
-    const model::SampleOutput s = net_->sample(in, x0);
+    const model::ValidationStep v = model::validation_step(net_, in, b.traj, gen);
+    fm += v.fm;
+    const model::SampleOutput& s = v.sample;
     torch::Tensor pred = s.traj, truth = b.traj;
     if (stats) {
       pred = model::denormalize(pred, lo, hi);
       truth = model::denormalize(truth, lo, hi);
     }
-    const torch::Tensor dist = (pred - truth).norm(2, -1).to(torch::kFloat64);  // [B, H] metres
-    const int64_t H = dist.size(1);
-    ade += dist.sum().item<double>();
-    ade_n += static_cast<double>(dist.numel());
-    fde += dist.select(1, H - 1).sum().item<double>();
-    rows += static_cast<double>(dist.size(0));
-    for (int k = 0; k < 2; ++k) {
-      const int64_t idx = 10 * kHorizonSeconds[k];
-      if (idx >= H) continue;
-      l2_at[k] += dist.select(1, idx).sum().item<double>();
-      l2_avg[k] += dist.narrow(1, 1, idx).mean(1).sum().item<double>();
-    }
+    pred = pred.contiguous();
+    truth = truth.contiguous();
+    const auto row = static_cast<std::size_t>(pred.size(1) * pred.size(2));
+    for (int64_t r = 0; r < pred.size(0); ++r)
+      metrics.add({pred.data_ptr<float>() + r * static_cast<int64_t>(row), row},
+                  {truth.data_ptr<float>() + r * static_cast<int64_t>(row), row});
     if (s.view.defined()) {
       cam_ok += (s.view == b.camera_id).sum().item<double>();
       cam_n += static_cast<double>(b.size());
@@ -388,14 +373,14 @@ Json StageRunner::validate(const StageConfig& st) {
   Json r = {{"kind", "val"},
             {"stage", st.name},
             {"fm", fm / static_cast<double>(std::max<std::int64_t>(n, 1))},
-            {"ade", ade / std::max(ade_n, 1.0)},
+            {"ade", metrics.ade()},
             {"ade_units", stats ? "m" : "normalized"}};
-  r["fde"] = fde / std::max(rows, 1.0);
-  for (int k = 0; k < 2; ++k) {
-    const bool has = 10 * kHorizonSeconds[k] < s_.mcfg.horizon && rows > 0;
-    const std::string sec = std::to_string(kHorizonSeconds[k]) + "s";
-    r["l2_" + sec] = has ? Json(l2_at[k] / rows) : Json(nullptr);            // UniAD: at the timestep
-    r["l2_" + sec + "_avg"] = has ? Json(l2_avg[k] / rows) : Json(nullptr);  // VAD: prefix mean
+  r["fde"] = metrics.fde();
+  const auto opt = [](const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); };
+  for (const int sec : kHorizonSeconds) {
+    const std::string key = "l2_" + std::to_string(sec) + "s";
+    r[key] = opt(metrics.l2_at_seconds(sec));            // UniAD: at the timestep
+    r[key + "_avg"] = opt(metrics.l2_avg_seconds(sec));  // VAD: prefix mean
   }
   r["cam_acc"] = cam_n > 0 ? Json(cam_ok / cam_n) : Json(nullptr);
   r["skill_acc"] = sk_n > 0 ? Json(sk_ok / sk_n) : Json(nullptr);
@@ -431,7 +416,7 @@ Json StageRunner::run(std::size_t si, const std::optional<fs::path>& resume, std
   d.world_size = dp_.world_size();
   d.workers = s_.recipe.data.workers;
   d.shuffle_buffer = s_.recipe.data.shuffle_buffer;
-  d.seed = mix_seed(s_.recipe.seed, si, 0, 0);
+  d.seed = stream_seed(s_.recipe.seed, si, 0, 0);
   d.image_size = s_.mcfg.image_size;
   d.augment = s_.recipe.data.augment;
   d.prefetch = s_.recipe.data.prefetch;
@@ -455,8 +440,8 @@ Json StageRunner::run(std::size_t si, const std::optional<fs::path>& resume, std
   }
 
   // the noise stream is the same on every rank (each takes its rows of the global batch)
-  at::Generator gen = at::detail::createCPUGenerator(mix_seed(s_.recipe.seed, si, 0, 1));
-  torch::manual_seed(mix_seed(s_.recipe.seed, si, dp_.rank() + 1, 2));
+  at::Generator gen = at::detail::createCPUGenerator(stream_seed(s_.recipe.seed, si, 0, 1));
+  torch::manual_seed(stream_seed(s_.recipe.seed, si, dp_.rank() + 1, 2));
   std::int64_t stage_step = 0;
   double best_val = INFINITY;
   if (resume) {
@@ -661,15 +646,16 @@ Json run_training(const TrainJob& job) {
     if (resume && si == first) from = resume;
     stages.push_back(runner.run(si, from, global_step));
   }
-  Json summary = {{"run", job.out.string()},
-                  {"recipe", s.recipe.name},
-                  {"recipe_hash", s.recipe_hash},
-                  {"model_config_hash", s.model_hash},
-                  {"world_size", dp.world_size()},
-                  {"threads", threads},
-                  {"omp_wait_policy", std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "default"},
-                  {"parameters", model::count_parameters(s.mcfg)},
-                  {"stages", stages}};
+  Json summary = {
+      {"run", job.out.string()},
+      {"recipe", s.recipe.name},
+      {"recipe_hash", s.recipe_hash},
+      {"model_config_hash", s.model_hash},
+      {"world_size", dp.world_size()},
+      {"threads", threads},
+      {"omp_wait_policy", std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "default"},
+      {"parameters", model::count_parameters(s.mcfg)},
+      {"stages", stages}};
   if (main) {
     const fs::path report = job.out / "report.html";
     write_file_atomic(report, curves_html(read_metrics(job.out / "metrics.jsonl"),

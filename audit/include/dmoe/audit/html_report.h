@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dmoe/core/base64.h"
 #include "dmoe/core/ordered_json.h"
 
 namespace dmoe::audit {
@@ -29,6 +30,7 @@ std::string svg_confusion(const std::vector<std::string>& classes,
                           const std::vector<std::vector<double>>& matrix, const std::string& title,
                           const std::string& row_title, const std::string& col_title);
 
-std::string base64_encode(std::string_view bytes);
+// core/base64.h, under its old name here too.
+using dmoe::base64_encode;
 
 }  // namespace dmoe::audit

@@ -76,6 +76,13 @@ Recipe load_recipe(const std::filesystem::path& file, const std::vector<std::str
 // The effective recipe (after presets and --set) as JSON, and its SHA-256.
 Json recipe_json(const Recipe& r);
 std::string recipe_hash(const Recipe& r);
+// The seed of one of a run's random streams: (recipe seed, a, b, c) mixed by
+// fmix64 (core/stable_hash.h). The trainer's streams: stage si's data (si, 0, 0),
+// noise (si, 0, 1), torch's default generator (si, rank + 1, 2) and the
+// validation noise (kValidationStream, 0, 0), which `dmoe eval-open-loop`
+// reproduces.
+std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c);
+inline constexpr std::uint64_t kValidationStream = 0x7a1;
 // Glob match for freeze patterns.
 bool glob_match(std::string_view pattern, std::string_view name);
 
