@@ -58,7 +58,11 @@ ModelCheckpoint load_model_checkpoint(const fs::path& ckpt) {
   CheckpointInfo& info = m.info;
   info.dir = resolve_checkpoint(ckpt);
   info.weights = info.dir / kWeights;
-  info.run = fs::absolute(info.dir).lexically_normal().parent_path().parent_path();
+  fs::path dir = fs::absolute(info.dir).lexically_normal();
+  if (!dir.has_filename()) dir = dir.parent_path();  // "step-N/" -> "step-N"
+  info.dir = dir;
+  info.weights = dir / kWeights;
+  info.run = dir.parent_path().parent_path();  // RUN/checkpoints/step-N, RUN/stages/NAME
   const fs::path cfg_file = info.run / "config.json";
   m.run_config = read_json(cfg_file);
   if (!m.run_config.contains("model") || !m.run_config["model"].is_object())

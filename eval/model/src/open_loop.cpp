@@ -151,7 +151,7 @@ double peak_rss_mib() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is KiB on Linux
 }
 
-// The frames to draw: `n` drawn by the seed, then the `n` worst by FDE (ties by key).
+// The frames to draw: `n` drawn by the seed, then the `n` worst by FDE not drawn yet (ties by key).
 std::vector<std::pair<std::size_t, std::string>> pick_frames(const std::vector<Row>& rows, int n,
                                                              std::uint64_t seed) {
   std::vector<std::pair<std::size_t, std::string>> out;
@@ -170,11 +170,14 @@ std::vector<std::pair<std::size_t, std::string>> pick_frames(const std::vector<R
   std::stable_sort(worst.begin(), worst.end(), [&](std::size_t a, std::size_t b) {
     return rows[a].fde != rows[b].fde ? rows[a].fde > rows[b].fde : rows[a].key < rows[b].key;
   });
-  int rank = 0;
+  int rank = 0, added = 0;
   for (std::size_t i : worst) {
-    if (rank >= n) break;
+    if (added >= n) break;
     ++rank;
-    if (taken.insert(i).second) out.emplace_back(i, fmt::format("worst FDE #{}", rank));
+    if (taken.insert(i).second) {
+      out.emplace_back(i, fmt::format("worst FDE #{}", rank));
+      ++added;
+    }
   }
   return out;
 }

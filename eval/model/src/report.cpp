@@ -89,7 +89,7 @@ std::string draw_bev(const FramePicture& f) {
 std::string draw_cameras(const FramePicture& f) {
   image::JpegCodec codec;
   cv::Mat front = f.front_jpeg.empty() ? cv::Mat(225, 400, CV_8UC3, cv::Scalar(0, 0, 0))
-                                       : codec.decode(f.front_jpeg, f.key + "/rgb_front.jpg");
+                                       : codec.decode(f.front_jpeg, f.key + "/rgb_front.jpg").clone();
   // Too small to draw on (shards built with --resize): enlarge first.
   if (front.cols < 400)
     cv::resize(front, front, {400, front.rows * 400 / std::max(front.cols, 1)}, 0, 0, cv::INTER_LINEAR);
@@ -102,7 +102,7 @@ std::string draw_cameras(const FramePicture& f) {
   const auto project = [&](const std::vector<float>& t) {
     std::vector<cv::Point> pts;
     for (std::size_t i = 0; i + 1 < t.size(); i += 2) {
-      const auto p = dataset::project_world_point(cam, dataset::Vec3(t[i], t[i + 1], 0.0), 0.5);
+      const auto p = dataset::project_world_point(cam, dataset::Vec3(t[i], t[i + 1], 0.0), 1.0);
       if (!p) continue;
       pts.emplace_back(static_cast<int>(std::lround(p->uv.x() * sx)),
                        static_cast<int>(std::lround(p->uv.y() * sy)));
@@ -118,14 +118,15 @@ std::string draw_cameras(const FramePicture& f) {
   cv::Mat strip(th + 18, front.cols, CV_8UC3, cv::Scalar(255, 255, 255));
   for (int c = 0; c < 5; ++c) {
     const std::string& jpeg = f.candidate_jpegs[static_cast<std::size_t>(c)];
-    cv::Mat t = jpeg.empty() ? cv::Mat(th, tw, CV_8UC3, cv::Scalar(0, 0, 0)) : codec.decode(jpeg, f.key);
+    cv::Mat t = jpeg.empty() ? cv::Mat(th, tw, CV_8UC3, cv::Scalar(0, 0, 0))
+                             : codec.decode(jpeg, f.key).clone();  // the codec reuses its buffer
     cv::resize(t, t, {tw, th}, 0, 0, cv::INTER_AREA);
     t.copyTo(strip(cv::Rect(c * tw, 18, tw, th)));
     if (c == f.gt_view) cv::rectangle(strip, cv::Rect(c * tw + 1, 19, tw - 2, th - 2), kLabel, 2);
     if (c == f.view) cv::rectangle(strip, cv::Rect(c * tw + 4, 22, tw - 8, th - 8), kChosen, 3);
     const std::string name =
-        std::string(kViewNames[c]) + (c == f.view ? " (router)" : "") + (c == f.gt_view ? " (label)" : "");
-    cv::putText(strip, name, {c * tw + 3, 13}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 0, 0), 1,
+        std::string(kViewNames[c]) + (c == f.view ? " router" : "") + (c == f.gt_view ? " label" : "");
+    cv::putText(strip, name, {c * tw + 3, 13}, cv::FONT_HERSHEY_SIMPLEX, 0.3, cv::Scalar(0, 0, 0), 1,
                 cv::LINE_AA);
   }
   cv::Mat out;

@@ -18,10 +18,12 @@ void check_pair(std::span<const float> a, std::span<const float> b) {
 std::vector<double> step_distances(std::span<const float> pred, std::span<const float> truth) {
   check_pair(pred, truth);
   std::vector<double> d(pred.size() / 2);
+  // As the trainer's torch code computed it before this header existed (its numbers stay):
+  // the difference in float32, the norm accumulated in double, the distance rounded to float32.
   for (std::size_t i = 0; i < d.size(); ++i) {
-    const double dx = static_cast<double>(pred[2 * i]) - truth[2 * i];
-    const double dy = static_cast<double>(pred[2 * i + 1]) - truth[2 * i + 1];
-    d[i] = std::sqrt(dx * dx + dy * dy);
+    const double dx = pred[2 * i] - truth[2 * i];
+    const double dy = pred[2 * i + 1] - truth[2 * i + 1];
+    d[i] = static_cast<float>(std::sqrt(dx * dx + dy * dy));
   }
   return d;
 }

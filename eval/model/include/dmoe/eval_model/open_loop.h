@@ -35,7 +35,7 @@ struct OpenLoopOptions {
   int threads = 0;                    // torch intra-op threads; 0: all cores
   std::optional<std::uint64_t> seed;  // noise and picture seed; default: the run's recipe seed
   int euler_steps = 0;                // 0: the model config's flow.steps (10 in every preset)
-  int pictures = 4;                   // seeded frames and as many worst-FDE frames in report.html
+  int pictures = 4;                   // seeded frames, then as many other worst-FDE frames, in report.html
   std::int64_t limit = 0;             // at most this many samples; 0: the whole split
 
   // Error(kUsage = 64) naming the option: CKPT, --shards, --out given; --batch
