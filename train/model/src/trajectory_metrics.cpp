@@ -18,12 +18,15 @@ void check_pair(std::span<const float> a, std::span<const float> b) {
 std::vector<double> step_distances(std::span<const float> pred, std::span<const float> truth) {
   check_pair(pred, truth);
   std::vector<double> d(pred.size() / 2);
-  // As the trainer's torch code computed it before this header existed (its numbers stay):
-  // the difference in float32, the norm accumulated in double, the distance rounded to float32.
+  // In float32 as torch's norm computes it (the trainer's numbers before this header): the
+  // difference, the sum of squares and the root, each rounded to float.
   for (std::size_t i = 0; i < d.size(); ++i) {
-    const double dx = pred[2 * i] - truth[2 * i];
-    const double dy = pred[2 * i + 1] - truth[2 * i + 1];
-    d[i] = static_cast<float>(std::sqrt(dx * dx + dy * dy));
+    const float dx = pred[2 * i] - truth[2 * i];
+    const float dy = pred[2 * i + 1] - truth[2 * i + 1];
+    float acc = 0.0f;
+    acc += dx * dx;
+    acc += dy * dy;
+    d[i] = std::sqrt(acc);
   }
   return d;
 }

@@ -25,8 +25,8 @@ inline constexpr double kWaypointDt = 0.1;  // Bench2Drive's 10 Hz frames (§4 "
 // The upstream accuracy thresholds, normalized units (§6.1 table).
 inline constexpr std::array<double, 5> kAccuracyThresholds = {0.05, 0.1, 0.2, 0.3, 0.5};
 
-// Per-point Euclidean distances [H] of two [H][2] trajectories of equal size (float32
-// precision: the differences in float, the distance rounded to float).
+// Per-point Euclidean distances [H] of two [H][2] trajectories of equal size (in float32,
+// as torch's norm of float tensors).
 std::vector<double> step_distances(std::span<const float> pred, std::span<const float> truth);
 double average_displacement(std::span<const double> dist);
 double final_displacement(std::span<const double> dist);
