@@ -163,11 +163,17 @@ TEST(OpenLoop, RefusesAConfigWhoseHashDisagreesAndBadOptions) {
   EXPECT_EQ(r.exit_code, 65) << r.err;
   EXPECT_NE(r.err.find("model_config_hash"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("config.json"), std::string::npos) << r.err;
-  const auto usage =
-      eval("'" + t.run.string() + "' --shards '" + t.shards.string() + "' --out x --pictures 1000");
+  const auto usage = eval("'" + t.run.string() + "' --shards '" + t.shards.string() + "' --out '" +
+                          (copy / "u").string() + "' --pictures 1000");
   EXPECT_EQ(usage.exit_code, 64) << usage.err;
-  const auto missing =
-      eval("'" + (copy / "nothing").string() + "' --shards '" + t.shards.string() + "' --out x");
+  const auto missing = eval("'" + (copy / "nothing").string() + "' --shards '" + t.shards.string() +
+                            "' --out '" + (copy / "m").string() + "'");
+  EXPECT_FALSE(fs::exists(copy / "m"));
+  // --out a file
+  write_file_atomic(copy / "file", "x");
+  const auto file = eval("'" + t.run.string() + "' --shards '" + t.shards.string() + "' --out '" +
+                         (copy / "file").string() + "'");
+  EXPECT_EQ(file.exit_code, 73) << file.err;
   EXPECT_EQ(missing.exit_code, 66) << missing.err;
 }
 

@@ -188,6 +188,10 @@ OpenLoopResult run_open_loop(const OpenLoopOptions& o) {
   o.validate();
   const auto wall0 = Clock::now();
   ModelCheckpoint ck = load_model_checkpoint(o.checkpoint);
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec || !fs::is_directory(o.out))
+    throw Error(ExitCode::kCantCreate, o.out.string(), "--out", "cannot create the output folder");
   const model::ModelConfig& cfg = ck.config;
   const Json& recipe = ck.run_config.contains("recipe") ? ck.run_config["recipe"] : Json::object();
   const Json& data = recipe.contains("data") ? recipe["data"] : Json::object();
@@ -534,7 +538,6 @@ OpenLoopResult run_open_loop(const OpenLoopOptions& o) {
   for (const FramePicture& f : frames) pics.push_back({{"key", f.key}, {"why", f.why}});
   report["pictures"] = pics;
 
-  fs::create_directories(o.out);
   const fs::path json_path = o.out / "open_loop.json", html_path = o.out / "report.html";
   write_file_atomic(json_path, dump_json(report) + "\n");
   write_file_atomic(html_path, open_loop_html(report, frames));

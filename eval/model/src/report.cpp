@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <initializer_list>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -46,6 +47,17 @@ std::vector<cv::Point> bev_line(const std::vector<float>& t) {
 }
 
 std::string data_uri(const std::string& png) { return "data:image/png;base64," + base64_encode(png); }
+
+// j[a][b]... or null where a level is missing (a Drive-pi0 report has no routers).
+const Json& at(const Json& j, std::initializer_list<const char*> path) {
+  static const Json kNull;
+  const Json* p = &j;
+  for (const char* k : path) {
+    if (!p->is_object() || !p->contains(k)) return kNull;
+    p = &(*p)[k];
+  }
+  return *p;
+}
 
 std::string num(const Json& v, int digits = 3) {
   if (!v.is_number()) return "–";
@@ -151,10 +163,9 @@ std::string open_loop_table(const Json& r) {
   for (const auto& [k, v] : t["acc_thres"].items()) acc += (acc.empty() ? "" : " / ") + num(v);
   o << "| acc thres 0.05/0.1/0.2/0.3/0.5 | " << acc << " |\n";
   o << "| collision rate (pred / true) | " << num(c["rate"], 4) << " / " << num(c["gt_rate"], 4) << " |\n";
-  o << "| camera router acc / macro F1 | " << num(ro["camera"]["accuracy"]) << " / "
-    << num(ro["camera"]["macro_avg"]["f1"]) << " |\n";
-  o << "| skill router acc / macro F1 | " << num(ro["skill"]["accuracy"]) << " / "
-    << num(ro["skill"]["macro_avg"]["f1"]) << " |\n";
+  for (const char* router : {"camera", "skill"})
+    o << "| " << router << " router acc / macro F1 | " << num(at(ro, {router, "accuracy"})) << " / "
+      << num(at(ro, {router, "macro_avg", "f1"})) << " |\n";
   return o.str();
 }
 
@@ -217,8 +228,11 @@ std::string open_loop_html(const Json& r, const std::vector<FramePicture>& frame
     table_html(h, r["breakdowns"][by], cols);
   }
   h << "<h2>Routers</h2>";
-  confusion_html(h, r["routers"]["camera"], "camera router (view)");
-  confusion_html(h, r["routers"]["skill"], "skill router (last Euler step)");
+  if (r["routers"]["camera"].is_object()) confusion_html(h, r["routers"]["camera"], "camera router (view)");
+  if (r["routers"]["skill"].is_object())
+    confusion_html(h, r["routers"]["skill"], "skill router (last Euler step)");
+  if (!r["routers"]["camera"].is_object() && !r["routers"]["skill"].is_object())
+    h << "<p>The model has no routers (Drive-π0).</p>";
   if (r["routers"]["expert_load"].is_object()) {
     h << "<h3>expert load per ground-truth skill (share of decisions choosing each expert)</h3>";
     const Json& el = r["routers"]["expert_load"];
