@@ -12,6 +12,20 @@
 
 namespace dmoe {
 
+int open_regular_file(const std::string& path, std::uint64_t* size) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) throw_no_input(path, std::string("cannot open: ") + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw_no_input(path, "not a regular file");
+  }
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+  if (size != nullptr) *size = static_cast<std::uint64_t>(st.st_size);
+  return fd;
+}
+
 std::string read_file(const std::filesystem::path& path, std::uint64_t max_bytes) {
   std::string out;
   read_file_into(path, out, max_bytes);
@@ -21,20 +35,15 @@ std::string read_file(const std::filesystem::path& path, std::uint64_t max_bytes
 void read_file_into(const std::filesystem::path& path, std::string& out, std::uint64_t max_bytes) {
   out.clear();
   const std::string& name = path.native();
-  int fd = ::open(name.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw_no_input(name, std::string("cannot open: ") + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw_no_input(name, "not a regular file");
-  }
-  if (static_cast<std::uint64_t>(st.st_size) > max_bytes) {
+  std::uint64_t file_size = 0;
+  const int fd = open_regular_file(name, &file_size);
+  if (file_size > max_bytes) {
     ::close(fd);
     throw_data_error(
         name, "",
-        "file is " + std::to_string(st.st_size) + " bytes, above the limit of " + std::to_string(max_bytes));
+        "file is " + std::to_string(file_size) + " bytes, above the limit of " + std::to_string(max_bytes));
   }
-  out.resize(static_cast<std::size_t>(st.st_size));
+  out.resize(static_cast<std::size_t>(file_size));
   std::size_t got = 0;
   while (got < out.size()) {
     ssize_t n = ::read(fd, out.data() + got, out.size() - got);
@@ -57,7 +66,7 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view data)
 
 bool write_file_if_changed(const std::filesystem::path& path, std::string_view data, Durability durability,
                            std::string& scratch) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);  // a FIFO there: not "same"
   if (fd >= 0) {
     struct stat st {};
     bool same =

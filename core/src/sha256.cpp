@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dmoe/core/error.h"
+#include "dmoe/core/file_io.h"
 
 namespace dmoe {
 namespace {
@@ -60,8 +61,7 @@ std::string sha256_hex(std::string_view data) {
 }
 
 std::string sha256_file(const std::filesystem::path& p) {
-  const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw_no_input(p.string(), std::string("cannot open: ") + std::strerror(errno));
+  const int fd = open_regular_file(p.string());
   Sha256 h;
   std::vector<char> buf(std::size_t{1} << 20);
   for (;;) {

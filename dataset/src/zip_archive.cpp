@@ -12,6 +12,7 @@
 #include <limits>
 
 #include "dmoe/core/error.h"
+#include "dmoe/core/file_io.h"
 
 namespace dmoe::dataset {
 namespace {
@@ -74,15 +75,7 @@ std::string printable_name(std::string_view name) {
 
 ZipArchive::ZipArchive(const std::filesystem::path& path, const ZipLimits& limits)
     : path_(path.string()), limits_(limits) {
-  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd_ < 0) throw_no_input(path_, std::string("cannot open: ") + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd_);
-    fd_ = -1;
-    throw_no_input(path_, "not a regular file");
-  }
-  file_size_ = static_cast<std::uint64_t>(st.st_size);
+  fd_ = open_regular_file(path_, &file_size_);
   try {
     parse(limits);
   } catch (...) {

@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "dmoe/core/error.h"
+#include "dmoe/core/file_io.h"
 
 namespace dmoe::shards {
 namespace {
@@ -60,15 +61,7 @@ std::string unsafe_name(const std::string& name) {
 
 TarReader::TarReader(const std::filesystem::path& path, TarReaderOptions options)
     : path_(path.string()), opt_(options) {
-  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd_ < 0) throw_no_input(path_, std::string("cannot open: ") + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd_);
-    fd_ = -1;
-    throw_no_input(path_, "not a regular file");
-  }
-  file_size_ = static_cast<std::uint64_t>(st.st_size);
+  fd_ = open_regular_file(path_, &file_size_);
 }
 
 TarReader::~TarReader() {

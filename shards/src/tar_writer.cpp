@@ -413,15 +413,12 @@ void TarWriter::add_file(std::string_view name, const std::filesystem::path& fil
     add(name, data);
     return;
   }
-  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw_no_input(file.string(), std::string("cannot open: ") + std::strerror(errno));
+  std::uint64_t size = 0;
+  const int fd = open_regular_file(file.string(), &size);
   struct Closer {
     int fd;
     ~Closer() { ::close(fd); }
   } closer{fd};
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) throw_no_input(file.string(), "not a regular file");
-  const auto size = static_cast<std::uint64_t>(st.st_size);
   if (size > max_bytes)
     throw_data_error(file.string(), "", "file above " + std::to_string(max_bytes >> 20) + " MiB");
   header(name, size);

@@ -2,10 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "dmoe/core/error.h"
+#include "dmoe/core/sha256.h"
 #include "test_support.h"
 
 namespace dmoe {
@@ -83,6 +88,29 @@ TEST(FileIoTest, MissingFileIsNoInput) {
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::kNoInput);
   }
+}
+
+// Issue 15 #1: a FIFO without a writer used to block open() forever. Refused at
+// once now (no writer is ever opened here: a hang is the failure).
+TEST(FileIoTest, FifoIsRefusedAtOnce) {
+  test::TempDir dir;
+  const fs::path fifo = dir / "f.json";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const auto& read : std::vector<std::function<void()>>{
+           [&] { read_file(fifo); }, [&] { sha256_file(fifo); }, [&] { open_regular_file(fifo.string()); }}) {
+    try {
+      read();
+      FAIL() << "no error";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ExitCode::kNoInput);
+      EXPECT_EQ(e.file(), fifo.string());
+      EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+    }
+  }
+  // An output path that is a FIFO is replaced (never opened for a blocking read).
+  std::string scratch;
+  EXPECT_TRUE(write_file_if_changed(fifo, "x", Durability::kDeferred, scratch));
+  EXPECT_EQ(read_file(fifo), "x");
 }
 
 TEST(FileIoTest, SizeBoundAndReadInto) {

@@ -1,5 +1,6 @@
 // `dmoe eval bench2drive`: --json output, files written, exit codes, --help.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <nlohmann/json.hpp>
 
@@ -63,6 +64,23 @@ TEST(EvalCli, TableWithoutRoutesAndOutputFiles) {
   const auto j2 = nlohmann::json::parse(r2.out);
   EXPECT_EQ(j2["abilities"]["status"], "not computed: needs --routes bench2drive220.xml");
   EXPECT_NEAR(j2["driving_score"].get<double>(), 97.01579642272726, 1e-12);
+}
+
+// Issue 15 #1: FIFOs as the results file or --routes used to hang; refused at once (66).
+TEST(EvalCli, FifoInputsAreRefused) {
+  test::TempDir dir;
+  ASSERT_EQ(::mkfifo((dir / "r.json").c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo((dir / "routes.xml").c_str(), 0600), 0);
+  auto r =
+      test::run_command("timeout 60 " + std::string(DMOE_BINARY) + " eval bench2drive " + q(dir / "r.json"));
+  EXPECT_EQ(r.exit_code, 66) << r.err;
+  EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
+  r = test::run_command("timeout 60 " + std::string(DMOE_BINARY) + " eval bench2drive " +
+                        q(testing::uniad_base()) + " --routes " + q(dir / "routes.xml"));
+  EXPECT_EQ(r.exit_code, 66) << r.err;
+  EXPECT_NE(r.err.find("routes.xml"), std::string::npos) << r.err;
+  r = test::run_command("timeout 60 " + std::string(DMOE_BINARY) + " inspect " + q(dir / "r.json"));
+  EXPECT_EQ(r.exit_code, 66) << r.err;
 }
 
 TEST(EvalCli, ExitCodes) {

@@ -8,6 +8,13 @@
 
 namespace dmoe {
 
+// Opens a regular file read-only and returns its descriptor (the caller
+// closes it) and size. Opened with O_NONBLOCK, which is cleared again after
+// fstat: a FIFO without a writer would otherwise block open() forever; it is
+// refused instead, like devices and folders. Error(kNoInput, path) "not a
+// regular file" / "cannot open: ...".
+int open_regular_file(const std::string& path, std::uint64_t* size = nullptr);
+
 // Reads a whole file. Throws Error(kNoInput) when it is missing or unreadable.
 // max_bytes bounds the size (Error(kDataErr) above it).
 std::string read_file(const std::filesystem::path& path, std::uint64_t max_bytes = std::uint64_t{1} << 34);
