@@ -5,11 +5,13 @@
 # (Drive-pi0's single stage = stage 1 + stage 2). Prints a markdown table shaped like the paper's
 # (open-loop ADE / FDE / L2 at 1 s and 2 s on val, camera- and skill-router accuracy on val,
 # training samples/s; mean ± half the seed range) and writes OUT/results.json and OUT/table.md.
-#   scripts/experiment.sh [--quick] [--out DIR] [--threads N] [--seeds "1 2"] [--steps S1,S2]
+#   scripts/experiment.sh [--quick] [--out DIR] [--threads N] [--seeds "1 2"] [--steps S1,S2] [--model-preset P]
 #     --quick    tiny model preset, a small world, few steps: a few minutes on 2 cores
 #     (default)  small preset on `dmoe synth --preset small`, the recipes' small step counts
 #                (600 + 300; Drive-pi0 900), each run well under 30 minutes on 2 cores
 #     --threads  torch threads per run (default 0: all cores)
+#     --model-preset  the model/recipe preset (tiny | small | paper) on the chosen world
+#                (default: small; --quick: tiny), e.g. the tiny model on the small world
 # Horizon 20 (`dmoe dataset build` allows 10 or 20): 10 Hz waypoints with traj[0] = the current
 # position, so index 10 is 1 s and the last point (FDE) is 1.9 s; L2@2s (index 20) needs H >= 21
 # and is reported as null ("—").
@@ -19,7 +21,7 @@ cd "$(dirname "$0")/.."
 ROOT=$PWD
 BUILD_DIR=${BUILD_DIR:-build}
 PY=/usr/bin/python3
-QUICK=0 OUT="" THREADS=0 SEEDS="1 2" STEPS=""
+QUICK=0 OUT="" THREADS=0 SEEDS="1 2" STEPS="" MODEL_PRESET=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --quick) QUICK=1; shift ;;
@@ -27,7 +29,8 @@ while [ $# -gt 0 ]; do
     --threads) THREADS=$2; shift 2 ;;
     --seeds) SEEDS=$2; shift 2 ;;
     --steps) STEPS=$2; shift 2 ;;
-    *) sed -n '2,15p' "$0" >&2; exit 64 ;;
+    --model-preset) MODEL_PRESET=$2; shift 2 ;;
+    *) sed -n '2,17p' "$0" >&2; exit 64 ;;
   esac
 done
 HORIZON=20
@@ -40,6 +43,7 @@ else
   PRESET=small STEPS=${STEPS:-600,300}
   SYNTH=(--preset small) NVAL=6 SHARD_MB=32
 fi
+PRESET=${MODEL_PRESET:-$PRESET}
 S1=${STEPS%,*} S2=${STEPS#*,}
 cmake --build "$BUILD_DIR" --target dmoe dmoe-synth dmoe-dataset dmoe-train >/dev/null
 DMOE=$ROOT/$BUILD_DIR/app/dmoe
