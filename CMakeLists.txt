@@ -13,11 +13,25 @@ option(DMOE_WERROR "Treat warnings as errors" OFF)
 option(DMOE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(DMOE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DMOE_BUILD_BENCH "Build the benchmarks in bench/" ON)
+# The libFuzzer targets in fuzz/ (clang only; scripts/fuzz.sh): a build of the
+# torch-free parser libraries alone, each with -fsanitize=fuzzer,address,undefined.
+option(DMOE_FUZZ "Build only the torch-free libraries and the libFuzzer targets (clang)" OFF)
 
 include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)
 
 enable_testing()
+
+if(DMOE_FUZZ)
+  add_subdirectory(core)
+  add_subdirectory(dataset)
+  add_subdirectory(labels)
+  add_subdirectory(image)
+  add_subdirectory(eval)
+  add_subdirectory(shards)
+  add_subdirectory(fuzz)
+  return()
+endif()
 
 # Libraries, in data-flow order: each folder is one library with a public
 # header directory (include/dmoe/<module>/) and the code of its CLI subcommand.

@@ -9,4 +9,6 @@ target_include_directories(dmoe_shards PUBLIC include PRIVATE src)
 target_link_libraries(dmoe_shards
   PUBLIC dmoe_labels dmoe_image dmoe_dataset dmoe_core OpenCV::min Threads::Threads)
 
-add_subdirectory(loader)
+if(NOT DMOE_FUZZ)  # the fuzz build is torch-free
+  add_subdirectory(loader)
+endif()

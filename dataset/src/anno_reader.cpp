@@ -235,11 +235,6 @@ inline void get_vec3_into(const Ctx& c, std::string_view f, Value v, Vec3& out) 
     out[static_cast<Eigen::Index>(i)] = e.as_double();
   }
 }
-inline Vec3 get_vec3(const Ctx& c, std::string_view f, Value v) {
-  Vec3 out;
-  get_vec3_into(c, f, v, out);
-  return out;
-}
 
 // A row-major N x N nested list (§2.1).
 template <int N>

@@ -1,0 +1,4 @@
+version: 1
+base: base.yaml
+name: loop
+set: [seed=1]
