@@ -11,9 +11,15 @@ std::size_t walk(dmoe::json::Value v, std::size_t depth) {
   using dmoe::json::Type;
   std::size_t n = 1;
   switch (v.type()) {
-    case Type::kBool: n += v.as_bool(); break;
-    case Type::kNumber: n += static_cast<std::size_t>(v.as_int64() & 1) + std::isnan(v.as_double()); break;
-    case Type::kString: n += v.as_string().size(); break;
+    case Type::kBool:
+      n += v.as_bool();
+      break;
+    case Type::kNumber:
+      n += static_cast<std::size_t>(v.as_int64() & 1) + std::isnan(v.as_double());
+      break;
+    case Type::kString:
+      n += v.as_string().size();
+      break;
     case Type::kArray:
       for (std::size_t i = 0; i < v.size(); ++i) n += walk(v.at(i), depth + 1);
       break;
@@ -23,7 +29,8 @@ std::size_t walk(dmoe::json::Value v, std::size_t depth) {
         if (!v.find(v.key_at(i)).valid()) std::abort();  // a member's key finds a member
       }
       break;
-    case Type::kNull: break;
+    case Type::kNull:
+      break;
   }
   if (depth > 256) std::abort();  // ParseOptions::max_depth
   return n;

@@ -19,7 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   dmoe::fuzz::refuse_ok([&] {
     const NpyArray a = read_npy(std::string_view(bytes), "fuzz.npy");
     if (a.size() <= 4096) (void)a.to_doubles();
-    for (std::size_t i = 0; i < a.size() && i < 64; ++i) (void)(a.as_double(i) + static_cast<double>(a.as_int(i)));
+    for (std::size_t i = 0; i < a.size() && i < 64; ++i)
+      (void)(a.as_double(i) + static_cast<double>(a.as_int(i)));
   });
   dmoe::fuzz::refuse_ok([&] {
     MemorySource in(bytes);

@@ -2,8 +2,8 @@
 // pickle.h, hd_map.h): decode in memory (with the memo pre-scan) and in one
 // streaming pass, walk the object graph through every accessor, then build
 // the typed HD map from it and summarise it.
-#include "dmoe/dataset/hd_map.h"
 #include "dmoe/dataset/pickle.h"
+#include "dmoe/dataset/hd_map.h"
 #include "fuzz_support.h"
 
 namespace {
@@ -16,13 +16,27 @@ void walk(const PickleDoc& doc, PyValue v, std::size_t depth) {
   if (depth > 64) return;
   dmoe::fuzz::refuse_ok([&] {
     switch (v.type()) {
-      case PyType::kBool: (void)doc.as_bool(v); break;
-      case PyType::kInt: (void)doc.as_int(v); break;
-      case PyType::kFloat: (void)doc.as_number(v); break;
-      case PyType::kStr: (void)doc.as_str(v); break;
-      case PyType::kBytes: (void)doc.as_bytes(v); break;
-      case PyType::kGlobal: (void)doc.as_global(v); break;
-      case PyType::kDtype: (void)doc.dtype_descr(v); break;
+      case PyType::kBool:
+        (void)doc.as_bool(v);
+        break;
+      case PyType::kInt:
+        (void)doc.as_int(v);
+        break;
+      case PyType::kFloat:
+        (void)doc.as_number(v);
+        break;
+      case PyType::kStr:
+        (void)doc.as_str(v);
+        break;
+      case PyType::kBytes:
+        (void)doc.as_bytes(v);
+        break;
+      case PyType::kGlobal:
+        (void)doc.as_global(v);
+        break;
+      case PyType::kDtype:
+        (void)doc.dtype_descr(v);
+        break;
       case PyType::kNdArray: {
         const auto a = doc.ndarray(v);
         walk(doc, a.data, depth + 1);
@@ -48,7 +62,8 @@ void walk(const PickleDoc& doc, PyValue v, std::size_t depth) {
         (void)doc.get(v, std::int64_t{-1});
         break;
       }
-      case PyType::kNone: break;
+      case PyType::kNone:
+        break;
     }
     (void)doc.identity(v);
   });

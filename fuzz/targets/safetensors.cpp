@@ -13,8 +13,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::uint64_t n = 0;
     std::memcpy(&n, data, 8);  // little-endian host (x86-64, aarch64)
     if (n <= size - 8)
-      dmoe::fuzz::refuse_ok(
-          [&] { (void)dmoe::model::parse_header(std::string_view(bytes).substr(8, n), size, "fuzz.safetensors"); });
+      dmoe::fuzz::refuse_ok([&] {
+        (void)dmoe::model::parse_header(std::string_view(bytes).substr(8, n), size, "fuzz.safetensors");
+      });
   }
   const auto path = dmoe::fuzz::write_file("model.safetensors", bytes);
   dmoe::fuzz::refuse_ok([&] {

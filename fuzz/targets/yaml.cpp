@@ -30,7 +30,8 @@ void walk(dmoe::yaml::Reader& rd, const YAML::Node& n, const std::string& path, 
       walk(rd, kv.second, dmoe::yaml::join(path, key), depth + 1);
     }
   } else if (n.IsSequence()) {
-    for (std::size_t i = 0; i < n.size(); ++i) walk(rd, n[i], path + "[" + std::to_string(i) + "]", depth + 1);
+    for (std::size_t i = 0; i < n.size(); ++i)
+      walk(rd, n[i], path + "[" + std::to_string(i) + "]", depth + 1);
   }
 }
 

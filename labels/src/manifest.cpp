@@ -15,7 +15,10 @@ namespace {
 
 // dst += src by name; names new to dst are appended in src's order.
 void add_counts(Counts& dst, const Counts& src) {
-  for (const auto& [k, v] : src) {
+  for (const auto& kv : src) {
+    // not a structured binding: clang 14 cannot capture one in a lambda
+    const auto& k = kv.first;
+    const auto& v = kv.second;
     const auto it = std::find_if(dst.begin(), dst.end(), [&](const auto& e) { return e.first == k; });
     if (it == dst.end())
       dst.emplace_back(k, v);
