@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "dmoe/core/error.h"
+#include "dmoe/core/numeric.h"
 #include "dmoe/dataset/zip_archive.h"
 
 namespace dmoe::dataset {
@@ -254,7 +255,7 @@ double NpyArray::as_double(std::size_t i) const {
 }
 
 std::int64_t NpyArray::as_int(std::size_t i) const {
-  if (kind == 'f') return static_cast<std::int64_t>(as_double(i));
+  if (kind == 'f') return truncate_to_int64(as_double(i));
   unsigned char b[8] = {0};
   std::memcpy(b, data.data() + i * itemsize, itemsize);
   if (big_endian)

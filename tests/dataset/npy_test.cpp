@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -85,6 +86,18 @@ TEST(Npy, BadInputsAreDataErrors) {
   fails(fo, "Fortran");
   std::string trunc = good.substr(0, 20);
   fails(trunc, "truncated");
+}
+
+// Found by fuzz/targets/npy.cpp (fuzz/corpus/npy/regress-float-to-int): as_int of a
+// float element out of int64's range was an undefined conversion; it saturates.
+TEST(Npy, AsIntOfFloatsSaturates) {
+  const std::vector<float> v = {1e30f, -1e30f, std::numeric_limits<float>::quiet_NaN(), -2.75f};
+  const std::size_t shape[1] = {v.size()};
+  const NpyArray a = read_npy(encode_npy(v, shape), "f.npy");
+  EXPECT_EQ(a.as_int(0), std::numeric_limits<std::int64_t>::max());
+  EXPECT_EQ(a.as_int(1), std::numeric_limits<std::int64_t>::min());
+  EXPECT_EQ(a.as_int(2), 0);
+  EXPECT_EQ(a.as_int(3), -2);
 }
 
 TEST(Npy, ObjectArrayHeaderAndTheReaderAgree) {
