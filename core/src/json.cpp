@@ -34,18 +34,12 @@ namespace dmoe::json {
 
 const char* type_name(Type t) {
   switch (t) {
-    case Type::kNull:
-      return "null";
-    case Type::kBool:
-      return "bool";
-    case Type::kNumber:
-      return "number";
-    case Type::kString:
-      return "string";
-    case Type::kArray:
-      return "array";
-    case Type::kObject:
-      return "object";
+    case Type::kNull: return "null";
+    case Type::kBool: return "bool";
+    case Type::kNumber: return "number";
+    case Type::kString: return "string";
+    case Type::kArray: return "array";
+    case Type::kObject: return "object";
   }
   return "?";
 }
@@ -170,14 +164,12 @@ class Parser {
 
  private:
   [[noreturn]] [[gnu::cold]] [[gnu::noinline]] void fail(const char* at, const std::string& what) const;
-  [[noreturn]] [[gnu::cold]] [[gnu::noinline]] void fail_unexpected(const char* at,
-                                                                    const char* expected) const;
+  [[noreturn]] [[gnu::cold]] [[gnu::noinline]] void fail_unexpected(const char* at, const char* expected) const;
 
   // The scratch stack is used through a raw top pointer: each node is written
   // in place (no 16-byte temporary to reload, which stalls store forwarding).
   Node* push() {
-    if (top_ == cap_) [[unlikely]]
-      grow();
+    if (top_ == cap_) [[unlikely]] grow();
     return base_ + top_++;
   }
   [[gnu::noinline]] void grow() {
@@ -230,7 +222,7 @@ class Parser {
   std::size_t top_ = 0, cap_ = 0;
   Frame* frames_ = nullptr;  // open containers (storage: d_.frames)
   std::size_t depth_ = 0;
-  bool in_object_ = false;  // innermost open container is an object
+  bool in_object_ = false;   // innermost open container is an object
   char* begin_;
   char* end_;
   std::size_t max_depth_;
@@ -246,8 +238,8 @@ void Parser::fail(const char* at, const std::string& what) const {
     }
   }
   const std::size_t col = static_cast<std::size_t>(at - line_start) + 1;
-  throw Error(ExitCode::kDataErr, d_.source,
-              "line " + std::to_string(line) + " column " + std::to_string(col), what);
+  throw Error(ExitCode::kDataErr, d_.source, "line " + std::to_string(line) + " column " + std::to_string(col),
+              what);
 }
 
 void Parser::fail_unexpected(const char* at, const char* expected) const {
@@ -335,30 +327,14 @@ char* Parser::parse_escaped(char* start, char* p, Node& out) {
     const char e = p[1];
     p += 2;
     switch (e) {
-      case '"':
-        *w++ = '"';
-        break;
-      case '\\':
-        *w++ = '\\';
-        break;
-      case '/':
-        *w++ = '/';
-        break;
-      case 'b':
-        *w++ = '\b';
-        break;
-      case 'f':
-        *w++ = '\f';
-        break;
-      case 'n':
-        *w++ = '\n';
-        break;
-      case 'r':
-        *w++ = '\r';
-        break;
-      case 't':
-        *w++ = '\t';
-        break;
+      case '"': *w++ = '"'; break;
+      case '\\': *w++ = '\\'; break;
+      case '/': *w++ = '/'; break;
+      case 'b': *w++ = '\b'; break;
+      case 'f': *w++ = '\f'; break;
+      case 'n': *w++ = '\n'; break;
+      case 'r': *w++ = '\r'; break;
+      case 't': *w++ = '\t'; break;
       case 'u': {
         auto hex4 = [&](char* q) -> long {
           if (end_ - q < 4) return -1;
@@ -418,7 +394,7 @@ namespace {
 inline std::uint64_t combine_eight(std::uint64_t v) {
   v = (v * 10 + (v >> 8)) & 0x00FF00FF00FF00FFull;    // 16-bit lanes: 2 digits
   v = (v * 100 + (v >> 16)) & 0x0000FFFF0000FFFFull;  // 32-bit lanes: 4 digits
-  return (v * 10000 + (v >> 32)) & 0xFFFFFFFFull;     // 8 digits
+  return (v * 10000 + (v >> 32)) & 0xFFFFFFFFull;       // 8 digits
 }
 
 // Exact powers of ten as doubles (10^22 is the largest exact one).
@@ -459,8 +435,7 @@ constexpr std::array<Reciprocal, kMaxDivideExp + 1> make_reciprocals() {
         q |= 1;
       }
     }
-    t[static_cast<std::size_t>(k)] =
-        Reciprocal{static_cast<std::uint64_t>(q >> 64), static_cast<std::uint64_t>(q), len};
+    t[static_cast<std::size_t>(k)] = Reciprocal{static_cast<std::uint64_t>(q >> 64), static_cast<std::uint64_t>(q), len};
   }
   return t;
 }
@@ -492,8 +467,7 @@ inline bool divide_pow10(std::uint64_t w, long k, double& out) {
     mant >>= 1;
     ++e;
   }
-  const std::uint64_t bits =
-      (static_cast<std::uint64_t>(e + 52 + 1023) << 52) | (mant & ((std::uint64_t{1} << 52) - 1));
+  const std::uint64_t bits = (static_cast<std::uint64_t>(e + 52 + 1023) << 52) | (mant & ((std::uint64_t{1} << 52) - 1));
   std::memcpy(&out, &bits, 8);
   return true;
 }
