@@ -2,6 +2,8 @@
 # Builds the libFuzzer targets (fuzz/) with clang, ASan and UBSan in build-fuzz/
 # and runs each for SECONDS on a copy of its seed corpus (fuzz/README.md).
 #   scripts/fuzz.sh [SECONDS] [TARGET...]    (default: 60 s, every target)
+#   scripts/fuzz.sh --build-only             (configure and build; scripts/test.sh then
+#                                             runs the smoke tests: ctest -L fuzz)
 # Prints per target the runs, the coverage of libFuzzer's last status line
 # (cov = edges, ft = features), the corpus size and the findings. Exits 1 on any
 # crash, leak, timeout, out-of-memory or sanitizer report; the inputs and logs
@@ -9,14 +11,25 @@
 #   DMOE_FUZZ_JOBS=N   build jobs (default: all cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+BUILD_ONLY=0
+if [ "${1:-}" = "--build-only" ]; then
+  BUILD_ONLY=1
+  shift
+fi
 SECS=${1:-60}
 [ $# -gt 0 ] && shift
 case "$SECS" in '' | *[!0-9]*) echo "fuzz: SECONDS must be a whole number, got '$SECS'" >&2; exit 64 ;; esac
 BUILD=build-fuzz
-CC_FUZZ=${CC_FUZZ:-clang}
-CXX_FUZZ=${CXX_FUZZ:-clang++}
+CC_FUZZ=${CC_FUZZ:-clang-14}
+CXX_FUZZ=${CXX_FUZZ:-clang++-14}
 command -v "$CXX_FUZZ" >/dev/null || { echo "fuzz: $CXX_FUZZ not found (apt-get install clang-14 libclang-rt-14-dev)" >&2; exit 69; }
 
+# A cache made with another compiler would make CMake drop the -D options below when
+# it resets itself: start the configuration afresh instead.
+cxx_path=$(command -v "$CXX_FUZZ")
+if [ -f "$BUILD/CMakeCache.txt" ] && ! grep -qx "CMAKE_CXX_COMPILER:[A-Z]*=$cxx_path" "$BUILD/CMakeCache.txt"; then
+  rm -rf "$BUILD/CMakeCache.txt" "$BUILD/CMakeFiles"
+fi
 LAUNCHER=()
 if command -v ccache >/dev/null; then
   LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
@@ -25,6 +38,7 @@ cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMP
   -DCMAKE_CXX_COMPILER="$CXX_FUZZ" -DDMOE_FUZZ=ON -DDMOE_WERROR=ON -DDMOE_BUILD_TESTS=OFF \
   -DDMOE_BUILD_BENCH=OFF "${LAUNCHER[@]}" >/dev/null
 cmake --build "$BUILD" -j "${DMOE_FUZZ_JOBS:-$(nproc)}" >&2
+[ "$BUILD_ONLY" -eq 1 ] && exit 0
 
 if [ $# -gt 0 ]; then
   TARGETS=("$@")

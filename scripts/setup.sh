@@ -18,6 +18,8 @@ PKGS=(
   libtorch-dev libopenblas0-openmp
   # 3D export for audits
   libassimp-dev
+  # the libFuzzer targets (fuzz/, scripts/fuzz.sh): clang and its sanitizer/fuzzer runtimes
+  clang-14 libclang-rt-14-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-numpy python3-yaml
   # the PyTorch reference of the model parity tests and benchmarks (same 1.13 build as libtorch)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs, builds and runs every test.   scripts/test.sh [--sanitize]
 #   --sanitize   build in build-sanitize/ with ASan + UBSan and run the whole suite there
+# Then the fuzz targets' smoke tests (clang, build-fuzz/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -21,3 +22,7 @@ BUILD_DIR=$(bash scripts/build.sh "${ARGS[@]}" | tail -n 1)
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$(nproc)"
+# The libFuzzer targets (fuzz/README.md), built with clang in build-fuzz/: each runs
+# once over its seed corpus (a smoke test; scripts/fuzz.sh SECONDS is the search).
+bash scripts/fuzz.sh --build-only
+ctest --test-dir build-fuzz -L fuzz --output-on-failure -j "$(nproc)"
