@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "dmoe/core/error.h"
+#include "dmoe/core/numeric.h"
 
 namespace dmoe::json {
 
@@ -45,11 +46,7 @@ const char* type_name(Type t) {
 
 std::int64_t Value::as_int64() const {
   if (n_->flags & Node::kIntegerFlag) return n_->u.i;
-  const double d = n_->u.d;
-  if (std::isnan(d)) return 0;
-  if (d >= 9223372036854775807.0) return std::numeric_limits<std::int64_t>::max();
-  if (d <= -9223372036854775808.0) return std::numeric_limits<std::int64_t>::min();
-  return static_cast<std::int64_t>(d);
+  return truncate_to_int64(n_->u.d);
 }
 
 Value Value::find(std::string_view key) const {
